@@ -1,0 +1,21 @@
+// An error in what the user asked for, found by core (e.g. a function surface that does not parse).
+// api/ catches it and reports it with the JSON Pointer of the field it came from.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace lightcast {
+
+class SceneError : public std::runtime_error {
+ public:
+  // `field` is relative to the object the error is in (e.g. "primitive/z"); may be empty.
+  SceneError(std::string message, std::string field = {})
+      : std::runtime_error(std::move(message)), field_(std::move(field)) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+}  // namespace lightcast

@@ -1,0 +1,37 @@
+// Lights many vertices at once: structure-of-arrays input, one pass per light over a block of
+// vertices, auto-vectorised and compiled for AVX-512, AVX2 and baseline x86-64 (chosen at run time).
+// Computes the same sums as light_sums() in lighting.h.
+#pragma once
+
+#include <cstddef>
+
+#include "core/lighting.h"
+
+namespace lightcast {
+
+// Vertices per block: the working set (positions, normals, 9 sums) stays in L1.
+inline constexpr size_t kLightBlock = 256;
+
+// Eye-space positions and normals of up to kLightBlock vertices. Normals must be unit or zero.
+struct VertexBlock {
+  const float* px;
+  const float* py;
+  const float* pz;
+  const float* nx;
+  const float* ny;
+  const float* nz;
+  size_t count;
+};
+
+// The A, D, S sums of lighting.h, one entry per vertex of the block.
+struct LightSumsBlock {
+  alignas(64) float ar[kLightBlock], ag[kLightBlock], ab[kLightBlock];
+  alignas(64) float dr[kLightBlock], dg[kLightBlock], db[kLightBlock];
+  alignas(64) float sr[kLightBlock], sg[kLightBlock], sb[kLightBlock];
+};
+
+// Fills `out` for the block. `normal_sign` is -1 for the back side of two-sided lighting.
+void light_sums_block(const LightingContext& ctx, float shininess, const VertexBlock& block,
+                      float normal_sign, LightSumsBlock& out);
+
+}  // namespace lightcast

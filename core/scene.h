@@ -1,0 +1,204 @@
+// The scene model: plain data with OpenGL 1.x defaults in the initialisers.
+// api/ fills it from a request; everything in core/ reads it. No JSON, no HTTP here.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace lightcast {
+
+using Color = glm::vec4;  // RGBA, floats in [0,1] (not clamped on input: GL does not either)
+
+// glMaterial state of one face side.
+struct Material {
+  Color ambient{0.2f, 0.2f, 0.2f, 1.0f};
+  Color diffuse{0.8f, 0.8f, 0.8f, 1.0f};
+  Color specular{0.0f, 0.0f, 0.0f, 1.0f};
+  Color emission{0.0f, 0.0f, 0.0f, 1.0f};
+  float shininess = 0.0f;  // 0..128
+};
+
+struct Attenuation {
+  float constant = 1.0f;
+  float linear = 0.0f;
+  float quadratic = 0.0f;
+};
+
+// Which ModelView was current when glLight was called: the camera's view (world) or identity (eye).
+enum class LightSpace { world, eye };
+
+// glLight state. Defaults are GL_LIGHT0's.
+struct Light {
+  glm::vec4 position{0.0f, 0.0f, 1.0f, 0.0f};  // w == 0: directional, pointing to the light
+  Color ambient{0.0f, 0.0f, 0.0f, 1.0f};
+  Color diffuse{1.0f, 1.0f, 1.0f, 1.0f};
+  Color specular{1.0f, 1.0f, 1.0f, 1.0f};
+  glm::vec3 spot_direction{0.0f, 0.0f, -1.0f};
+  float spot_exponent = 0.0f;  // 0..128
+  float spot_cutoff = 180.0f;  // 0..90, or 180 = no spot
+  Attenuation attenuation;
+  LightSpace space = LightSpace::world;
+};
+
+enum class LightingModel { opengl, lecture };
+
+// glLightModel state plus the choice of equation.
+struct LightModel {
+  LightingModel model = LightingModel::opengl;
+  Color ambient{0.2f, 0.2f, 0.2f, 1.0f};
+  bool local_viewer = false;
+  bool two_side = false;
+  bool separate_specular = false;
+};
+
+enum class ProjectionKind { perspective, orthographic, matrix };
+
+struct Camera {
+  // gluLookAt form, used unless view_matrix is set.
+  glm::vec3 position{0.0f, 0.0f, 5.0f};
+  glm::vec3 target{0.0f, 0.0f, 0.0f};
+  glm::vec3 up{0.0f, 1.0f, 0.0f};
+  std::optional<glm::mat4> view_matrix;
+
+  ProjectionKind projection = ProjectionKind::perspective;
+  float fov_y = 45.0f;  // degrees, perspective
+  float height = 2.0f;  // world units of the image height, orthographic
+  float near = 0.1f;
+  float far = 1000.0f;
+  glm::mat4 projection_matrix{1.0f};  // ProjectionKind::matrix
+};
+
+struct Region {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // pixels, origin top-left, end exclusive
+};
+
+struct ImageSettings {
+  int width = 640;
+  int height = 480;
+  Color background{0.0f, 0.0f, 0.0f, 1.0f};
+  int samples = 1;
+  std::optional<Region> region;
+};
+
+enum class ImageFormat { png, jpeg, tiff, exr };
+
+struct OutputSettings {
+  ImageFormat format = ImageFormat::png;
+  bool format_given = false;  // false: the CLI may take the format from the file extension
+  int bit_depth = 8;
+};
+
+enum class Shading { flat, gouraud, phong };
+enum class Interpolation { perspective, screen };
+enum class VertexEncoding { json, base64_f32 };
+
+// Triangles, counter-clockwise front faces. Flat arrays, as they arrive on the wire.
+struct Mesh {
+  std::vector<float> positions;  // xyz per vertex
+  std::vector<uint32_t> indices;  // 3 per triangle; empty: positions are a triangle list
+  std::vector<float> normals;     // xyz per vertex, or empty
+  std::vector<float> colors;      // RGBA per vertex (RGB input gets alpha 1), or empty
+
+  size_t vertex_count() const { return positions.size() / 3; }
+  size_t triangle_count() const { return indices.empty() ? vertex_count() / 3 : indices.size() / 3; }
+};
+
+// Primitives are tessellated in object space with z as the axis, as GLU's quadrics are.
+struct Sphere {
+  float radius = 1.0f;
+  int segments = 64;  // around z
+  int rings = 32;     // pole to pole
+};
+struct Torus {
+  float major_radius = 1.0f;
+  float minor_radius = 0.25f;
+  int segments = 64;  // around z
+  int rings = 32;     // around the tube
+};
+struct Cylinder {
+  float radius = 1.0f;
+  float height = 2.0f;  // from z = -height/2 to +height/2
+  int segments = 64;
+  bool caps = true;
+};
+struct Cone {
+  float radius = 1.0f;  // base radius at z = -height/2, apex at +height/2
+  float height = 2.0f;
+  int segments = 64;
+  bool caps = true;
+};
+struct Plane {
+  glm::vec2 size{2.0f, 2.0f};  // in the xy plane, facing +z
+  glm::ivec2 resolution{1, 1};
+};
+struct Box {
+  glm::vec3 size{1.0f, 1.0f, 1.0f};  // centred on the origin
+};
+// Height field z = f(x, y); normals from the gradient of f.
+struct FunctionSurface {
+  std::string z = "sin(x)*cos(y)";
+  glm::vec2 x_range{-3.0f, 3.0f};
+  glm::vec2 y_range{-3.0f, 3.0f};
+  glm::ivec2 resolution{128, 128};  // quads along x and y
+};
+using Primitive = std::variant<Sphere, Torus, Cylinder, Cone, Plane, Box, FunctionSurface>;
+
+enum class FileFormat { obj, ply, stl, gltf, glb };
+struct FileGeometry {
+  FileFormat format = FileFormat::obj;
+  std::string data;  // text, or decoded base64
+  std::string part;  // multipart part name, when the data comes from one
+};
+
+using Geometry = std::variant<Mesh, Primitive, FileGeometry>;
+
+enum class NormalsMode { automatic, given, smooth, faceted, analytic };
+enum class NormalWeighting { uniform, area, angle };
+
+struct NormalsOptions {
+  NormalsMode mode = NormalsMode::automatic;
+  NormalWeighting weighting = NormalWeighting::uniform;
+  std::optional<float> crease_angle;               // degrees
+  std::optional<std::vector<uint32_t>> smoothing_groups;  // one bit mask per triangle
+};
+
+enum class ColorMaterial { none, ambient, diffuse, ambient_and_diffuse, specular, emission };
+enum class FlatColor { average, provoking };
+enum class FrontFace { ccw, cw };
+enum class Cull { none, back, front };
+
+struct Object {
+  std::string name;
+  Geometry geometry;
+  glm::mat4 model{1.0f};  // object to world
+  Material material;
+  Material back_material;  // equals material unless given
+  NormalsOptions normals;
+  ColorMaterial color_material = ColorMaterial::none;
+  std::optional<Shading> shading;  // overrides Scene::shading
+  std::optional<Interpolation> interpolation;
+  FlatColor flat_color = FlatColor::average;
+  FrontFace front_face = FrontFace::ccw;
+  Cull cull = Cull::none;
+};
+
+struct Scene {
+  Camera camera;
+  ImageSettings image;
+  OutputSettings output;
+  LightModel lighting;
+  Shading shading = Shading::gouraud;
+  Interpolation interpolation = Interpolation::perspective;
+  VertexEncoding vertex_encoding = VertexEncoding::json;
+  std::vector<Light> lights;
+  std::map<std::string, Material> materials;  // named materials, already resolved into objects
+  std::vector<Object> objects;
+};
+
+}  // namespace lightcast

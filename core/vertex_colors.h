@@ -1,0 +1,30 @@
+// Per-vertex colours: every vertex of every object lit as OpenGL's fixed-function pipeline does.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+#include "core/shaded_mesh.h"
+
+namespace lightcast {
+
+struct ObjectVertexColors {
+  std::string name;
+  ShadedMesh mesh;                 // object-space geometry that was lit
+  std::vector<float> eye_normals;  // xyz per vertex, unit, eye space
+  std::vector<float> colors;       // RGBA per vertex, clamped
+  std::vector<float> back_colors;  // RGBA per vertex, only with two_side
+};
+
+// Lights every vertex of every object. Throws SceneError for geometry that cannot be built.
+std::vector<ObjectVertexColors> shade_vertices(const Scene& scene);
+
+// Eye-space positions and unit normals of a shaded mesh under ModelView `model_view`
+// (normal matrix = inverse transpose of its upper-left 3x3), written structure-of-arrays.
+struct EyeSpaceVertices {
+  std::vector<float> px, py, pz, nx, ny, nz;
+};
+EyeSpaceVertices to_eye_space(const ShadedMesh& mesh, const glm::mat4& model_view);
+
+}  // namespace lightcast

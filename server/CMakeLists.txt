@@ -1,0 +1,1 @@
+# server: the HTTP service (issue 4). Nothing is built here yet.

@@ -1,0 +1,1 @@
+# OSMesa conformance tests (being written)
