@@ -9,7 +9,9 @@ namespace lightcast {
 
 class SceneError : public std::runtime_error {
  public:
-  // `field` is relative to the object the error is in (e.g. "primitive/z"); may be empty.
+  // `field`: a JSON Pointer without the leading "/", relative to the object the error is in
+  // (e.g. "primitive/z"), or empty. shade_vertices() rethrows it rooted at the scene
+  // ("/objects/2/primitive/z").
   SceneError(std::string message, std::string field = {})
       : std::runtime_error(std::move(message)), field_(std::move(field)) {}
   const std::string& field() const { return field_; }

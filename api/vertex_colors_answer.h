@@ -1,0 +1,21 @@
+// The per-vertex colours answer of API.md, as JSON text.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+#include "core/vertex_colors.h"
+
+namespace lightcast::api {
+
+// {"objects":[{"name","vertex_count","colors","back_colors"?,"positions"?,"normals"?,"indices"?,
+// "source_vertex"?}]}. With VertexEncoding::base64_f32 every array is a base64 string of
+// little-endian float32 (uint32 for indices and source_vertex) under the same key.
+// The geometry arrays are present only where shading changed the vertex set; source_vertex only
+// where the shaded vertices came from input vertices (meshes and files, not primitives).
+// back_colors is written for every object when `two_side` is set.
+std::string vertex_colors_json(const std::vector<ObjectVertexColors>& objects,
+                               VertexEncoding encoding, bool two_side);
+
+}  // namespace lightcast::api
