@@ -1,0 +1,131 @@
+// `lightcast vertex-colors`, run as a user runs it: exit codes, stderr, and no partial output.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int exit_code;
+  std::string err;
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("lightcast-cli-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+
+  Run run(const std::string& args) {
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(LIGHTCAST_CLI) + " " + args + " 2>" + err.string();
+    const int status = std::system(cmd.c_str());
+    std::ifstream in(err);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+  }
+
+  static std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+  fs::path dir_;
+};
+
+const char* kTriangle = R"({
+  "camera": {"view_matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]},
+  "lights": [{}],
+  "objects": [{"name": "t", "mesh": {"positions": [0,0,0, 1,0,0, 0,1,0], "indices": [0,1,2],
+                                      "normals": [0,0,1, 0,0,1, 0,0,1]}}]
+})";
+
+TEST_F(Cli, WritesTheAnswer) {
+  const fs::path scene = write("scene.json", kTriangle);
+  const fs::path out = dir_ / "out.json";
+  const Run r = run("vertex-colors " + scene.string() + " -o " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto answer = nlohmann::json::parse(slurp(out));
+  ASSERT_EQ(answer["objects"].size(), 1u);
+  const auto& o = answer["objects"][0];
+  EXPECT_EQ(o["name"], "t");
+  EXPECT_EQ(o["vertex_count"], 3);
+  ASSERT_EQ(o["colors"].size(), 12u);
+  EXPECT_NEAR(o["colors"][0].get<double>(), 0.84, 1e-6);  // GL defaults: 0.2*0.2 + 0.8
+  EXPECT_FALSE(o.contains("back_colors"));
+  EXPECT_FALSE(o.contains("positions"));  // given normals: the vertex set is the input's
+}
+
+TEST_F(Cli, Base64Encoding) {
+  std::string text = kTriangle;
+  text.insert(1, R"("vertex_output": {"encoding": "base64-f32"},)");
+  const fs::path scene = write("scene.json", text);
+  const fs::path out = dir_ / "out.json";
+  ASSERT_EQ(run("vertex-colors " + scene.string() + " -o " + out.string()).exit_code, 0);
+  const auto answer = nlohmann::json::parse(slurp(out));
+  // 12 floats = 48 bytes = 64 base64 characters.
+  ASSERT_TRUE(answer["objects"][0]["colors"].is_string());
+  EXPECT_EQ(answer["objects"][0]["colors"].get<std::string>().size(), 64u);
+}
+
+TEST_F(Cli, BadSceneExitsNonZeroWithThePathAndWritesNothing) {
+  std::string text = kTriangle;
+  text.replace(text.find("[{}]"), 4, R"([{"spot_cutoff": 95}])");
+  const fs::path scene = write("scene.json", text);
+  const fs::path out = dir_ / "out.json";
+  const Run r = run("vertex-colors " + scene.string() + " -o " + out.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("/lights/0/spot_cutoff"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& entry : fs::directory_iterator(dir_))  // no temporary left behind either
+    EXPECT_EQ(entry.path().filename().string().find("out.json"), std::string::npos);
+}
+
+TEST_F(Cli, MalformedJsonExitsNonZero) {
+  const fs::path scene = write("scene.json", "{\"objects\": [");
+  const fs::path out = dir_ / "out.json";
+  const Run r = run("vertex-colors " + scene.string() + " -o " + out.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("malformed_json"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, MissingFileAndUsage) {
+  EXPECT_EQ(run("vertex-colors " + (dir_ / "nope.json").string()).exit_code, 1);
+  EXPECT_EQ(run("").exit_code, 2);
+  EXPECT_EQ(run("frobnicate x").exit_code, 2);
+  EXPECT_EQ(run("--help").exit_code, 0);
+}
+
+TEST_F(Cli, ExamplesAreValid) {
+  for (const auto& entry : fs::directory_iterator(fs::path(LIGHTCAST_SOURCE_DIR) / "examples")) {
+    if (entry.path().extension() != ".json") continue;
+    const fs::path out = dir_ / "out.json";
+    const Run r = run("vertex-colors " + entry.path().string() + " -o " + out.string());
+    EXPECT_EQ(r.exit_code, 0) << entry.path() << ": " << r.err;
+  }
+}
+
+}  // namespace
