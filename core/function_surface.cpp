@@ -9,16 +9,23 @@
 // denominator is (x+h) - (x-h) as actually rounded, so the rounding of x +- h costs nothing.
 // Limitation: a singularity within h of a grid point (but not on it) gives a finite, wrong slope.
 //
-// All samples go through muParser's bulk mode (arrays for x and y, one Eval call per chunk), which
-// Debian's build runs on all cores with OpenMP.
+// Evaluation is muParser's scalar Eval(), rows spread over TBB's threads, a parser per task.
+// Its bulk mode (Eval(results, n) over arrays) was measured slower here: Debian builds it with
+// OpenMP, whose fork/join per call and bytecode interpreter without the short-expression fast
+// path cost ~65 ns per sample against ~27 ns for Eval(), and it would add an OpenMP thread pool
+// beside TBB's.
 #include "core/function_surface.h"
 
 #include <muParser.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <vector>
 
 #include "core/error.h"
@@ -115,52 +122,86 @@ std::optional<std::string> function_expression_error(const std::string& expressi
   return compile(parser, expression, &x, &y);
 }
 
-void sample_function_surface(const FunctionSurface& s, float* positions, float* normals) {
-  const int nx = s.resolution.x, ny = s.resolution.y;
-  const Axis ax(s.x_range[0], s.x_range[1], nx), ay(s.y_range[0], s.y_range[1], ny);
-  const size_t columns = size_t(nx) + 1, points = columns * (size_t(ny) + 1);
+namespace {
 
-  // Five samples per grid point: f(x,y), f(x+h,y), f(x-h,y), f(x,y+h), f(x,y-h).
-  constexpr size_t kStencil = 5;
-  constexpr size_t kChunk = 8192;  // grid points per bulk call: ~1 ms of work, 1 MB of buffers
-  std::vector<double> in_x(kStencil * kChunk), in_y(kStencil * kChunk), out(kStencil * kChunk);
-  mu::Parser parser;
-  if (auto error = compile(parser, s.z, in_x.data(), in_y.data())) throw SceneError(*error, kField);
+// One thread's parser, bound to its own x and y.
+class Sampler {
+ public:
+  explicit Sampler(const std::string& expression) {
+    if (auto error = compile(parser_, expression, &x_, &y_)) throw SceneError(*error, kField);
+  }
 
-  for (size_t first = 0; first < points; first += kChunk) {
-    const size_t n = std::min(kChunk, points - first);
-    for (size_t k = 0; k < n; ++k) {
-      const size_t i = (first + k) % columns, j = (first + k) / columns;
-      const double x = ax.value[i], y = ay.value[j];
-      double* px = &in_x[kStencil * k];
-      double* py = &in_y[kStencil * k];
-      px[0] = x, py[0] = y;
-      px[1] = ax.plus[i], py[1] = y;
-      px[2] = ax.minus[i], py[2] = y;
-      px[3] = x, py[3] = ay.plus[j];
-      px[4] = x, py[4] = ay.minus[j];
-    }
+  enum class Result { ok, value_not_finite, gradient_not_finite };
+
+  // f at grid point (i, j), and its gradient by central differences.
+  Result sample(const Axis& ax, const Axis& ay, size_t i, size_t j, float* position,
+                float* normal) {
+    const double x = ax.value[i], y = ay.value[j];
+    const double f = eval(x, y);
+    const auto z = float(f);
+    if (!std::isfinite(f) || !std::isfinite(z)) return Result::value_not_finite;
+    const double dfdx = (eval(ax.plus[i], y) - eval(ax.minus[i], y)) / (ax.plus[i] - ax.minus[i]);
+    const double dfdy = (eval(x, ay.plus[j]) - eval(x, ay.minus[j])) / (ay.plus[j] - ay.minus[j]);
+    if (!std::isfinite(dfdx) || !std::isfinite(dfdy)) return Result::gradient_not_finite;
+    position[0] = float(x);
+    position[1] = float(y);
+    position[2] = z;
+    write_normal(-dfdx, -dfdy, normal);
+    return Result::ok;
+  }
+
+ private:
+  double eval(double x, double y) {
+    x_ = x, y_ = y;
     try {
-      parser.Eval(out.data(), int(kStencil * n));
+      return parser_.Eval();
     } catch (const mu::Parser::exception_type& e) {
       throw SceneError(format_error(e), kField);
     }
-    for (size_t k = 0; k < n; ++k) {
-      const size_t v = first + k, i = v % columns, j = v / columns;
-      const double* f = &out[kStencil * k];
-      const float z = float(f[0]);
-      if (!std::isfinite(f[0]) || !std::isfinite(z))
-        throw SceneError("function z is not finite at " + at(ax.value[i], ay.value[j]), kField);
-      const double dfdx = (f[1] - f[2]) / (ax.plus[i] - ax.minus[i]);
-      const double dfdy = (f[3] - f[4]) / (ay.plus[j] - ay.minus[j]);
-      if (!std::isfinite(dfdx) || !std::isfinite(dfdy))
-        throw SceneError(
-            "the gradient of function z is not finite at " + at(ax.value[i], ay.value[j]), kField);
-      positions[3 * v + 0] = float(ax.value[i]);
-      positions[3 * v + 1] = float(ay.value[j]);
-      positions[3 * v + 2] = z;
-      write_normal(-dfdx, -dfdy, &normals[3 * v]);
-    }
+  }
+
+  mu::Parser parser_;
+  double x_ = 0.0, y_ = 0.0;
+};
+
+}  // namespace
+
+void sample_function_surface(const FunctionSurface& s, float* positions, float* normals) {
+  const int nx = s.resolution.x, ny = s.resolution.y;
+  // A bad expression is reported here, once, rather than by every task.
+  if (auto error = function_expression_error(s.z)) throw SceneError(*error, kField);
+  const Axis ax(s.x_range[0], s.x_range[1], nx), ay(s.y_range[0], s.y_range[1], ny);
+  const size_t columns = size_t(nx) + 1, rows = size_t(ny) + 1;
+
+  // The first failing vertex in row-major order, whatever order the tasks run in, so that the
+  // error names the same point every time.
+  constexpr size_t kNone = std::numeric_limits<size_t>::max();
+  std::atomic<size_t> first_failure{kNone};
+  const size_t grain = std::max<size_t>(1, 4096 / columns);  // rows per task: >= ~4096 points
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, rows, grain), [&](const auto& range) {
+    if (range.begin() * columns > first_failure.load(std::memory_order_relaxed)) return;
+    Sampler sampler(s.z);
+    for (size_t j = range.begin(); j != range.end(); ++j)
+      for (size_t i = 0; i < columns; ++i) {
+        const size_t v = j * columns + i;
+        const auto result = sampler.sample(ax, ay, i, j, &positions[3 * v], &normals[3 * v]);
+        if (result == Sampler::Result::ok) continue;
+        // Keep the smallest index (std::atomic has no fetch_min before C++26).
+        size_t seen = first_failure.load();
+        while (v < seen && !first_failure.compare_exchange_weak(seen, v)) {
+        }
+        return;
+      }
+  });
+  if (const size_t v = first_failure.load(); v != kNone) {
+    const size_t i = v % columns, j = v / columns;
+    float position[3], normal[3];
+    const bool value_bad =
+        Sampler(s.z).sample(ax, ay, i, j, position, normal) == Sampler::Result::value_not_finite;
+    throw SceneError(std::string(value_bad ? "function z is not finite at "
+                                           : "the gradient of function z is not finite at ") +
+                         at(ax.value[i], ay.value[j]),
+                     kField);
   }
 }
 
