@@ -3,16 +3,20 @@
 // parser compares with the limits, and tessellate() makes exactly that many triangles.
 #include "core/primitives.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <cmath>
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <limits>
 #include <numbers>
-#include <type_traits>
+#include <string>
+#include <variant>
 #include <vector>
 
 #include "core/error.h"
 #include "core/function_surface.h"
+#include "core/huge_pages.h"
 
 namespace lightcast {
 namespace {
@@ -33,27 +37,22 @@ constexpr int kMinSegments = 3;
 constexpr int kMinSphereRings = 2;
 constexpr int kMinTorusRings = 3;
 
-bool counts_valid(const Sphere& s) {
-  return s.segments >= kMinSegments && s.rings >= kMinSphereRings;
-}
-bool counts_valid(const Torus& t) {
-  return t.segments >= kMinSegments && t.rings >= kMinTorusRings;
-}
-bool counts_valid(const Cylinder& c) {
-  return c.segments >= kMinSegments;
-}
-bool counts_valid(const Cone& c) {
-  return c.segments >= kMinSegments;
-}
-bool counts_valid(const Plane& p) {
-  return p.resolution.x >= 1 && p.resolution.y >= 1;
-}
-bool counts_valid(const Box&) {
-  return true;
-}
-bool counts_valid(const FunctionSurface& f) {
-  return f.resolution.x >= 1 && f.resolution.y >= 1;
-}
+// Whether the counts of a primitive are enough for a surface; tessellate() refuses the others.
+struct CountsValid {
+  bool operator()(const Sphere& s) const {
+    return s.segments >= kMinSegments && s.rings >= kMinSphereRings;
+  }
+  bool operator()(const Torus& t) const {
+    return t.segments >= kMinSegments && t.rings >= kMinTorusRings;
+  }
+  bool operator()(const Cylinder& c) const { return c.segments >= kMinSegments; }
+  bool operator()(const Cone& c) const { return c.segments >= kMinSegments; }
+  bool operator()(const Plane& p) const { return p.resolution.x >= 1 && p.resolution.y >= 1; }
+  bool operator()(const Box&) const { return true; }
+  bool operator()(const FunctionSurface& f) const {
+    return f.resolution.x >= 1 && f.resolution.y >= 1;
+  }
+};
 
 // Triangles and vertices of each primitive, saturating at SIZE_MAX. These formulas and the loops
 // below must agree; the tests check that they do.
@@ -105,9 +104,9 @@ class MeshBuilder {
  public:
   explicit MeshBuilder(Counts c) {
     check_indexable(c);
-    mesh_.positions.reserve(3 * c.vertices);
-    mesh_.normals.reserve(3 * c.vertices);
-    mesh_.indices.reserve(3 * c.triangles);
+    reserve_huge(mesh_.positions, 3 * c.vertices);
+    reserve_huge(mesh_.normals, 3 * c.vertices);
+    reserve_huge(mesh_.indices, 3 * c.triangles);
   }
   // `n` must be unit length.
   uint32_t vertex(glm::dvec3 p, glm::dvec3 n) {
@@ -261,7 +260,9 @@ Mesh make(const Cone& cone, Counts c) {
   // The side is rho = r (h/2 - z) / h; the gradient of rho - r (h/2 - z) / h is
   // (cos phi, sin phi, r / h), so the unit normal is (h cos phi, h sin phi, r) / sqrt(h^2 + r^2).
   const double slant = std::hypot(h, r);
-  auto normal = [&](double c, double s) { return glm::dvec3{h * c, h * s, r} / slant; };
+  auto normal = [&](double cos_phi, double sin_phi) {
+    return glm::dvec3{h * cos_phi, h * sin_phi, r} / slant;
+  };
   const Circle around(seg), middle(seg, 0.5);
   for (int i = 0; i < seg; ++i) {
     b.vertex({r * around.c[i], r * around.s[i], -z}, normal(around.c[i], around.s[i]));  // 2i
@@ -321,13 +322,19 @@ Mesh make(const FunctionSurface& f, Counts c) {
   check_range(f.y_range, "y");
   check_indexable(c);
   Mesh mesh;
+  reserve_huge(mesh.positions, 3 * c.vertices);
+  reserve_huge(mesh.normals, 3 * c.vertices);
   mesh.positions.resize(3 * c.vertices);
   mesh.normals.resize(3 * c.vertices);
-  sample_function_surface(f, mesh.positions.data(), mesh.normals.data());
-  mesh.indices.reserve(3 * c.triangles);
   // A reversed range mirrors the grid; the normal still points to +z, so the winding must flip.
   const bool mirrored = (f.x_range[1] - f.x_range[0] < 0) != (f.y_range[1] - f.y_range[0] < 0);
-  grid_triangles(mesh.indices, f.resolution.x, f.resolution.y, mirrored);
+  // The indices do not depend on f: make them while the (parallel) sampling runs.
+  tbb::parallel_invoke(
+      [&] { sample_function_surface(f, mesh.positions.data(), mesh.normals.data()); },
+      [&] {
+        reserve_huge(mesh.indices, 3 * c.triangles);
+        grid_triangles(mesh.indices, f.resolution.x, f.resolution.y, mirrored);
+      });
   return mesh;
 }
 
@@ -335,13 +342,14 @@ Mesh make(const FunctionSurface& f, Counts c) {
 
 size_t primitive_triangle_count(const Primitive& primitive) {
   return std::visit(
-      [](const auto& p) -> size_t { return counts_valid(p) ? counts(p).triangles : 0; }, primitive);
+      [](const auto& p) -> size_t { return CountsValid{}(p) ? counts(p).triangles : 0; },
+      primitive);
 }
 
 Mesh tessellate(const Primitive& primitive) {
   return std::visit(
       [](const auto& p) {
-        if (!counts_valid(p))
+        if (!CountsValid{}(p))
           throw SceneError("too few segments, rings or grid cells", "primitive");
         return make(p, counts(p));
       },
