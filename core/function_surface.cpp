@@ -18,6 +18,7 @@
 
 #include <muParser.h>
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -26,6 +27,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "core/error.h"
@@ -130,6 +132,9 @@ class Sampler {
   explicit Sampler(const std::string& expression) {
     if (auto error = compile(parser_, expression, &x_, &y_)) throw SceneError(*error, kField);
   }
+  // The parser holds pointers to x_ and y_: a copy would read the original's.
+  Sampler(const Sampler&) = delete;
+  Sampler& operator=(const Sampler&) = delete;
 
   enum class Result { ok, value_not_finite, gradient_not_finite };
 
@@ -178,21 +183,30 @@ void sample_function_surface(const FunctionSurface& s, float* positions, float* 
   constexpr size_t kNone = std::numeric_limits<size_t>::max();
   std::atomic<size_t> first_failure{kNone};
   const size_t grain = std::max<size_t>(1, 4096 / columns);  // rows per task: >= ~4096 points
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, rows, grain), [&](const auto& range) {
-    if (range.begin() * columns > first_failure.load(std::memory_order_relaxed)) return;
-    Sampler sampler(s.z);
-    for (size_t j = range.begin(); j != range.end(); ++j)
-      for (size_t i = 0; i < columns; ++i) {
-        const size_t v = j * columns + i;
-        const auto result = sampler.sample(ax, ay, i, j, &positions[3 * v], &normals[3 * v]);
-        if (result == Sampler::Result::ok) continue;
-        // Keep the smallest index (std::atomic has no fetch_min before C++26).
-        size_t seen = first_failure.load();
-        while (v < seen && !first_failure.compare_exchange_weak(seen, v)) {
-        }
-        return;
-      }
-  });
+  // A parser per thread (compiling one costs ~40 us, a task ~1 ms).
+  tbb::enumerable_thread_specific<std::unique_ptr<Sampler>> samplers;
+  // simple_partitioner: small tasks that an idle thread can steal when a worker is preempted (the
+  // auto partitioner hands out a few large ones; on a busy machine the caller then waits).
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, rows, grain),
+      [&](const auto& range) {
+        if (range.begin() * columns > first_failure.load(std::memory_order_relaxed)) return;
+        auto& local = samplers.local();
+        if (!local) local = std::make_unique<Sampler>(s.z);
+        Sampler& sampler = *local;
+        for (size_t j = range.begin(); j != range.end(); ++j)
+          for (size_t i = 0; i < columns; ++i) {
+            const size_t v = j * columns + i;
+            const auto result = sampler.sample(ax, ay, i, j, &positions[3 * v], &normals[3 * v]);
+            if (result == Sampler::Result::ok) continue;
+            // Keep the smallest index (std::atomic has no fetch_min before C++26).
+            size_t seen = first_failure.load();
+            while (v < seen && !first_failure.compare_exchange_weak(seen, v)) {
+            }
+            return;
+          }
+      },
+      tbb::simple_partitioner());
   if (const size_t v = first_failure.load(); v != kNone) {
     const size_t i = v % columns, j = v / columns;
     float position[3], normal[3];

@@ -282,8 +282,23 @@ TEST(FunctionSurface, PoleOnTheGridThrows) {
     tessellate(s);
     FAIL() << "expected SceneError";
   } catch (const SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("not finite at x=0"), std::string::npos) << e.what();
+    // The first bad vertex in row-major order (y = -1 is the first row).
+    EXPECT_NE(std::string(e.what()).find("not finite at x=0, y=-1"), std::string::npos) << e.what();
     EXPECT_EQ(e.field(), "primitive/z");
+  }
+}
+
+TEST(FunctionSurface, ErrorNamesTheSamePointEveryTime) {
+  // Sampled in parallel: the report must still be the first bad vertex, x = 0.5 in row y = -1.
+  const FunctionSurface s{
+      .z = "1/(x-0.5)", .x_range = {-1, 1}, .y_range = {-1, 1}, .resolution = {512, 512}};
+  for (int run = 0; run < 5; ++run) {
+    try {
+      tessellate(s);
+      FAIL() << "expected SceneError";
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("at x=0.5, y=-1"), std::string::npos) << e.what();
+    }
   }
 }
 
@@ -291,7 +306,14 @@ TEST(FunctionSurface, NonFiniteGradientThrows) {
   // sqrt is finite at x = 0 but has no derivative there (and no value left of it).
   const FunctionSurface s{
       .z = "sqrt(x)", .x_range = {0, 1}, .y_range = {0, 1}, .resolution = {2, 2}};
-  EXPECT_THROW(tessellate(s), SceneError);
+  try {
+    tessellate(s);
+    FAIL() << "expected SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("gradient of function z is not finite at x=0, y=0"),
+              std::string::npos)
+        << e.what();
+  }
   // A float overflow of z is not finite either.
   EXPECT_THROW(tessellate(FunctionSurface{.z = "1e30*1e30"}), SceneError);
 }
