@@ -1,0 +1,77 @@
+#include "core/shade_geometry.h"
+
+#include <algorithm>
+#include <string>
+#include <variant>
+
+#include "core/error.h"
+#include "core/mesh_indices.h"
+#include "core/normals.h"
+#include "core/primitives.h"
+
+namespace lightcast {
+namespace {
+
+const char* format_name(FileFormat format) {
+  switch (format) {
+    case FileFormat::obj:
+      return "obj";
+    case FileFormat::ply:
+      return "ply";
+    case FileFormat::stl:
+      return "stl";
+    case FileFormat::gltf:
+      return "gltf";
+    case FileFormat::glb:
+      return "glb";
+  }
+  return "unknown";
+}
+
+// A tessellated primitive with its analytic normals as tessellate() made them.
+ShadedMesh analytic_normals(Mesh mesh) {
+  ShadedMesh out;
+  out.indices = triangle_indices(mesh);  // checked, so nothing downstream reads out of range
+  if (mesh.colors.size() == 4 * mesh.vertex_count()) out.colors = std::move(mesh.colors);
+  out.positions = std::move(mesh.positions);
+  out.normals = std::move(mesh.normals);
+  return out;
+}
+
+ShadedMesh shade_primitive(const Primitive& primitive, const NormalsOptions& options) {
+  Mesh mesh = tessellate(primitive);
+  ShadedMesh out;
+  // "given" on a primitive means its own normals, which are the analytic ones. A tessellation
+  // without one normal per vertex would be a bug there; smooth normals keep it drawable.
+  const bool analytic = options.mode == NormalsMode::automatic ||
+                        options.mode == NormalsMode::analytic || options.mode == NormalsMode::given;
+  if (analytic && mesh.normals.size() == mesh.positions.size() && mesh.positions.size() % 3 == 0) {
+    out = analytic_normals(std::move(mesh));
+  } else {
+    mesh.normals.clear();
+    NormalsOptions computed = options;
+    if (analytic) computed.mode = NormalsMode::smooth;
+    out = build_normals(mesh, computed);
+  }
+  // Generated vertices come from no input vertex, and are never the input's.
+  out.source_vertex.assign(out.vertex_count(), kNoSourceVertex);
+  out.vertex_set_changed = true;
+  return out;
+}
+
+}  // namespace
+
+ShadedMesh shade_geometry(const Object& object) {
+  if (const Mesh* mesh = std::get_if<Mesh>(&object.geometry)) {
+    return build_normals(*mesh, object.normals);
+  }
+  if (const Primitive* primitive = std::get_if<Primitive>(&object.geometry)) {
+    return shade_primitive(*primitive, object.normals);
+  }
+  const FileGeometry& file = std::get<FileGeometry>(object.geometry);
+  throw SceneError(
+      std::string("file geometry (format ") + format_name(file.format) + ") is not supported yet",
+      "file");
+}
+
+}  // namespace lightcast
