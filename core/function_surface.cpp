@@ -1,6 +1,7 @@
 // muParser evaluates z = f(x, y). It has no symbolic derivative, so the gradient is a central
-// difference; muParser's own Parser::Diff is a 5-point stencil but scalar (4 Eval() calls per
-// derivative) with a step of 1e-7 * x, or 1e-10 at x = 0, which loses ~6 digits there.
+// difference. muParser's own Parser::Diff (a 5-point stencil, 4 Eval() calls per derivative) takes
+// a step of 1e-7 * x, or 1e-10 at x = 0: measured, its error is ~1e-6 near x = 0 (cancellation
+// against f's own value), against ~2e-10 for the step below.
 //
 // Step: h = cbrt(eps) * max(|x|, |x1 - x0|) (Numerical Recipes 5.7: the range width is the
 // "typical scale" of x). The error of (f(x+h) - f(x-h)) / (2h) is the truncation h^2 |f'''| / 6
@@ -9,11 +10,10 @@
 // denominator is (x+h) - (x-h) as actually rounded, so the rounding of x +- h costs nothing.
 // Limitation: a singularity within h of a grid point (but not on it) gives a finite, wrong slope.
 //
-// Evaluation is muParser's scalar Eval(), rows spread over TBB's threads, a parser per task.
-// Its bulk mode (Eval(results, n) over arrays) was measured slower here: Debian builds it with
-// OpenMP, whose fork/join per call and bytecode interpreter without the short-expression fast
-// path cost ~65 ns per sample against ~27 ns for Eval(), and it would add an OpenMP thread pool
-// beside TBB's.
+// Evaluation is muParser's scalar Eval(), rows spread over TBB's threads, a parser per thread.
+// Its bulk mode (Eval(results, n) over arrays of x and y) was not faster in any configuration
+// measured (sin(x)*cos(y): 27-36 ns per sample with Eval(), 36-65 ns in bulk), and Debian builds it
+// with OpenMP, which would start a second thread pool beside TBB's.
 #include "core/function_surface.h"
 
 #include <muParser.h>
@@ -48,8 +48,8 @@ std::string format_error(const mu::Parser::exception_type& e) {
   return message;
 }
 
-// A lone '=' is muParser's assignment operator: it would overwrite x or y (in bulk mode the first
-// element of the shared input array, from several threads at once).
+// A lone '=' is muParser's assignment operator: "x = 3" would overwrite the variable the sampler
+// sets, and make z a constant rather than a function.
 std::optional<size_t> assignment_position(const std::string& s) {
   for (size_t i = 0; i < s.size(); ++i) {
     if (s[i] != '=') continue;
@@ -61,8 +61,8 @@ std::optional<size_t> assignment_position(const std::string& s) {
   return std::nullopt;
 }
 
-// A parser for `expression` with x and y bound to the given storage (one double each, or arrays
-// for bulk mode). Returns the error message instead when the expression is not a function of x, y.
+// A parser for `expression` with x and y bound to the given storage. Returns the error message
+// instead when the expression is not a single function of x and y.
 std::optional<std::string> compile(mu::Parser& parser, const std::string& expression, double* x,
                                    double* y) {
   try {

@@ -211,7 +211,7 @@ TEST(Box, TwentyFourVerticesWithFaceNormals) {
 }
 
 // z = f(x, y) must match the expression at every vertex and the normal normalize(-fx, -fy, 1).
-// The gradient is a central difference whose error (~1e-10, see function_surface.cpp) is far
+// The gradient is a central difference whose error (~2e-10, see function_surface.cpp) is far
 // below the float rounding of the normal (measured: at most 9e-8 here, all of it rounding), so
 // the tolerance is the float one, kTol; 1e-4 would let a wrong derivative step pass.
 void check_function(const FunctionSurface& s, const std::function<double(double, double)>& f,
