@@ -5,8 +5,8 @@
 //
 // Step: h = cbrt(eps) * max(|x|, |x1 - x0|) (Numerical Recipes 5.7: the range width is the
 // "typical scale" of x). The error of (f(x+h) - f(x-h)) / (2h) is the truncation h^2 |f'''| / 6
-// plus rounding ~ eps |f| / h, both ~ eps^(2/3) ~ 4e-11 relative for a function varying on the
-// scale of the range, far below the float precision (6e-8) of the normals we output. The
+// plus rounding ~ eps |f| / h: for sin(x) on [-3, 3], h = 3.6e-5, 2e-10 + 1e-11 (measured 2e-10),
+// far below the float precision (6e-8) of the normals we output. The
 // denominator is (x+h) - (x-h) as actually rounded, so the rounding of x +- h costs nothing.
 // Limitation: a singularity within h of a grid point (but not on it) gives a finite, wrong slope.
 //
