@@ -118,8 +118,8 @@ glm::dvec3 corner_weights(const Face& f) {
 }
 
 // A power of two that brings every coordinate within [-1, 1]: area weights (|cross|) scaled by its
-// square are at most 12, so that they fit the float sums whatever the mesh's size, and the normals
-// are unchanged (a uniform factor on every weight).
+// square are at most 12, so that they fit a float whatever the mesh's size, and the normals are
+// unchanged (a uniform factor on every weight).
 double area_scale(const Mesh& mesh) {
   float largest = 0.0f;
   for (size_t i = 0; i < 3 * mesh.vertex_count(); ++i) {
@@ -227,15 +227,30 @@ ShadedMesh split_normals(const Mesh& mesh, const std::vector<uint32_t>& indices,
   const size_t corners = indices.size();
   const float* positions = mesh.positions.data();
 
-  // Per face: the unit normal (zero without area). Per corner: the face's weight there.
+  // Per face: the unit normal (zero without area). The weights, in float as in the smooth path,
+  // are stored only where they vary: per face for area, per corner for angle.
   std::vector<glm::vec3> face_unit = prefaulted_vector<glm::vec3>(corners / 3);
-  std::vector<double> weight = prefaulted_vector<double>(corners);
+  std::vector<float> weight;
+  if constexpr (W == NormalWeighting::area) weight = prefaulted_vector<float>(corners / 3);
+  if constexpr (W == NormalWeighting::angle) weight = prefaulted_vector<float>(corners);
+  const double scale = W == NormalWeighting::area ? std::pow(area_scale(mesh), 2) : 1.0;
   for (size_t c = 0; c < corners; c += 3) {
     const Face f = face_of<W>(positions, &indices[c]);
     face_unit[c / 3] = glm::vec3(f.unit());
-    const glm::dvec3 w = f.has_area() ? corner_weights<W>(f) : glm::dvec3(0.0);
-    weight[c] = w[0], weight[c + 1] = w[1], weight[c + 2] = w[2];
+    if constexpr (W == NormalWeighting::area) weight[c / 3] = static_cast<float>(f.length * scale);
+    if constexpr (W == NormalWeighting::angle) {
+      for (int k = 0; k < 3; ++k) weight[c + k] = static_cast<float>(f.angle[k]);
+    }
   }
+  auto corner_weight = [&](uint32_t c) -> float {
+    if constexpr (W == NormalWeighting::uniform) {
+      return 1.0f;
+    } else if constexpr (W == NormalWeighting::area) {
+      return weight[c / 3];
+    } else {
+      return weight[c];
+    }
+  };
 
   // Vertex -> corners adjacency, CSR: the corners of vertex v are
   // around[start[v] .. start[v + 1]), in corner (so triangle) order.
@@ -257,7 +272,7 @@ ShadedMesh split_normals(const Mesh& mesh, const std::vector<uint32_t>& indices,
     bool has_area;
     uint32_t face;
     uint32_t group;
-    double weight;
+    float weight;
   };
   std::vector<Corner> local;
 
@@ -269,27 +284,49 @@ ShadedMesh split_normals(const Mesh& mesh, const std::vector<uint32_t>& indices,
   const bool colors = !mesh.colors.empty();
   if (colors) reserve_prefaulted(out.colors, 4 * n);
   for (uint32_t v = 0; v < n; ++v) {
-    local.clear();
-    for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
-      const uint32_t c = around[i], face = c / 3;
-      local.push_back({face_unit[face], face_unit[face] != glm::vec3(0.0f), face,
-                       rules.groups ? (*rules.groups)[face] : 0u, weight[c]});
+    local.resize(start[v + 1] - start[v]);
+    for (size_t i = 0; i < local.size(); ++i) {
+      // Field by field: building the struct whole and copying it stalled on store forwarding.
+      const uint32_t c = around[start[v] + i], face = c / 3;
+      Corner& corner = local[i];
+      corner.unit = face_unit[face];
+      corner.has_area = corner.unit != glm::vec3(0.0f);
+      corner.face = face;
+      corner.group = rules.groups ? (*rules.groups)[face] : 0u;
+      corner.weight = corner_weight(c);
+    }
+    // Whether `other` counts in the normal of `self`'s corner.
+    auto includes = [&](const Corner& self, const Corner& other) {
+      if (!other.has_area) return false;  // adds nothing
+      if (other.face == self.face) return true;
+      if (rules.groups && (self.group & other.group) == 0) return false;
+      // A zero-area face has no direction to compare: it never creases against its neighbours.
+      // It is invisible anyway, and so it does not split the vertex.
+      if (rules.crease && self.has_area) return glm::dot(self.unit, other.unit) >= rules.min_cos;
+      return true;
+    };
+    // The common case, a vertex in a smooth region: every corner counts every face with area,
+    // so they all get the same normal. Checking that is cheaper than summing per corner.
+    bool all_share = true;
+    for (size_t i = 0; i < local.size() && all_share; ++i) {
+      for (const Corner& other : local) {
+        if (other.has_area && !includes(local[i], other)) {
+          all_share = false;
+          break;
+        }
+      }
     }
     const uint32_t first_out = static_cast<uint32_t>(out.source_vertex.size());
     for (size_t i = 0; i < local.size(); ++i) {
-      const Corner& self = local[i];
-      // A zero-area face has no direction to compare: it never creases against its neighbours.
-      // It is invisible anyway, and so it does not split the vertex.
-      const bool crease = rules.crease && self.has_area;
       glm::dvec3 sum(0.0);
       double total = 0.0;
+      if (all_share && i > 0) {
+        out.indices[around[start[v] + i]] = out.indices[around[start[v]]];
+        continue;
+      }
       for (const Corner& other : local) {
-        if (!other.has_area) continue;  // adds nothing
-        if (other.face != self.face) {
-          if (rules.groups && (self.group & other.group) == 0) continue;
-          if (crease && glm::dot(self.unit, other.unit) < rules.min_cos) continue;
-        }
-        sum += other.weight * glm::dvec3(other.unit);
+        if (!includes(local[i], other)) continue;
+        sum += double{other.weight} * glm::dvec3(other.unit);
         total += other.weight;
       }
       const glm::vec3 normal = unit_or_zero(sum, total);
