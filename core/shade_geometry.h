@@ -7,7 +7,9 @@
 namespace lightcast {
 
 // Mesh: build_normals. Primitive: tessellate, then analytic normals (automatic/analytic) or
-// build_normals for smooth/faceted. Throws SceneError for what cannot be built.
+// build_normals for smooth/faceted ("given" is the primitive's own, analytic, normals). Generated
+// vertices have source_vertex kNoSourceVertex. Throws SceneError for what cannot be built (file
+// geometry, for now).
 ShadedMesh shade_geometry(const Object& object);
 
 }  // namespace lightcast
