@@ -161,6 +161,7 @@ TEST(MesaConformance, RandomScenesMatchMesa) {
   Agreement scalar("light_vertex (scalar)");
   Agreement batch("shade_vertices (per-vertex)");
   size_t lights = 0, two_sided = 0, separate = 0, local = 0, shininess_zero = 0;
+  size_t kinds[4] = {}, eye_lights = 0, attenuated = 0;
 
   for (int sc = 0; sc < kScenes; ++sc) {
     const MesaScene s = random_scene(rng, options, excluded);
@@ -168,6 +169,13 @@ TEST(MesaConformance, RandomScenesMatchMesa) {
     two_sided += s.model.two_side, separate += s.model.separate_specular;
     local += s.model.local_viewer;
     shininess_zero += s.front.shininess == 0.0f || (s.model.two_side && s.back.shininess == 0.0f);
+    for (const Light& l : s.lights) {
+      const bool directional = l.position.w == 0.0f, cone = l.spot_cutoff != 180.0f;
+      ++kinds[directional ? (cone ? 1 : 0) : (cone ? 3 : 2)];
+      eye_lights += l.space == LightSpace::eye;
+      attenuated += l.attenuation.constant != 1.0f || l.attenuation.linear != 0.0f ||
+                    l.attenuation.quadratic != 0.0f;
+    }
     compare_scene(s, sc, scalar, batch);
   }
 
@@ -181,6 +189,10 @@ TEST(MesaConformance, RandomScenesMatchMesa) {
       "scenes redrawn\n",
       excluded.shininess_zero_with_attenuation_or_spot, excluded.two_side_one_shininess_zero,
       excluded.cone_boundary_vertices, excluded.singular_vertices, excluded.degenerate_scenes);
+  std::printf(
+      "lights: %zu directional, %zu directional with a cone, %zu point, %zu spot; %zu in "
+      "eye space, %zu with attenuation\n",
+      kinds[0], kinds[1], kinds[2], kinds[3], eye_lights, attenuated);
   scalar.print();
   batch.print();
   EXPECT_GE(scalar.vertex_comparisons, 5000u);

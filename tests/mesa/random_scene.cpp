@@ -34,8 +34,9 @@ class Rand {
   std::mt19937& g_;
 };
 
-// Directional lights never get a spot cone: the spec's spot factor is written for a positional
-// light (it needs the ray from P_i to V), and implementations differ for w = 0.
+// Spot cones on directional lights too: the spec's spot factor is written for a positional light
+// (the ray from P_i to V), but with the ray taken as -L both Mesa and lightcast give w = 0 lights
+// a cone that lights all vertices alike or none; checked by hand, then left in the mix.
 Light random_light(Rand& r, const glm::mat4& view, bool plain) {
   Light l;
   const int kind = r.integer(0, plain ? 1 : 2);  // 0 directional, 1 point, 2 spot
@@ -49,6 +50,12 @@ Light random_light(Rand& r, const glm::mat4& view, bool plain) {
     // Homogeneous positions with w != 1 too: the light is at xyz / w.
     const float w = r.chance(0.3) ? r.uniformf(0.25, 4.0) : 1.0f;
     l.position = glm::vec4(r.in_box(4.0) * w, w);
+  }
+  if (kind == 0 && !plain && r.chance(0.3)) {
+    // Near the direction the light travels, so that the cone often holds the whole object.
+    l.spot_direction = -glm::vec3(l.position) + glm::vec3(r.unit() * 0.5);
+    l.spot_cutoff = r.uniformf(5.0, 90.0);
+    l.spot_exponent = r.chance(0.2) ? 0.0f : r.uniformf(0.0, 128.0);
   }
   if (kind == 2) {
     // Aim near the object (at the world origin) so that the cone lights part of it.
