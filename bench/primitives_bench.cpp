@@ -32,7 +32,13 @@ void BM_FunctionSurface(benchmark::State& state) {
   // 5 evaluations of f per vertex (value and central differences).
   state.SetItemsProcessed(int64_t(state.iterations() * vertices));
 }
-BENCHMARK(BM_FunctionSurface)->Arg(128)->Arg(1024)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Parallel (TBB): real time is the latency, CPU time is the work of all threads together.
+BENCHMARK(BM_FunctionSurface)
+    ->Arg(128)
+    ->Arg(1024)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 
