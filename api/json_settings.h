@@ -1,0 +1,25 @@
+// The scene-wide sections of a request: camera, image, output, lighting, lights, materials.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "api/json_reader.h"
+#include "core/limits.h"
+#include "core/scene.h"
+
+namespace lightcast::api {
+
+Camera read_camera(const JsonValue& value);
+ImageSettings read_image(const JsonValue& value, const Limits& limits);
+OutputSettings read_output(const JsonValue& value);
+LightModel read_lighting(const JsonValue& value);
+VertexEncoding read_vertex_output(const JsonValue& value);
+std::vector<Light> read_lights(const JsonValue& value, const Limits& limits);
+std::map<std::string, Material> read_materials(const JsonValue& value);
+
+Shading read_shading(const JsonValue& value);
+Interpolation read_interpolation(const JsonValue& value);
+
+}  // namespace lightcast::api

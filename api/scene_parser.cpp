@@ -1,0 +1,116 @@
+#include "api/scene_parser.h"
+
+#include <simdjson.h>
+
+#include <algorithm>
+#include <memory>
+#include <new>
+
+#include "api/json_number_fallback.h"
+#include "api/json_objects.h"
+#include "api/json_reader.h"
+#include "api/json_settings.h"
+
+namespace lightcast::api {
+namespace {
+
+// A scene is at most 6 levels deep (objects/i/mesh/positions); simdjson's default of 1024 would
+// only cost memory. Its parser is iterative, so even this limit is not about the stack.
+constexpr size_t kMaxDepth = 64;
+
+ApiError parse_error(simdjson::error_code error, std::string_view body) {
+  switch (error) {
+    case simdjson::EMPTY:
+      return malformed_json("the request body is empty (expected a JSON object)");
+    case simdjson::DEPTH_ERROR:
+      return malformed_json("JSON nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    case simdjson::UTF8_ERROR:
+      return malformed_json("the body is not valid UTF-8");
+    case simdjson::NUMBER_ERROR:
+    case simdjson::NUMBER_OUT_OF_RANGE:
+      if (auto located = locate_number_error(body)) return *located;
+      return malformed_json(std::string("the body is not valid JSON: ") +
+                            simdjson::error_message(error));
+    case simdjson::CAPACITY:
+      return too_large("", "the body is over the JSON parser's 4 GB limit");
+    case simdjson::MEMALLOC:
+      return too_large("", "not enough memory to parse the body");
+    default:
+      return malformed_json(std::string("the body is not valid JSON: ") +
+                            simdjson::error_message(error));
+  }
+}
+
+Scene read_scene(const JsonValue& root, const Limits& limits) {
+  if (!root.is_object()) root.fail("the scene must be a JSON object, got " + root.type_name());
+  JsonObject o = root.object({"camera", "image", "output", "lighting", "shading", "interpolation",
+                              "vertex_output", "lights", "materials", "objects"});
+  Scene scene;
+  // The image first: its size is the cheapest 413 to give.
+  if (auto v = o.take("image")) scene.image = read_image(*v, limits);
+  if (auto v = o.take("camera")) scene.camera = read_camera(*v);
+  if (auto v = o.take("output")) scene.output = read_output(*v);
+  if (auto v = o.take("lighting")) scene.lighting = read_lighting(*v);
+  if (auto v = o.take("shading")) scene.shading = read_shading(*v);
+  if (auto v = o.take("interpolation")) scene.interpolation = read_interpolation(*v);
+  if (auto v = o.take("vertex_output")) scene.vertex_encoding = read_vertex_output(*v);
+  if (auto v = o.take("lights")) scene.lights = read_lights(*v, limits);
+  if (auto v = o.take("materials")) scene.materials = read_materials(*v);
+  scene.objects = read_objects(o.require("objects"), scene.materials, limits);
+  o.finish();
+  return scene;
+}
+
+// Each thread keeps its parser, and with it the buffers of the largest body it has parsed (a
+// padded copy of the body, the string buffer, the tape): fresh buffers must be page-faulted in,
+// which costs more than the parse itself (measured: 260 ms of 270 ms for a fresh parser on a
+// 48 MB base64 body here, 11 ms warm). Bodies above kRetainBytes get a parser of their own that
+// is freed after, so what a thread keeps stays bounded.
+constexpr size_t kRetainBytes = size_t{64} << 20;
+thread_local std::unique_ptr<simdjson::dom::parser> t_parser;
+
+simdjson::dom::parser& parser_for(size_t size, std::unique_ptr<simdjson::dom::parser>& one_off) {
+  if (size > kRetainBytes) {
+    one_off = std::make_unique<simdjson::dom::parser>();
+    return *one_off;
+  }
+  if (!t_parser) t_parser = std::make_unique<simdjson::dom::parser>();
+  return *t_parser;
+}
+
+}  // namespace
+
+void release_parser_buffers() {
+  t_parser.reset();
+}
+
+std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits) {
+  try {
+    std::unique_ptr<simdjson::dom::parser> one_off;
+    simdjson::dom::parser& parser = parser_for(body.size(), one_off);
+    // Buffers only grow (simdjson keeps the larger capacity); the depth limit is set each time.
+    const size_t capacity = std::max({body.size(), parser.capacity(), size_t{64}});
+    if (capacity != parser.capacity() || parser.max_depth() != kMaxDepth) {
+      if (const auto error = parser.allocate(capacity, kMaxDepth)) {
+        t_parser.reset();
+        return parse_error(error, body);
+      }
+    }
+    simdjson::dom::element root;
+    // realloc_if_needed: simdjson reads past the end, so it copies the body into a padded buffer.
+    if (const auto error = parser.parse(body.data(), body.size(), true).get(root)) {
+      return parse_error(error, body);
+    }
+    return read_scene(JsonValue(root, "", "scene"), limits);
+  } catch (const ApiException& e) {
+    return e.error();
+  } catch (const std::bad_alloc&) {
+    return too_large("", "the scene does not fit in the memory available");
+  } catch (const std::exception& e) {
+    return ApiError{500, "internal_error", std::string("scene parser failed: ") + e.what(), ""};
+  } catch (...) {
+    return ApiError{500, "internal_error", "scene parser failed", ""};
+  }
+}
+
+}  // namespace lightcast::api
