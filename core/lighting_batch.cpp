@@ -43,8 +43,12 @@ __attribute__((always_inline)) inline void light_pass(const EyeLight& light, flo
   float* __restrict osg = o.sg;
   float* __restrict osb = o.sb;
 
+  // Fixed groups of kLightLanes: every vertex goes through the same vector code whatever its
+  // position in the block (no scalar epilogue), so a result never depends on how vertices or
+  // pixels were grouped -- images stay identical for any region or thread count.
+  for (size_t base = 0; base < count; base += kLightLanes) {
 #pragma omp simd
-  for (size_t i = 0; i < count; ++i) {
+  for (size_t i = base; i < base + kLightLanes; ++i) {
     const float x = px[i], y = py[i], z = pz[i];
     const float nx = sign * nxs[i], ny = sign * nys[i], nz = sign * nzs[i];
 
@@ -107,6 +111,7 @@ __attribute__((always_inline)) inline void light_pass(const EyeLight& light, flo
     osg[i] += ks * sg;
     osb[i] += ks * sb;
   }
+  }
 }
 
 template <bool kLocalViewer, bool kLecture>
@@ -131,7 +136,8 @@ __attribute__((always_inline)) inline void light_pass_for(const EyeLight& light,
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void light_sums_block(
     const LightingContext& ctx, float shininess, const VertexBlock& block, float normal_sign,
     LightSumsBlock& out) {
-  const size_t n = block.count < kLightBlock ? block.count : kLightBlock;
+  const size_t count = block.count < kLightBlock ? block.count : kLightBlock;
+  const size_t n = padded_to_lanes(count);
   const VertexBlock b{block.px, block.py, block.pz, block.nx, block.ny, block.nz, n};
   for (size_t i = 0; i < n; ++i) {
     out.ar[i] = out.ag[i] = out.ab[i] = 0.0f;

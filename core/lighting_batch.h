@@ -11,8 +11,17 @@ namespace lightcast {
 
 // Vertices per block: the working set (positions, normals, 9 sums) stays in L1.
 inline constexpr size_t kLightBlock = 256;
+// Vertices are lit in fixed groups of this many lanes (one AVX-512 vector of floats).
+inline constexpr size_t kLightLanes = 16;
+
+// Rounds a vertex count up to whole groups of lanes: how far the arrays must be readable.
+inline constexpr size_t padded_to_lanes(size_t n) {
+  return (n + kLightLanes - 1) / kLightLanes * kLightLanes;
+}
 
 // Eye-space positions and normals of up to kLightBlock vertices. Normals must be unit or zero.
+// Every array must be readable up to padded_to_lanes(count) elements (finite values there, e.g.
+// zeros); the sums of those extra lanes are written but meaningless.
 struct VertexBlock {
   const float* px;
   const float* py;

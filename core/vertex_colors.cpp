@@ -17,8 +17,10 @@ namespace lightcast {
 EyeSpaceVertices to_eye_space(const ShadedMesh& mesh, const glm::mat4& model_view) {
   const size_t n = mesh.vertex_count();
   EyeSpaceVertices eye;
-  eye.px.resize(n), eye.py.resize(n), eye.pz.resize(n);
-  eye.nx.resize(n), eye.ny.resize(n), eye.nz.resize(n);
+  // Zero-padded to whole lane groups: the lighting kernel reads them (lighting_batch.h).
+  const size_t padded = padded_to_lanes(n);
+  eye.px.resize(padded), eye.py.resize(padded), eye.pz.resize(padded);
+  eye.nx.resize(padded), eye.ny.resize(padded), eye.nz.resize(padded);
   const glm::mat3 nm = normal_matrix(model_view);
   const bool affine = model_view[0][3] == 0.0f && model_view[1][3] == 0.0f &&
                       model_view[2][3] == 0.0f && model_view[3][3] == 1.0f;
@@ -115,7 +117,11 @@ std::vector<ObjectVertexColors> shade_vertices(const Scene& scene) {
     }
     const size_t n = out.mesh.vertex_count();
     out.eye_normals.resize(3 * n);
+    out.eye_positions.resize(3 * n + 1);
     for (size_t i = 0; i < n; ++i) {
+      out.eye_positions[3 * i] = eye.px[i];
+      out.eye_positions[3 * i + 1] = eye.py[i];
+      out.eye_positions[3 * i + 2] = eye.pz[i];
       out.eye_normals[3 * i] = eye.nx[i];
       out.eye_normals[3 * i + 1] = eye.ny[i];
       out.eye_normals[3 * i + 2] = eye.nz[i];

@@ -12,7 +12,9 @@ namespace lightcast {
 struct ObjectVertexColors {
   std::string name;
   ShadedMesh mesh;                 // object-space geometry that was lit
-  std::vector<float> eye_normals;  // xyz per vertex, unit, eye space
+  std::vector<float> eye_positions;  // xyz per vertex, eye space, plus one float of padding
+                                     // (Embree reads 16 bytes at the last vertex)
+  std::vector<float> eye_normals;    // xyz per vertex, unit, eye space
   std::vector<float> colors;       // RGBA per vertex, clamped
   std::vector<float> back_colors;  // RGBA per vertex, only with two_side
 };
@@ -21,7 +23,8 @@ struct ObjectVertexColors {
 std::vector<ObjectVertexColors> shade_vertices(const Scene& scene);
 
 // Eye-space positions and unit normals of a shaded mesh under ModelView `model_view`
-// (normal matrix = inverse transpose of its upper-left 3x3), written structure-of-arrays.
+// (normal matrix = inverse transpose of its upper-left 3x3), written structure-of-arrays and
+// zero-padded to padded_to_lanes(vertex count) for the lighting kernel.
 struct EyeSpaceVertices {
   std::vector<float> px, py, pz, nx, ny, nz;
 };

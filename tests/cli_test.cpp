@@ -14,7 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int exit_code;
   std::string err;
 };
@@ -35,7 +35,7 @@ class Cli : public ::testing::Test {
     return p;
   }
 
-  Run run(const std::string& args) {
+  CliRun run(const std::string& args) {
     const fs::path err = dir_ / "stderr.txt";
     const std::string cmd = std::string(LIGHTCAST_CLI) + " " + args + " 2>" + err.string();
     const int status = std::system(cmd.c_str());
@@ -65,7 +65,7 @@ const char* kTriangle = R"({
 TEST_F(Cli, WritesTheAnswer) {
   const fs::path scene = write("scene.json", kTriangle);
   const fs::path out = dir_ / "out.json";
-  const Run r = run("vertex-colors " + scene.string() + " -o " + out.string());
+  const CliRun r = run("vertex-colors " + scene.string() + " -o " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto answer = nlohmann::json::parse(slurp(out));
   ASSERT_EQ(answer["objects"].size(), 1u);
@@ -95,7 +95,7 @@ TEST_F(Cli, BadSceneExitsNonZeroWithThePathAndWritesNothing) {
   text.replace(text.find("[{}]"), 4, R"([{"spot_cutoff": 95}])");
   const fs::path scene = write("scene.json", text);
   const fs::path out = dir_ / "out.json";
-  const Run r = run("vertex-colors " + scene.string() + " -o " + out.string());
+  const CliRun r = run("vertex-colors " + scene.string() + " -o " + out.string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("/lights/0/spot_cutoff"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
@@ -106,7 +106,7 @@ TEST_F(Cli, BadSceneExitsNonZeroWithThePathAndWritesNothing) {
 TEST_F(Cli, MalformedJsonExitsNonZero) {
   const fs::path scene = write("scene.json", "{\"objects\": [");
   const fs::path out = dir_ / "out.json";
-  const Run r = run("vertex-colors " + scene.string() + " -o " + out.string());
+  const CliRun r = run("vertex-colors " + scene.string() + " -o " + out.string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("malformed_json"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
@@ -123,7 +123,7 @@ TEST_F(Cli, ExamplesAreValid) {
   for (const auto& entry : fs::directory_iterator(fs::path(LIGHTCAST_SOURCE_DIR) / "examples")) {
     if (entry.path().extension() != ".json") continue;
     const fs::path out = dir_ / "out.json";
-    const Run r = run("vertex-colors " + entry.path().string() + " -o " + out.string());
+    const CliRun r = run("vertex-colors " + entry.path().string() + " -o " + out.string());
     EXPECT_EQ(r.exit_code, 0) << entry.path() << ": " << r.err;
   }
 }

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/lighting.h"
+
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 

@@ -1,0 +1,408 @@
+// The renderer: per-vertex lighting once, an Embree BVH over the eye-space triangles, then image
+// tiles in parallel: camera rays in packets, and each hit shaded flat, Gouraud or Phong.
+#include "core/render.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <numeric>
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
+#include "core/camera.h"
+#include "core/embree_device.h"
+#include "core/lighting.h"
+#include "core/lighting_batch.h"
+#include "core/render_objects.h"
+#include "core/sample_pattern.h"
+
+namespace lightcast {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+constexpr int kTile = 16;
+
+// One camera sample's hit: object, triangle of its shaded mesh, Embree barycentrics.
+struct Hit {
+  uint32_t object;  // RTC_INVALID_GEOMETRY_ID: background
+  uint32_t triangle;
+  float u, v;  // hit point = (1-u-v) v0 + u v1 + v v2
+};
+
+// A Phong sample waiting for the batched lighting of its (object, side) group.
+struct PhongSample {
+  uint32_t key;   // object * 2 + back
+  uint32_t slot;  // index into the tile's sample colours
+  glm::vec3 p, n;
+  Color vertex_color;  // interpolated mesh colour, for color_material
+};
+
+// The camera: a window position (GL window coordinates of the full frame, y up) to an eye-space
+// ray from the near plane to the far plane, which is how GL's near/far clipping sees it.
+struct RayMaker {
+  glm::mat4 inverse_projection;
+  float width, height;
+
+  void make(float wx, float wy, glm::vec3& org, glm::vec3& dir) const {
+    const float x = 2.0f * wx / width - 1.0f, y = 2.0f * wy / height - 1.0f;
+    const glm::vec4 a = inverse_projection * glm::vec4(x, y, -1.0f, 1.0f);
+    const glm::vec4 b = inverse_projection * glm::vec4(x, y, 1.0f, 1.0f);
+    org = glm::vec3(a) / a.w;
+    dir = glm::vec3(b) / b.w - org;
+  }
+};
+
+// Barycentrics of the window position q (NDC) in the triangle's window-space projection: the
+// affine, scan-line interpolation. Falls back to `fallback` where the triangle is not in front of
+// the eye (w <= 0) or degenerate in window space.
+glm::vec3 screen_barycentrics(const RenderObject& ro, const uint32_t* v, glm::vec2 q,
+                              glm::vec3 fallback) {
+  const glm::vec3 c0 = ro.clip_xyw[v[0]], c1 = ro.clip_xyw[v[1]], c2 = ro.clip_xyw[v[2]];
+  if (!(c0.z > 0.0f && c1.z > 0.0f && c2.z > 0.0f)) return fallback;
+  const glm::vec2 a(c0.x / c0.z, c0.y / c0.z), b(c1.x / c1.z, c1.y / c1.z),
+      c(c2.x / c2.z, c2.y / c2.z);
+  const auto cross2 = [](glm::vec2 p, glm::vec2 r) { return p.x * r.y - p.y * r.x; };
+  const float area = cross2(b - a, c - a);
+  if (area == 0.0f) return fallback;
+  const float l1 = cross2(q - a, c - a) / area;
+  const float l2 = cross2(b - a, q - a) / area;
+  return glm::vec3(1.0f - l1 - l2, l1, l2);
+}
+
+template <class T>
+T lerp3(const T& a, const T& b, const T& c, glm::vec3 w) {
+  return a * w.x + b * w.y + c * w.z;
+}
+
+glm::vec3 vec3_at(const std::vector<float>& a, uint32_t i) {
+  return glm::vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]);
+}
+Color color_at(const std::vector<float>& a, uint32_t i) {
+  return Color(a[4 * i], a[4 * i + 1], a[4 * i + 2], a[4 * i + 3]);
+}
+
+// Packet shapes (width x height pixels) for the packet sizes Embree runs natively.
+template <int N>
+struct PacketShape;
+template <>
+struct PacketShape<16> {
+  using RayHit = RTCRayHit16;
+  static constexpr int w = 4, h = 4;
+  static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
+    rtcIntersect16(valid, s, c, r);
+  }
+};
+template <>
+struct PacketShape<8> {
+  using RayHit = RTCRayHit8;
+  static constexpr int w = 4, h = 2;
+  static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
+    rtcIntersect8(valid, s, c, r);
+  }
+};
+template <>
+struct PacketShape<4> {
+  using RayHit = RTCRayHit4;
+  static constexpr int w = 2, h = 2;
+  static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
+    rtcIntersect4(valid, s, c, r);
+  }
+};
+
+class Renderer {
+ public:
+  Renderer(const Scene& scene, const std::vector<RenderObject>& objects, RTCScene bvh,
+           const LightingContext& ctx)
+      : scene_(scene), objects_(objects), bvh_(bvh), ctx_(ctx) {
+    const glm::mat4 projection = projection_matrix(
+        scene.camera, static_cast<float>(scene.image.width) / scene.image.height);
+    rays_.inverse_projection = glm::inverse(projection);
+    rays_.width = static_cast<float>(scene.image.width);
+    rays_.height = static_cast<float>(scene.image.height);
+    offsets_ = sample_offsets(scene.image.samples);
+    region_ = scene.image.region.value_or(Region{0, 0, scene.image.width, scene.image.height});
+  }
+
+  Image run(RenderStats* stats) {
+    Image image;
+    image.width = region_.x1 - region_.x0;
+    image.height = region_.y1 - region_.y0;
+    image.rgba.resize(4 * static_cast<size_t>(image.width) * image.height);
+    const int packet = native_packet_width();
+    tbb::parallel_for(
+        tbb::blocked_range2d<int>(0, (image.height + kTile - 1) / kTile, 1, 0,
+                                  (image.width + kTile - 1) / kTile, 1),
+        [&](const tbb::blocked_range2d<int>& r) {
+          TileBuffers buffers;
+          for (int ty = r.rows().begin(); ty != r.rows().end(); ++ty)
+            for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
+              switch (packet) {
+                case 16:
+                  tile<16>(image, tx, ty, buffers);
+                  break;
+                case 8:
+                  tile<8>(image, tx, ty, buffers);
+                  break;
+                default:
+                  tile<4>(image, tx, ty, buffers);
+                  break;
+              }
+            }
+        },
+        tbb::simple_partitioner());
+    if (stats) {
+      stats->trace_ms = trace_ns_.load() * 1e-6;
+      stats->shade_ms = shade_ns_.load() * 1e-6;
+      stats->rays = static_cast<size_t>(image.width) * image.height * offsets_.size();
+    }
+    return image;
+  }
+
+ private:
+  struct TileBuffers {
+    std::vector<Hit> hits;
+    std::vector<Color> colors;
+    std::vector<PhongSample> phong;
+    std::vector<uint32_t> order;
+  };
+
+  // Tile (tx, ty) of the output image: trace every sample, shade, resolve.
+  template <int N>
+  void tile(Image& image, int tx, int ty, TileBuffers& buf) {
+    using Shape = PacketShape<N>;
+    const auto t0 = Clock::now();
+    const int x0 = tx * kTile, y0 = ty * kTile;
+    const int w = std::min(kTile, image.width - x0), h = std::min(kTile, image.height - y0);
+    const int samples = static_cast<int>(offsets_.size());
+    buf.hits.assign(static_cast<size_t>(kTile) * kTile * samples, Hit{RTC_INVALID_GEOMETRY_ID, 0, 0, 0});
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) typename Shape::RayHit rh;
+    alignas(64) int valid[N];
+    for (int s = 0; s < samples; ++s) {
+      const glm::vec2 off = offsets_[s];
+      for (int py = 0; py < h; py += Shape::h)
+        for (int px = 0; px < w; px += Shape::w) {
+          for (int lane = 0; lane < N; ++lane) {
+            const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
+            valid[lane] = lx < w && ly < h ? -1 : 0;
+            // Full-frame GL window coordinates of the sample (y up from the bottom row).
+            const float wx = static_cast<float>(region_.x0 + x0 + lx) + off.x;
+            const float wy = static_cast<float>(scene_.image.height - (region_.y0 + y0 + ly) - 1) +
+                             (1.0f - off.y);
+            glm::vec3 org, dir;
+            rays_.make(wx, wy, org, dir);
+            rh.ray.org_x[lane] = org.x, rh.ray.org_y[lane] = org.y, rh.ray.org_z[lane] = org.z;
+            rh.ray.dir_x[lane] = dir.x, rh.ray.dir_y[lane] = dir.y, rh.ray.dir_z[lane] = dir.z;
+            rh.ray.tnear[lane] = 0.0f;
+            rh.ray.tfar[lane] = 1.0f;
+            rh.ray.time[lane] = 0.0f;
+            rh.ray.mask[lane] = 0xFFFFFFFFu;
+            rh.ray.id[lane] = 0;
+            rh.ray.flags[lane] = 0;
+            rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+          }
+          Shape::intersect(valid, bvh_, &context, &rh);
+          for (int lane = 0; lane < N; ++lane) {
+            if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
+            const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
+            const uint32_t g = rh.hit.geomID[lane];
+            buf.hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s] =
+                Hit{g, objects_[g].triangle(rh.hit.primID[lane]), rh.hit.u[lane], rh.hit.v[lane]};
+          }
+        }
+    }
+    const auto t1 = Clock::now();
+    shade_tile(image, x0, y0, w, h, buf);
+    trace_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
+    shade_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t1).count();
+  }
+
+  void shade_tile(Image& image, int x0, int y0, int w, int h, TileBuffers& buf) {
+    const int samples = static_cast<int>(offsets_.size());
+    buf.colors.assign(buf.hits.size(), scene_.image.background);
+    buf.phong.clear();
+    for (int ly = 0; ly < h; ++ly)
+      for (int lx = 0; lx < w; ++lx)
+        for (int s = 0; s < samples; ++s) {
+          const uint32_t slot = (static_cast<uint32_t>(ly) * kTile + lx) * samples + s;
+          const Hit& hit = buf.hits[slot];
+          if (hit.object == RTC_INVALID_GEOMETRY_ID) continue;
+          shade_sample(hit, slot, region_.x0 + x0 + lx, region_.y0 + y0 + ly, offsets_[s], buf);
+        }
+    shade_phong(buf);
+    // Resolve: box filter, alpha coverage-weighted, written unassociated.
+    const float inv = 1.0f / samples;
+    for (int ly = 0; ly < h; ++ly)
+      for (int lx = 0; lx < w; ++lx) {
+        glm::vec3 premultiplied(0.0f);
+        float alpha = 0.0f;
+        const size_t base = (static_cast<size_t>(ly) * kTile + lx) * samples;
+        for (int s = 0; s < samples; ++s) {
+          const Color& c = buf.colors[base + s];
+          premultiplied += glm::vec3(c) * c.a;
+          alpha += c.a;
+        }
+        float* out = image.pixel(x0 + lx, y0 + ly);
+        const glm::vec3 rgb = alpha > 0.0f ? premultiplied / alpha : glm::vec3(0.0f);
+        out[0] = rgb.r, out[1] = rgb.g, out[2] = rgb.b, out[3] = alpha * inv;
+      }
+  }
+
+  void shade_sample(const Hit& hit, uint32_t slot, int image_x, int image_y, glm::vec2 off,
+                    TileBuffers& buf) {
+    const RenderObject& ro = objects_[hit.object];
+    const ObjectVertexColors& lit = *ro.lit;
+    const uint32_t* v = &lit.mesh.indices[3 * hit.triangle];
+    // Which colour set: GL lights back faces with the back material only under two-sided lighting.
+    const bool back = scene_.lighting.two_side && !ro.front[hit.triangle];
+    glm::vec3 bary(1.0f - hit.u - hit.v, hit.u, hit.v);
+    if (ro.interpolation == Interpolation::screen && ro.shading != Shading::flat) {
+      const float wx = image_x + off.x, wy = scene_.image.height - image_y - 1 + (1.0f - off.y);
+      const glm::vec2 q(2.0f * wx / scene_.image.width - 1.0f, 2.0f * wy / scene_.image.height - 1.0f);
+      bary = screen_barycentrics(ro, v, q, bary);
+    }
+    const std::vector<float>& colors = back ? lit.back_colors : lit.colors;
+    switch (ro.shading) {
+      case Shading::flat:
+        if (ro.object->flat_color == FlatColor::provoking) {
+          buf.colors[slot] = color_at(colors, v[2]);  // GL's provoking vertex: the last
+        } else {
+          buf.colors[slot] =
+              (color_at(colors, v[0]) + color_at(colors, v[1]) + color_at(colors, v[2])) / 3.0f;
+        }
+        break;
+      case Shading::gouraud:
+        buf.colors[slot] =
+            lerp3(color_at(colors, v[0]), color_at(colors, v[1]), color_at(colors, v[2]), bary);
+        break;
+      case Shading::phong: {
+        PhongSample ps;
+        ps.key = hit.object * 2 + (back ? 1 : 0);
+        ps.slot = slot;
+        ps.p = lerp3(vec3_at(lit.eye_positions, v[0]), vec3_at(lit.eye_positions, v[1]),
+                     vec3_at(lit.eye_positions, v[2]), bary);
+        glm::vec3 n = lerp3(vec3_at(lit.eye_normals, v[0]), vec3_at(lit.eye_normals, v[1]),
+                            vec3_at(lit.eye_normals, v[2]), bary);
+        const float len2 = glm::dot(n, n);
+        n = len2 > 0.0f ? n / std::sqrt(len2) : glm::vec3(0.0f);
+        ps.n = n;  // the back side's -n is applied by the batch (normal_sign)
+        const auto& mc = lit.mesh.colors;
+        ps.vertex_color = mc.empty() ? Color(1.0f)
+                                     : lerp3(color_at(mc, v[0]), color_at(mc, v[1]),
+                                             color_at(mc, v[2]), bary);
+        buf.phong.push_back(ps);
+        break;
+      }
+    }
+  }
+
+  // Phong samples of one (object, side) share material and shininess: light them in blocks with
+  // the same vectorised kernel as the vertices.
+  void shade_phong(TileBuffers& buf) {
+    if (buf.phong.empty()) return;
+    buf.order.resize(buf.phong.size());
+    std::iota(buf.order.begin(), buf.order.end(), 0u);
+    std::stable_sort(buf.order.begin(), buf.order.end(),
+                     [&](uint32_t a, uint32_t b) { return buf.phong[a].key < buf.phong[b].key; });
+    alignas(64) float px[kLightBlock], py[kLightBlock], pz[kLightBlock], nx[kLightBlock],
+        ny[kLightBlock], nz[kLightBlock];
+    LightSumsBlock sums;
+    size_t i = 0;
+    while (i < buf.order.size()) {
+      const uint32_t key = buf.phong[buf.order[i]].key;
+      const RenderObject& ro = objects_[key / 2];
+      const bool back = key & 1;
+      const Material& material = back ? ro.object->back_material : ro.object->material;
+      size_t count = 0;
+      while (i + count < buf.order.size() && count < kLightBlock &&
+             buf.phong[buf.order[i + count]].key == key) {
+        const PhongSample& s = buf.phong[buf.order[i + count]];
+        px[count] = s.p.x, py[count] = s.p.y, pz[count] = s.p.z;
+        nx[count] = s.n.x, ny[count] = s.n.y, nz[count] = s.n.z;
+        ++count;
+      }
+      for (size_t j = count; j < padded_to_lanes(count); ++j)
+        px[j] = py[j] = pz[j] = nx[j] = ny[j] = nz[j] = 0.0f;
+      light_sums_block(ctx_, material.shininess, {px, py, pz, nx, ny, nz, count},
+                       back ? -1.0f : 1.0f, sums);
+      const bool tracked = ro.object->color_material != ColorMaterial::none;
+      for (size_t j = 0; j < count; ++j) {
+        const PhongSample& s = buf.phong[buf.order[i + j]];
+        const LightSums ls{{sums.ar[j], sums.ag[j], sums.ab[j]},
+                           {sums.dr[j], sums.dg[j], sums.db[j]},
+                           {sums.sr[j], sums.sg[j], sums.sb[j]}};
+        buf.colors[s.slot] =
+            tracked ? combine(ctx_.model,
+                              apply_color_material(material, ro.object->color_material,
+                                                   s.vertex_color),
+                              ls)
+                    : combine(ctx_.model, material, ls);
+      }
+      i += count;
+    }
+  }
+
+  const Scene& scene_;
+  const std::vector<RenderObject>& objects_;
+  RTCScene bvh_;
+  const LightingContext& ctx_;
+  RayMaker rays_;
+  std::vector<glm::vec2> offsets_;
+  Region region_;
+  std::atomic<int64_t> trace_ns_{0}, shade_ns_{0};
+};
+
+}  // namespace
+
+Image render(const Scene& scene, RenderStats* stats) {
+  const auto start = Clock::now();
+  RenderStats local;
+  RenderStats& st = stats ? *stats : local;
+
+  auto t = Clock::now();
+  const std::vector<ObjectVertexColors> lit = shade_vertices(scene);
+  st.vertex_ms = ms_since(t);
+
+  t = Clock::now();
+  const glm::mat4 projection =
+      projection_matrix(scene.camera, static_cast<float>(scene.image.width) / scene.image.height);
+  std::vector<RenderObject> objects(scene.objects.size());
+  for (size_t i = 0; i < objects.size(); ++i) {
+    RenderObject& ro = objects[i];
+    ro.object = &scene.objects[i];
+    ro.lit = &lit[i];
+    ro.shading = ro.object->shading.value_or(scene.shading);
+    ro.interpolation = ro.object->interpolation.value_or(scene.interpolation);
+    prepare_render_object(ro, projection);
+  }
+  st.setup_ms = ms_since(t);
+
+  t = Clock::now();
+  RTCScene bvh = build_embree_scene(embree_device(), objects);
+  st.build_ms = ms_since(t);
+
+  const LightingContext ctx =
+      prepare_lighting(scene.lighting, scene.lights, view_matrix(scene.camera));
+  Image image;
+  try {
+    Renderer renderer(scene, objects, bvh, ctx);
+    image = renderer.run(&st);
+  } catch (...) {
+    rtcReleaseScene(bvh);
+    throw;
+  }
+  rtcReleaseScene(bvh);
+  st.total_ms = ms_since(start);
+  return image;
+}
+
+}  // namespace lightcast

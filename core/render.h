@@ -1,0 +1,25 @@
+// Renders a scene: Embree finds what every camera ray sees, the OpenGL lighting equation colours it.
+#pragma once
+
+#include "core/image.h"
+#include "core/scene.h"
+
+namespace lightcast {
+
+// Where the time went (milliseconds, wall clock; trace and shade are summed over threads).
+struct RenderStats {
+  double vertex_ms = 0;  // normals, eye space, per-vertex lighting
+  double setup_ms = 0;   // facing, clip coordinates
+  double build_ms = 0;   // Embree BVH
+  double trace_ms = 0;   // primary rays, summed over threads
+  double shade_ms = 0;   // interpolation / per-sample lighting, summed over threads
+  double total_ms = 0;   // wall clock of render()
+  size_t rays = 0;
+};
+
+// The image of `scene` (its image.region, or the whole frame). Runs on the calling thread's TBB
+// arena; the result does not depend on the number of threads. Throws SceneError for geometry
+// that cannot be built.
+Image render(const Scene& scene, RenderStats* stats = nullptr);
+
+}  // namespace lightcast
