@@ -2,7 +2,7 @@
 file(GLOB LIGHTCAST_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(lightcast_core STATIC ${LIGHTCAST_CORE_SOURCES})
 target_include_directories(lightcast_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(lightcast_core PUBLIC glm::glm TBB::tbb PRIVATE muparser::muparser)
+target_link_libraries(lightcast_core PUBLIC glm::glm TBB::tbb embree PRIVATE muparser::muparser)
 target_compile_definitions(lightcast_core PUBLIC GLM_ENABLE_EXPERIMENTAL)
 # The batched lighting kernel is auto-vectorised and compiled once per ISA (target_clones);
 # -ffast-math (all of it: glibc declares its libmvec vector powf only under __FAST_MATH__) lets
