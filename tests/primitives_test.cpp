@@ -69,7 +69,7 @@ void expect_bounds(const Mesh& m, glm::vec3 lo, glm::vec3 hi, float tol) {
   }
 }
 
-TEST(Sphere, VerticesOnTheSphereWithRadialNormals) {
+TEST(PrimitiveSphere, VerticesOnTheSphereWithRadialNormals) {
   const Sphere s{.radius = 2.5f, .segments = 16, .rings = 8};
   const Mesh m = tessellate(s);
   check_mesh(s, m);
@@ -83,14 +83,14 @@ TEST(Sphere, VerticesOnTheSphereWithRadialNormals) {
   expect_bounds(m, glm::vec3(-s.radius), glm::vec3(s.radius), kTol * s.radius);
 }
 
-TEST(Sphere, FewestRings) {
+TEST(PrimitiveSphere, FewestRings) {
   const Sphere s{.radius = 1.0f, .segments = 3, .rings = 2};
   const Mesh m = tessellate(s);
   check_mesh(s, m);
   EXPECT_EQ(m.indices.size() / 3, 6u);
 }
 
-TEST(Torus, NormalsPointAwayFromTheTubeCentre) {
+TEST(PrimitiveTorus, NormalsPointAwayFromTheTubeCentre) {
   const Torus t{.major_radius = 2.0f, .minor_radius = 0.5f, .segments = 24, .rings = 12};
   const Mesh m = tessellate(t);
   check_mesh(t, m);
@@ -105,7 +105,7 @@ TEST(Torus, NormalsPointAwayFromTheTubeCentre) {
   expect_bounds(m, {-outer, -outer, -t.minor_radius}, {outer, outer, t.minor_radius}, 1e-5f);
 }
 
-TEST(Cylinder, RadialSideNormalsAndFlatCaps) {
+TEST(PrimitiveCylinder, RadialSideNormalsAndFlatCaps) {
   const Cylinder c{.radius = 1.5f, .height = 3.0f, .segments = 20, .caps = true};
   const Mesh m = tessellate(c);
   check_mesh(c, m);
@@ -133,7 +133,7 @@ TEST(Cylinder, RadialSideNormalsAndFlatCaps) {
   EXPECT_EQ(o.indices.size() / 3, 14u);
 }
 
-TEST(Cone, SlantedNormalsAndNoZeroNormalAtTheApex) {
+TEST(PrimitiveCone, SlantedNormalsAndNoZeroNormalAtTheApex) {
   const float r = 1.0f, h = 2.0f;
   const Cone c{.radius = r, .height = h, .segments = 12, .caps = true};
   const Mesh m = tessellate(c);
@@ -171,7 +171,7 @@ TEST(Cone, SlantedNormalsAndNoZeroNormalAtTheApex) {
   expect_bounds(m, {-r, -r, -h / 2}, {r, r, h / 2}, 1e-5f);
 }
 
-TEST(Plane, GridFacingUp) {
+TEST(PrimitivePlane, GridFacingUp) {
   const Plane p{.size = {4.0f, 2.0f}, .resolution = {3, 5}};
   const Mesh m = tessellate(p);
   check_mesh(p, m);
@@ -184,7 +184,7 @@ TEST(Plane, GridFacingUp) {
   expect_bounds(m, {-2, -1, 0}, {2, 1, 0}, 1e-6f);
 }
 
-TEST(Box, TwentyFourVerticesWithFaceNormals) {
+TEST(PrimitiveBox, TwentyFourVerticesWithFaceNormals) {
   const Box b{.size = {1.0f, 2.0f, 3.0f}};
   const Mesh m = tessellate(b);
   check_mesh(b, m);
@@ -349,7 +349,7 @@ TEST(FunctionExpression, ErrorsCarryAPosition) {
   EXPECT_TRUE(function_expression_error("x, y").has_value());  // two results
 }
 
-TEST(Counts, MatchFirstPrinciples) {
+TEST(PrimitiveCounts, MatchFirstPrinciples) {
   EXPECT_EQ(primitive_triangle_count(Sphere{.segments = 10, .rings = 5}), 10u * 2 + 10u * 3 * 2);
   EXPECT_EQ(primitive_triangle_count(Torus{.segments = 10, .rings = 5}), 100u);
   EXPECT_EQ(primitive_triangle_count(Cylinder{.segments = 10, .caps = false}), 20u);
@@ -359,7 +359,7 @@ TEST(Counts, MatchFirstPrinciples) {
   EXPECT_EQ(primitive_triangle_count(FunctionSurface{}), 2u * 128 * 128);
 }
 
-TEST(Counts, HugeCountsAreExactAndRefusedByTessellate) {
+TEST(PrimitiveCounts, HugeCountsAreExactAndRefusedByTessellate) {
   const int big = std::numeric_limits<int>::max();
   const unsigned __int128 S = unsigned(big);
   const auto expect = [](unsigned __int128 exact, size_t got) {
@@ -376,7 +376,7 @@ TEST(Counts, HugeCountsAreExactAndRefusedByTessellate) {
   EXPECT_THROW(tessellate(Plane{.resolution = {big, 3}}), SceneError);
 }
 
-TEST(Counts, InvalidCountsMakeNothing) {
+TEST(PrimitiveCounts, InvalidCountsMakeNothing) {
   const Primitive invalid[] = {Sphere{.segments = 2},
                                Sphere{.rings = 1},
                                Torus{.rings = 2},
@@ -390,7 +390,7 @@ TEST(Counts, InvalidCountsMakeNothing) {
   }
 }
 
-TEST(Validation, NonPositiveOrNonFiniteSizesThrow) {
+TEST(PrimitiveValidation, NonPositiveOrNonFiniteSizesThrow) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const Primitive invalid[] = {Sphere{.radius = 0},
                                Sphere{.radius = nan},
