@@ -10,6 +10,7 @@
 #include <glm/glm.hpp>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -32,25 +33,45 @@ size_t add(size_t a, size_t b) {
   return __builtin_add_overflow(a, b, &r) ? kSaturated : r;
 }
 
-// Smallest counts that make a closed, non-degenerate surface.
+// Smallest counts that make a closed surface without zero-area triangles (a torus of 2 rings
+// would be two coincident flat annuli).
 constexpr int kMinSegments = 3;
 constexpr int kMinSphereRings = 2;
 constexpr int kMinTorusRings = 3;
 
-// Whether the counts of a primitive are enough for a surface; tessellate() refuses the others.
-struct CountsValid {
-  bool operator()(const Sphere& s) const {
-    return s.segments >= kMinSegments && s.rings >= kMinSphereRings;
+// Why the counts of a primitive are too small for a surface, or nullopt; tessellate() refuses
+// those (the parser should have already).
+std::optional<SceneError> at_least(int value, int minimum, const char* field) {
+  if (value >= minimum) return std::nullopt;
+  return SceneError(std::string(field) + " must be at least " + std::to_string(minimum) + ", got " +
+                        std::to_string(value),
+                    std::string("primitive/") + field);
+}
+std::optional<SceneError> grid_at_least_one(glm::ivec2 resolution) {
+  if (resolution.x >= 1 && resolution.y >= 1) return std::nullopt;
+  return SceneError("resolution must be at least [1, 1]", "primitive/resolution");
+}
+struct CountError {
+  std::optional<SceneError> operator()(const Sphere& s) const {
+    if (auto e = at_least(s.segments, kMinSegments, "segments")) return e;
+    return at_least(s.rings, kMinSphereRings, "rings");
   }
-  bool operator()(const Torus& t) const {
-    return t.segments >= kMinSegments && t.rings >= kMinTorusRings;
+  std::optional<SceneError> operator()(const Torus& t) const {
+    if (auto e = at_least(t.segments, kMinSegments, "segments")) return e;
+    return at_least(t.rings, kMinTorusRings, "rings");
   }
-  bool operator()(const Cylinder& c) const { return c.segments >= kMinSegments; }
-  bool operator()(const Cone& c) const { return c.segments >= kMinSegments; }
-  bool operator()(const Plane& p) const { return p.resolution.x >= 1 && p.resolution.y >= 1; }
-  bool operator()(const Box&) const { return true; }
-  bool operator()(const FunctionSurface& f) const {
-    return f.resolution.x >= 1 && f.resolution.y >= 1;
+  std::optional<SceneError> operator()(const Cylinder& c) const {
+    return at_least(c.segments, kMinSegments, "segments");
+  }
+  std::optional<SceneError> operator()(const Cone& c) const {
+    return at_least(c.segments, kMinSegments, "segments");
+  }
+  std::optional<SceneError> operator()(const Plane& p) const {
+    return grid_at_least_one(p.resolution);
+  }
+  std::optional<SceneError> operator()(const Box&) const { return std::nullopt; }
+  std::optional<SceneError> operator()(const FunctionSurface& f) const {
+    return grid_at_least_one(f.resolution);
   }
 };
 
@@ -342,15 +363,13 @@ Mesh make(const FunctionSurface& f, Counts c) {
 
 size_t primitive_triangle_count(const Primitive& primitive) {
   return std::visit(
-      [](const auto& p) -> size_t { return CountsValid{}(p) ? counts(p).triangles : 0; },
-      primitive);
+      [](const auto& p) -> size_t { return CountError{}(p) ? 0 : counts(p).triangles; }, primitive);
 }
 
 Mesh tessellate(const Primitive& primitive) {
   return std::visit(
       [](const auto& p) {
-        if (!CountsValid{}(p))
-          throw SceneError("too few segments, rings or grid cells", "primitive");
+        if (auto error = CountError{}(p)) throw *error;
         return make(p, counts(p));
       },
       primitive);

@@ -388,6 +388,12 @@ TEST(PrimitiveCounts, InvalidCountsMakeNothing) {
     EXPECT_EQ(primitive_triangle_count(p), 0u);
     EXPECT_THROW(tessellate(p), SceneError);
   }
+  try {
+    tessellate(Torus{.rings = 2});
+    FAIL() << "expected SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "primitive/rings");
+  }
 }
 
 TEST(PrimitiveValidation, NonPositiveOrNonFiniteSizesThrow) {
