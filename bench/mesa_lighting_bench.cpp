@@ -1,6 +1,8 @@
 // lightcast's per-vertex lighting against Mesa's fixed-function pipeline (llvmpipe, OSMesa), one
 // core: 1,000,000 vertices, 8 positional lights with attenuation, local viewer. Reported as
-// vertex-light evaluations per second (vertices * lights / time), and as ratios at the end.
+// vertex-light evaluations per second (vertices * lights / time; the counters per second of process
+// CPU time, which is steadier than the wall clock on a shared machine), and as ratios at the end
+// (CPU and wall clock; from the last run of each benchmark).
 //
 //   lightcast/light_sums_block  the SoA kernel over blocks of kLightBlock, eye-space input made
 //                               beforehand (no transform, no material, no clamp)
@@ -17,6 +19,7 @@
 #include <benchmark/benchmark.h>
 #include <stdlib.h>  // setenv
 #include <tbb/global_control.h>
+#include <time.h>  // clock_gettime
 
 #define GL_GLEXT_PROTOTYPES  // glGenBuffers & co. are declared by glext.h only with this
 #include <GL/gl.h>
@@ -96,24 +99,42 @@ const Setup& setup() {
   return s;
 }
 
-// Rates of the last run of each benchmark, for the ratios printed at the end.
+// Wall clock and CPU time of the whole process (every thread: llvmpipe's too, if it used any).
+// On a shared machine the CPU time is the steadier measure of one core's work.
+struct Clock {
+  std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
+  double cpu = process_cpu_seconds();
+  static double process_cpu_seconds() {
+    timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  }
+};
+
+struct Rate {
+  double wall = 0, cpu = 0;  // vertex-light evaluations per second
+};
+// The last run of each benchmark, for the ratios printed at the end.
 struct Rates {
-  double kernel = 0, full = 0, mesa_discard = 0, mesa_feedback = 0, mesa_unlit = 0;
+  Rate kernel, full, mesa_discard, mesa_feedback, mesa_unlit;
 } g_rates;
 
-// Sets the vertex-light rate counter and returns the rate measured on the wall clock.
-double report(benchmark::State& state, std::chrono::steady_clock::duration elapsed, int lights) {
+// Sets the rate counters (per CPU second: the benchmarks measure process CPU time) and returns
+// the rates.
+Rate report(benchmark::State& state, const Clock& start, int lights) {
+  const Clock end;
   const double evaluations = static_cast<double>(state.iterations()) * kVertices * lights;
   state.counters["vertex_lights/s"] = benchmark::Counter(evaluations, benchmark::Counter::kIsRate);
   state.counters["vertices/s"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * kVertices, benchmark::Counter::kIsRate);
-  return evaluations / std::chrono::duration<double>(elapsed).count();
+  return {evaluations / std::chrono::duration<double>(end.wall - start.wall).count(),
+          evaluations / (end.cpu - start.cpu)};
 }
 
 void BM_lightcast_light_sums_block(benchmark::State& state) {
   const Setup& s = setup();
   auto out = std::make_unique<LightSumsBlock>();
-  const auto start = std::chrono::steady_clock::now();
+  const Clock start;
   for (auto _ : state) {
     for (size_t first = 0; first < kVertices; first += kLightBlock) {
       const VertexBlock block{s.eye.px.data() + first,
@@ -128,7 +149,7 @@ void BM_lightcast_light_sums_block(benchmark::State& state) {
       benchmark::ClobberMemory();
     }
   }
-  g_rates.kernel = report(state, std::chrono::steady_clock::now() - start, kLights);
+  g_rates.kernel = report(state, start, kLights);
 }
 
 void BM_lightcast_shade_vertices(benchmark::State& state) {
@@ -151,12 +172,12 @@ void BM_lightcast_shade_vertices(benchmark::State& state) {
   scene.objects.push_back(std::move(object));
 
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-  const auto start = std::chrono::steady_clock::now();
+  const Clock start;
   for (auto _ : state) {
     std::vector<ObjectVertexColors> out = shade_vertices(scene);
     benchmark::DoNotOptimize(out[0].colors.data());
   }
-  g_rates.full = report(state, std::chrono::steady_clock::now() - start, kLights);
+  g_rates.full = report(state, start, kLights);
 }
 
 // ---- Mesa ----
@@ -305,9 +326,9 @@ void BM_mesa_llvmpipe_discard(benchmark::State& state, bool lighting) {
   Mesa& mesa = Mesa::get();
   if (!mesa.error().empty()) return state.SkipWithError(mesa.error().c_str());
   mesa.set_lighting(lighting);
-  const auto start = std::chrono::steady_clock::now();
+  const Clock start;
   for (auto _ : state) mesa.draw();
-  const double rate = report(state, std::chrono::steady_clock::now() - start, kLights);
+  const Rate rate = report(state, start, kLights);
   (lighting ? g_rates.mesa_discard : g_rates.mesa_unlit) = rate;
   mesa.set_lighting(true);
 }
@@ -315,34 +336,36 @@ void BM_mesa_llvmpipe_discard(benchmark::State& state, bool lighting) {
 void BM_mesa_llvmpipe_feedback(benchmark::State& state) {
   Mesa& mesa = Mesa::get();
   if (!mesa.error().empty()) return state.SkipWithError(mesa.error().c_str());
-  const auto start = std::chrono::steady_clock::now();
+  const Clock start;
   for (auto _ : state) benchmark::DoNotOptimize(mesa.draw_feedback());
-  g_rates.mesa_feedback = report(state, std::chrono::steady_clock::now() - start, kLights);
+  g_rates.mesa_feedback = report(state, start, kLights);
 }
 
 BENCHMARK(BM_lightcast_light_sums_block)
     ->Name("lightcast/light_sums_block")
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->MeasureProcessCPUTime();
 BENCHMARK(BM_lightcast_shade_vertices)
     ->Name("lightcast/shade_vertices")
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->MeasureProcessCPUTime();
 BENCHMARK_CAPTURE(BM_mesa_llvmpipe_discard, lit, true)
     ->Name("mesa/llvmpipe_discard")
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->MeasureProcessCPUTime();
 BENCHMARK(BM_mesa_llvmpipe_feedback)
     ->Name("mesa/llvmpipe_feedback")
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->MeasureProcessCPUTime();
 BENCHMARK_CAPTURE(BM_mesa_llvmpipe_discard, unlit, false)
     ->Name("mesa/llvmpipe_discard_unlit")
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->MeasureProcessCPUTime();
 
-void print_ratio(const char* a, double ra, const char* b, double rb) {
-  if (ra > 0 && rb > 0) std::printf("  %-28s / %-26s = %6.2f\n", a, b, ra / rb);
+void print_ratio(const char* a, const Rate& ra, const char* b, const Rate& rb) {
+  if (ra.cpu > 0 && rb.cpu > 0)
+    std::printf("  %-28s / %-27s  %6.2f (CPU time)  %6.2f (wall clock)\n", a, b, ra.cpu / rb.cpu,
+                ra.wall / rb.wall);
 }
 
 }  // namespace
