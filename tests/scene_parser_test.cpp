@@ -413,6 +413,12 @@ TEST(SceneParser, PrimitivesAndTheirFields) {
   EXPECT_EQ(s.objects[6].normals.mode, NormalsMode::analytic);
 }
 
+TEST(SceneParser, GivenNormalsOfAPrimitiveAreItsOwn) {
+  // core/shade_geometry.h: "given" on a primitive means the tessellation's analytic normals.
+  const Scene s = parse_ok(with_object(R"("primitive":{"type":"box"},"normals":{"mode":"given"})"));
+  EXPECT_EQ(s.objects[0].normals.mode, NormalsMode::given);
+}
+
 TEST(SceneParser, FileGeometryIsStoredAsGiven) {
   const Scene s = parse_ok(R"({"objects":[{"file":{"format":"obj","data":"v 0 0 0\nf 1 1 1\n"}},
                                           {"file":{"format":"glb","part":"bunny"}}]})");
