@@ -3,6 +3,7 @@
 #include <simdjson.h>
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 #include <new>
 
@@ -63,14 +64,15 @@ Scene read_scene(const JsonValue& root, const Limits& limits) {
 
 // Each thread keeps its parser, and with it the buffers of the largest body it has parsed (a
 // padded copy of the body, the string buffer, the tape): fresh buffers must be page-faulted in,
-// which costs more than the parse itself (measured: 260 ms of 270 ms for a fresh parser on a
-// 48 MB base64 body here, 11 ms warm). Bodies above kRetainBytes get a parser of their own that
-// is freed after, so what a thread keeps stays bounded.
-constexpr size_t kRetainBytes = size_t{64} << 20;
+// which costs more than the parse itself (measured on the development VM: 260 ms of 270 ms for a
+// fresh parser on a 48 MB base64 body, 11 ms warm; 1.2 s cold against 95 ms warm for 71 MB of
+// JSON arrays). Bodies above the retention limit get a parser of their own that is freed after,
+// so what a thread keeps stays bounded (about 2x the body for base64 meshes, 4x for JSON arrays).
+std::atomic<size_t> g_retain_bytes{size_t{64} << 20};
 thread_local std::unique_ptr<simdjson::dom::parser> t_parser;
 
 simdjson::dom::parser& parser_for(size_t size, std::unique_ptr<simdjson::dom::parser>& one_off) {
-  if (size > kRetainBytes) {
+  if (size > g_retain_bytes.load(std::memory_order_relaxed)) {
     one_off = std::make_unique<simdjson::dom::parser>();
     return *one_off;
   }
@@ -82,6 +84,10 @@ simdjson::dom::parser& parser_for(size_t size, std::unique_ptr<simdjson::dom::pa
 
 void release_parser_buffers() {
   t_parser.reset();
+}
+
+void set_parser_buffer_retention(size_t max_body_bytes) {
+  g_retain_bytes.store(max_body_bytes, std::memory_order_relaxed);
 }
 
 std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits) {

@@ -1,6 +1,7 @@
 // Request body -> core Scene: parsing (simdjson), validation and every default of API.md.
 #pragma once
 
+#include <cstddef>
 #include <string_view>
 #include <variant>
 
@@ -16,10 +17,17 @@ namespace lightcast::api {
 // (well-formed but wrong), with the JSON Pointer of the offending field. Never throws, whatever
 // the bytes. Costs one copy of the body (simdjson needs padding after it).
 //
-// Each calling thread keeps its JSON parser's buffers between calls (sized by the largest body
-// up to 64 MB it has parsed, roughly 2-10x that body in memory), because faulting fresh buffers
-// in costs more than parsing; larger bodies use buffers freed on return.
+// A number that does not fit a double or a 64-bit integer (1e400) is a 422 at its path, even if
+// the JSON is also malformed after it.
+//
+// Each calling thread keeps its JSON parser's buffers between calls, sized by the largest body
+// it has parsed up to the retention limit (resident: about 2x that body for base64 meshes, 4x
+// for JSON arrays of numbers), because faulting fresh buffers in costs more than parsing; bodies
+// over the limit use buffers that are freed on return.
 std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits);
+
+// Largest body whose parser buffers a thread keeps (default 64 MB; 0: never keep). Process-wide.
+void set_parser_buffer_retention(size_t max_body_bytes);
 
 // Frees the calling thread's parser buffers (e.g. a worker going idle after a huge request).
 void release_parser_buffers();

@@ -105,9 +105,15 @@ void BM_ParseScene_Base64(benchmark::State& state) {
 void BM_ParseScene_Base64_Cold(benchmark::State& state) {
   parse(state, base64_body(), true);
 }
-// 71 MB: over the 64 MB a thread keeps, so always cold.
+// 71 MB: over the 64 MB a thread keeps by default, so cold; and warm with the retention raised.
 void BM_ParseScene_JsonArrays(benchmark::State& state) {
   parse(state, json_body(), false);
+}
+void BM_ParseScene_JsonArrays_Retained(benchmark::State& state) {
+  lightcast::api::set_parser_buffer_retention(size_t{128} << 20);
+  parse(state, json_body(), false);
+  lightcast::api::set_parser_buffer_retention(size_t{64} << 20);
+  lightcast::api::release_parser_buffers();
 }
 
 void BM_Nlohmann_JsonArrays(benchmark::State& state) {
@@ -156,6 +162,7 @@ void BM_Base64Encode_12MB(benchmark::State& state) {
 BENCHMARK(BM_ParseScene_Base64)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ParseScene_Base64_Cold)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ParseScene_JsonArrays)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ParseScene_JsonArrays_Retained)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Nlohmann_JsonArrays)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Base64Decode_16MB)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Base64Encode_12MB)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -905,6 +905,17 @@ TEST(SceneParser, RandomMutationsNeverCrash) {
   EXPECT_GT(errors, 2000);  // most mutations break something; the point is that none crashed
 }
 
+TEST(SceneParser, BufferRetentionDoesNotChangeResults) {
+  const std::string body = with_object(kTriangle);
+  set_parser_buffer_retention(0);  // every parse with fresh buffers
+  EXPECT_EQ(std::get<Mesh>(parse_ok(body).objects[0].geometry).positions.size(), 9u);
+  expect_error({image(R"("width":0)"), 422, "/image/width"});
+  set_parser_buffer_retention(size_t{64} << 20);
+  release_parser_buffers();
+  EXPECT_EQ(std::get<Mesh>(parse_ok(body).objects[0].geometry).positions.size(), 9u);
+  EXPECT_EQ(std::get<Mesh>(parse_ok(body).objects[0].geometry).positions.size(), 9u);
+}
+
 TEST(ErrorJson, Shape) {
   const auto j = nlohmann::json::parse(
       error_json(ApiError{422, "invalid_scene", "bad \"x\"", "/lights/2/spot_cutoff"}));
