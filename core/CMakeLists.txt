@@ -4,8 +4,7 @@ add_library(lightcast_core STATIC ${LIGHTCAST_CORE_SOURCES})
 target_include_directories(lightcast_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lightcast_core PUBLIC glm::glm TBB::tbb embree PRIVATE muparser::muparser)
 target_compile_definitions(lightcast_core PUBLIC GLM_ENABLE_EXPERIMENTAL)
-# The batched lighting kernel is auto-vectorised and compiled once per ISA (target_clones);
-# -ffast-math (all of it: glibc declares its libmvec vector powf only under __FAST_MATH__) lets
-# GCC call the vector powf. Inputs are validated finite; zero lengths are handled by selects.
+# The batched lighting kernel is written in 16-lane GCC vectors and compiled once per ISA
+# (target_clones in lighting_batch.cpp).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/lighting_batch.cpp PROPERTIES
-  COMPILE_OPTIONS "-O3;-ffast-math;-fopenmp-simd")
+  COMPILE_OPTIONS "-O3")
