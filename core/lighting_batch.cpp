@@ -5,10 +5,10 @@
 // and the zero-length cases are handled by selects, not by inf/NaN.
 #include "core/lighting_batch.h"
 
-#include "core/simd_math.h"
-
 #include <cfloat>
 #include <cmath>
+
+#include "core/simd_math.h"
 
 namespace lightcast {
 namespace {
@@ -77,7 +77,8 @@ __attribute__((always_inline)) inline void light_pass(const EyeLight& light, flo
       base = (nx * hx + ny * hy + nz * hz) * inv;
     }
     const auto lit = n_dot_l > 0.0f;  // f_i: no highlight on the unlit side
-    const vf specular = simd::select(lit, simd::pow01(simd::max0(base), shininess), simd::splat(0.0f));
+    const vf specular =
+        simd::select(lit, simd::pow01(simd::max0(base), shininess), simd::splat(0.0f));
     const vf diffuse = simd::max0(n_dot_l);
 
     const vf k = att * spot;

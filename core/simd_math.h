@@ -20,12 +20,20 @@ typedef uint32_t vu __attribute__((vector_size(64)));
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-[[gnu::always_inline]] inline void store(float* p, vf v) { std::memcpy(p, &v, sizeof v); }
-[[gnu::always_inline]] inline vf splat(float x) { return vf{} + x; }
+[[gnu::always_inline]] inline void store(float* p, vf v) {
+  std::memcpy(p, &v, sizeof v);
+}
+[[gnu::always_inline]] inline vf splat(float x) {
+  return vf{} + x;
+}
 
 // Comparisons give lane masks (-1 / 0); select picks a where the mask is set.
-[[gnu::always_inline]] inline vf select(vi mask, vf a, vf b) { return mask ? a : b; }
-[[gnu::always_inline]] inline vf max0(vf a) { return select(a > 0.0f, a, splat(0.0f)); }
+[[gnu::always_inline]] inline vf select(vi mask, vf a, vf b) {
+  return mask ? a : b;
+}
+[[gnu::always_inline]] inline vf max0(vf a) {
+  return select(a > 0.0f, a, splat(0.0f));
+}
 
 // 1/sqrt(x) for x >= 0, to float precision: the bit-trick estimate (3.4% error) refined by three
 // Newton steps (1.8e-3, 4.7e-6, then float rounding). For x = 0 the result is a large finite
@@ -49,7 +57,8 @@ typedef uint32_t vu __attribute__((vector_size(64)));
   const vf t = (m - 1.0f) / (m + 1.0f);
   const vf t2 = t * t;
   const vf series =
-      t * (2.0f + t2 * (2.0f / 3.0f + t2 * (2.0f / 5.0f + t2 * (2.0f / 7.0f + t2 * (2.0f / 9.0f)))));
+      t *
+      (2.0f + t2 * (2.0f / 3.0f + t2 * (2.0f / 5.0f + t2 * (2.0f / 7.0f + t2 * (2.0f / 9.0f)))));
   return __builtin_convertvector(e, vf) + series * 1.44269504f;
 }
 
@@ -60,12 +69,11 @@ typedef uint32_t vu __attribute__((vector_size(64)));
   const vf f = yc - __builtin_convertvector(i, vf);     // [-0.5, 0.5]
   // Cephes exp2f: 2^f on [-0.5, 0.5], relative error 1.7e-7.
   const vf p =
-      1.0f +
-      f * (6.931472028550421e-1f +
-           f * (2.402264791363012e-1f +
-                f * (5.550332471162809e-2f +
-                     f * (9.618437357674640e-3f +
-                          f * (1.339887440266574e-3f + f * 1.535336188319500e-4f)))));
+      1.0f + f * (6.931472028550421e-1f +
+                  f * (2.402264791363012e-1f +
+                       f * (5.550332471162809e-2f +
+                            f * (9.618437357674640e-3f +
+                                 f * (1.339887440266574e-3f + f * 1.535336188319500e-4f)))));
   return p * (vf)((i + 127) << 23);
 }
 

@@ -10,6 +10,7 @@
 #include "core/lighting.h"
 #include "core/lighting_batch.h"
 #include "core/normal_matrix.h"
+#include "core/prefault.h"
 #include "core/shade_geometry.h"
 
 namespace lightcast {
@@ -52,40 +53,83 @@ Color vertex_color_of(const ShadedMesh& mesh, size_t i) {
   return Color(c[0], c[1], c[2], c[3]);
 }
 
-// Lights one side (front: sign +1, back: sign -1 with the back material) of every vertex.
-void light_side(const LightingContext& ctx, const Material& material, ColorMaterial color_material,
-                const ShadedMesh& mesh, const EyeSpaceVertices& eye, float sign,
-                std::vector<float>& out) {
-  const size_t n = mesh.vertex_count();
-  out.resize(4 * n);
+// Puts the material back into a block's light sums and writes RGBA.
+void combine_block(const LightModel& model, const Material& material, ColorMaterial color_material,
+                   const ShadedMesh& mesh, size_t first, size_t count, const LightSumsBlock& sums,
+                   float* out) {
   const bool per_vertex_material = color_material != ColorMaterial::none;
+  for (size_t j = 0; j < count; ++j) {
+    const LightSums s{{sums.ar[j], sums.ag[j], sums.ab[j]},
+                      {sums.dr[j], sums.dg[j], sums.db[j]},
+                      {sums.sr[j], sums.sg[j], sums.sb[j]}};
+    const Color c = per_vertex_material
+                        ? combine(model,
+                                  apply_color_material(material, color_material,
+                                                       vertex_color_of(mesh, first + j)),
+                                  s)
+                        : combine(model, material, s);
+    float* o = out + 4 * j;
+    o[0] = c.r, o[1] = c.g, o[2] = c.b, o[3] = c.a;
+  }
+}
+
+// One pass over the mesh in blocks: carry each block to eye space (kept on the stack, structure
+// of arrays, and written out once as the answer's eye-space positions and normals), light it
+// front (and back), combine. No mesh-sized temporaries.
+void light_object(const LightingContext& ctx, const Object& object, const glm::mat4& model_view,
+                  ObjectVertexColors& out) {
+  const ShadedMesh& mesh = out.mesh;
+  const size_t n = mesh.vertex_count();
+  const bool two_side = ctx.model.two_side;
+  // Written in full below: faulted in up front (one system call instead of a fault per page).
+  reserve_prefaulted(out.eye_positions, 3 * n + 1);
+  reserve_prefaulted(out.eye_normals, 3 * n);
+  reserve_prefaulted(out.colors, 4 * n);
+  out.eye_positions.resize(3 * n + 1);
+  out.eye_normals.resize(3 * n);
+  out.colors.resize(4 * n);
+  if (two_side) {
+    reserve_prefaulted(out.back_colors, 4 * n);
+    out.back_colors.resize(4 * n);
+  }
+  const glm::mat3 nm = normal_matrix(model_view);
+  const bool affine = model_view[0][3] == 0.0f && model_view[1][3] == 0.0f &&
+                      model_view[2][3] == 0.0f && model_view[3][3] == 1.0f;
   const size_t blocks = (n + kLightBlock - 1) / kLightBlock;
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, blocks, 16), [&](const tbb::blocked_range<size_t>& r) {
+        alignas(64) float px[kLightBlock], py[kLightBlock], pz[kLightBlock], nx[kLightBlock],
+            ny[kLightBlock], nz[kLightBlock];
         LightSumsBlock sums;
         for (size_t blk = r.begin(); blk != r.end(); ++blk) {
           const size_t first = blk * kLightBlock;
           const size_t count = std::min(kLightBlock, n - first);
-          const VertexBlock vb{eye.px.data() + first,
-                               eye.py.data() + first,
-                               eye.pz.data() + first,
-                               eye.nx.data() + first,
-                               eye.ny.data() + first,
-                               eye.nz.data() + first,
-                               count};
-          light_sums_block(ctx, material.shininess, vb, sign, sums);
           for (size_t j = 0; j < count; ++j) {
-            const LightSums s{{sums.ar[j], sums.ag[j], sums.ab[j]},
-                              {sums.dr[j], sums.dg[j], sums.db[j]},
-                              {sums.sr[j], sums.sg[j], sums.sb[j]}};
-            const Color c = per_vertex_material
-                                ? combine(ctx.model,
-                                          apply_color_material(material, color_material,
-                                                               vertex_color_of(mesh, first + j)),
-                                          s)
-                                : combine(ctx.model, material, s);
-            float* o = &out[4 * (first + j)];
-            o[0] = c.r, o[1] = c.g, o[2] = c.b, o[3] = c.a;
+            const float* p = &mesh.positions[3 * (first + j)];
+            glm::vec4 e = model_view * glm::vec4(p[0], p[1], p[2], 1.0f);
+            // A projective ModelView: eye coordinates are the homogeneous point's affine position.
+            if (!affine && e.w != 0.0f) e /= e.w;
+            const float* q = &mesh.normals[3 * (first + j)];
+            glm::vec3 m = nm * glm::vec3(q[0], q[1], q[2]);
+            const float len2 = glm::dot(m, m);
+            m = len2 > 0.0f ? m / std::sqrt(len2)
+                            : glm::vec3(0.0f);  // GL_NORMALIZE; zero stays zero
+            px[j] = e.x, py[j] = e.y, pz[j] = e.z, nx[j] = m.x, ny[j] = m.y, nz[j] = m.z;
+            float* ep = &out.eye_positions[3 * (first + j)];
+            ep[0] = e.x, ep[1] = e.y, ep[2] = e.z;
+            float* en = &out.eye_normals[3 * (first + j)];
+            en[0] = m.x, en[1] = m.y, en[2] = m.z;
+          }
+          for (size_t j = count; j < padded_to_lanes(count); ++j)
+            px[j] = py[j] = pz[j] = nx[j] = ny[j] = nz[j] = 0.0f;
+          const VertexBlock vb{px, py, pz, nx, ny, nz, count};
+          light_sums_block(ctx, object.material.shininess, vb, 1.0f, sums);
+          combine_block(ctx.model, object.material, object.color_material, mesh, first, count, sums,
+                        &out.colors[4 * first]);
+          if (two_side) {
+            light_sums_block(ctx, object.back_material.shininess, vb, -1.0f, sums);
+            combine_block(ctx.model, object.back_material, object.color_material, mesh, first,
+                          count, sums, &out.back_colors[4 * first]);
           }
         }
       });
@@ -109,23 +153,7 @@ std::vector<ObjectVertexColors> shade_vertices(const Scene& scene) {
       throw SceneError(e.what(), "/objects/" + std::to_string(index) +
                                      (e.field().empty() ? "" : "/" + e.field()));
     }
-    const EyeSpaceVertices eye = to_eye_space(out.mesh, view * object.model);
-    light_side(ctx, object.material, object.color_material, out.mesh, eye, 1.0f, out.colors);
-    if (scene.lighting.two_side) {
-      light_side(ctx, object.back_material, object.color_material, out.mesh, eye, -1.0f,
-                 out.back_colors);
-    }
-    const size_t n = out.mesh.vertex_count();
-    out.eye_normals.resize(3 * n);
-    out.eye_positions.resize(3 * n + 1);
-    for (size_t i = 0; i < n; ++i) {
-      out.eye_positions[3 * i] = eye.px[i];
-      out.eye_positions[3 * i + 1] = eye.py[i];
-      out.eye_positions[3 * i + 2] = eye.pz[i];
-      out.eye_normals[3 * i] = eye.nx[i];
-      out.eye_normals[3 * i + 1] = eye.ny[i];
-      out.eye_normals[3 * i + 2] = eye.nz[i];
-    }
+    light_object(ctx, object, view * object.model, out);
     result.push_back(std::move(out));
   }
   return result;

@@ -1,9 +1,9 @@
 // The vector math of the lighting kernel against double-precision libm, lane by lane.
 #include "core/simd_math.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace lightcast::simd {
 namespace {
