@@ -1,12 +1,18 @@
-// lightcast: the command line. `lightcast vertex-colors scene.json [-o out.json]`.
+// lightcast: the command line. `lightcast vertex-colors scene.json [-o out.json]`,
+// `lightcast render scene.json -o out.png`.
 // Same code path as the server: api parses, core shades, api encodes.
+#include <tbb/task_arena.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <variant>
 
+#include "api/image_encoder.h"
 #include "api/requests.h"
 #include "cli/output_file.h"
 #include "core/limits.h"
@@ -19,6 +25,13 @@ constexpr const char* kUsage =
     "commands:\n"
     "  vertex-colors SCENE.json [-o OUT.json]   light every vertex; the per-vertex colours answer\n"
     "                                           of API.md (stdout without -o)\n"
+    "  render SCENE.json -o OUT.png             render the image; the format is output.format,\n"
+    "                                           else the extension (.png .jpg .tif .exr)\n"
+    "\n"
+    "options:\n"
+    "  -o, --output FILE                        where the answer goes\n"
+    "  --threads N                              worker threads (default: all cores)\n"
+    "  --stats                                  print where the time went (render) on stderr\n"
     "  --help                                   this text\n"
     "  --version                                the version\n"
     "\n"
@@ -59,15 +72,27 @@ int main(int argc, char** argv) {
     std::cout << "lightcast " << LIGHTCAST_VERSION << "\n";
     return 0;
   }
-  if (command != "vertex-colors") {
+  if (command != "vertex-colors" && command != "render") {
     std::cerr << "lightcast: unknown command '" << command << "'\n" << kUsage;
     return 2;
   }
   std::string input, output;
+  int threads = 0;
+  bool print_stats = false;
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
     if ((arg == "-o" || arg == "--output") && i + 1 < argc) {
       output = argv[++i];
+    } else if (arg == "--threads" && i + 1 < argc) {
+      char* end = nullptr;
+      const long n = std::strtol(argv[++i], &end, 10);
+      if (!end || *end || n < 1 || n > 1024) {
+        std::cerr << "lightcast: --threads needs a number from 1 to 1024\n";
+        return 2;
+      }
+      threads = static_cast<int>(n);
+    } else if (arg == "--stats") {
+      print_stats = true;
     } else if (input.empty() && (arg == "-" || arg.empty() || arg[0] != '-')) {
       input = arg;
     } else {
@@ -76,21 +101,41 @@ int main(int argc, char** argv) {
     }
   }
   if (input.empty()) {
-    std::cerr << "lightcast: vertex-colors needs a scene file\n" << kUsage;
+    std::cerr << "lightcast: " << command << " needs a scene file\n" << kUsage;
     return 2;
+  }
+  std::optional<lightcast::ImageFormat> extension_format;
+  if (command == "render") {
+    if (output.empty()) {
+      std::cerr << "lightcast: render needs -o OUT (an image file)\n";
+      return 2;
+    }
+    extension_format = lightcast::api::format_from_extension(output);
   }
   std::string body, error;
   if (!read_input(input, body, error)) {
     std::cerr << "lightcast: " << error << "\n";
     return 1;
   }
-  const lightcast::api::Answer result =
-      lightcast::api::vertex_colors_request(body, lightcast::Limits{});
+  lightcast::RenderStats stats;
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  lightcast::api::Answer result;
+  arena.execute([&] {
+    result = command == "render" ? lightcast::api::render_request(body, lightcast::Limits{},
+                                                                  extension_format, &stats)
+                                 : lightcast::api::vertex_colors_request(body, lightcast::Limits{});
+  });
   if (!result.ok()) {
     const auto& e = result.error;
     std::cerr << "lightcast: " << (e.path.empty() ? "" : e.path + ": ") << e.message << "\n"
               << result.body << "\n";
     return 1;
+  }
+  if (print_stats && command == "render") {
+    std::cerr << "vertex " << stats.vertex_ms << " ms, setup " << stats.setup_ms << " ms, bvh "
+              << stats.build_ms << " ms, trace " << stats.trace_ms << " ms (thread sum), shade "
+              << stats.shade_ms << " ms (thread sum), render total " << stats.total_ms << " ms, "
+              << stats.rays << " rays\n";
   }
   if (output.empty()) {
     std::cout << result.body << "\n";

@@ -50,6 +50,10 @@ RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& o
   RTCScene scene = rtcNewScene(device);
   if (!scene) throw std::runtime_error("cannot create an Embree scene");
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
+  // Robust (watertight) traversal and intersection: without it a ray through the exact shared
+  // edge of two triangles can miss both -- visible as dotted background lines along mesh edges
+  // that run through pixel centres (tests: Render.NoCracksAlongSharedEdges).
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
   for (size_t id = 0; id < objects.size(); ++id) {
     const RenderObject& ro = objects[id];
     const ShadedMesh& mesh = ro.lit->mesh;

@@ -1,11 +1,11 @@
 // The renderer against the lighting equation and against itself (regions, threads).
 #include "core/render.h"
 
-#include <cmath>
-
-#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
+
+#include <cmath>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "core/camera.h"
 #include "core/lighting.h"
@@ -73,6 +73,24 @@ TEST(Render, SphereCentrePixelIsTheEquationAtThatPoint) {
   for (int c = 0; c < 4; ++c) EXPECT_NEAR(p[c], expected[c], 1e-4f) << c;
   // The corners are background.
   EXPECT_EQ(img.pixel(0, 0)[0], 0.1f);
+}
+
+TEST(Render, NoCracksAlongSharedEdges) {
+  // The pole of a 64-segment sphere at the image centre: its 45-degree meridian edges pass through
+  // the exact centres of the diagonal pixels, where a non-watertight intersector misses both
+  // triangles. Silhouette radius: tan(asin(1.2/5)) / tan(20 deg) * 256 = 174 pixels.
+  Scene s = base_scene(512, 512);
+  s.camera.fov_y = 40;
+  s.lights = {Light{}};
+  s.objects = {object_with(Primitive{Sphere{1.2f, 64, 32}})};
+  const Image img = render(s);
+  int holes = 0;
+  for (int y = 0; y < 512; ++y)
+    for (int x = 0; x < 512; ++x)
+      if ((x - 255.5f) * (x - 255.5f) + (y - 255.5f) * (y - 255.5f) < 165.0f * 165.0f &&
+          img.pixel(x, y)[3] == 0.5f)  // the background's alpha
+        ++holes;
+  EXPECT_EQ(holes, 0);
 }
 
 TEST(Render, PhongHasTheHighlightInsideALargeTriangleGouraudAndFlatDoNot) {
