@@ -119,12 +119,55 @@ TEST_F(Cli, MissingFileAndUsage) {
   EXPECT_EQ(run("--help").exit_code, 0);
 }
 
+TEST_F(Cli, RenderWritesAnImageInTheExtensionsFormat) {
+  const fs::path scene = write("scene.json", kTriangle);
+  for (const char* name : {"out.png", "out.jpg", "out.tif", "out.exr"}) {
+    const fs::path out = dir_ / name;
+    const CliRun r = run("render " + scene.string() + " -o " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
+    const std::string bytes = slurp(out);
+    ASSERT_GT(bytes.size(), 8u);
+    const std::string ext = out.extension().string();
+    if (ext == ".png") EXPECT_EQ(bytes.substr(1, 3), "PNG");
+    if (ext == ".jpg") EXPECT_EQ(static_cast<unsigned char>(bytes[0]), 0xFF);
+    if (ext == ".tif") EXPECT_TRUE(bytes.substr(0, 2) == "II" || bytes.substr(0, 2) == "MM");
+    if (ext == ".exr") EXPECT_EQ(static_cast<unsigned char>(bytes[0]), 0x76);  // OpenEXR magic
+  }
+}
+
+TEST_F(Cli, RenderRefusesBadImageSettingsAndWritesNothing) {
+  const struct {
+    const char* image;
+    const char* path;
+  } cases[] = {
+      {R"("image": {"width": 0})", "/image/width"},
+      {R"("image": {"samples": 65})", "/image/samples"},
+      {R"("image": {"width": 10, "height": 10, "region": [0, 0, 11, 5]})", "/image/region"},
+      {R"("output": {"format": "jpeg", "bit_depth": 16})", "/output/bit_depth"},
+      {R"("output": {"format": "bmp"})", "/output/format"},
+  };
+  for (const auto& c : cases) {
+    std::string text = kTriangle;
+    text.insert(1, std::string(c.image) + ",");
+    const fs::path scene = write("scene.json", text);
+    const fs::path out = dir_ / "out.png";
+    const CliRun r = run("render " + scene.string() + " -o " + out.string());
+    EXPECT_EQ(r.exit_code, 1) << c.image;
+    EXPECT_NE(r.err.find(c.path), std::string::npos) << c.image << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.image;
+  }
+}
+
 TEST_F(Cli, ExamplesAreValid) {
   for (const auto& entry : fs::directory_iterator(fs::path(LIGHTCAST_SOURCE_DIR) / "examples")) {
     if (entry.path().extension() != ".json") continue;
     const fs::path out = dir_ / "out.json";
     const CliRun r = run("vertex-colors " + entry.path().string() + " -o " + out.string());
     EXPECT_EQ(r.exit_code, 0) << entry.path() << ": " << r.err;
+    const fs::path png = dir_ / "out.png";
+    const CliRun rr = run("render " + entry.path().string() + " -o " + png.string());
+    EXPECT_EQ(rr.exit_code, 0) << entry.path() << ": " << rr.err;
+    EXPECT_TRUE(fs::exists(png));
   }
 }
 
