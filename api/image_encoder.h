@@ -1,0 +1,41 @@
+// Rendered images to file bytes, in memory: PNG, JPEG, TIFF, OpenEXR.
+//
+// Values are written as computed (no gamma, like the OpenGL framebuffer), integers quantised as
+// round(clamp(v, 0, 1) * (2^bits - 1)); floats (EXR) unclamped. Alpha is unassociated (straight),
+// as the image holds it and as API.md promises, in every format that has alpha:
+//   png   8 or 16 bit RGBA: our own parallel writer (png_writer.h), zlib level 1, filter "up".
+//   jpeg  8 bit RGB, quality 95, 4:4:4 chroma (no subsampling): JPEG has no alpha, so alpha is
+//         dropped (the colour is written as it is, not composited over anything).
+//   tiff  8 or 16 bit RGBA, deflate with the horizontal predictor; ExtraSamples says
+//         "unassociated alpha".
+//   exr   16 (half) or 32 (float) bit RGBA, zip compression. Note that OpenEXR's convention is
+//         associated alpha: an EXR reader that follows it will take our straight colour as
+//         premultiplied where alpha < 1.
+// Everything goes through OpenImageIO's IOVecOutput proxy (all four OIIO 2.4 writers support
+// "ioproxy"; no temporary files). The same image and settings always give the same bytes.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "core/image.h"
+#include "core/scene.h"
+
+namespace lightcast::api {
+
+// nullopt when the format can be written at that bit depth, else a message naming the problem
+// (for validation before rendering): png/tiff 8 or 16, jpeg 8, exr 16 or 32.
+std::optional<std::string> check_output(const OutputSettings& output);
+
+// The file's bytes. Throws std::runtime_error when check_output() rejects the settings, the image
+// is empty or malformed, or an encoder fails.
+std::string encode_image(const Image& image, const OutputSettings& output);
+
+// image/png, image/jpeg, image/tiff, image/x-exr.
+std::string content_type(ImageFormat format);
+
+// By the file name's extension, case-insensitive: .png, .jpg/.jpeg, .tif/.tiff, .exr.
+std::optional<ImageFormat> format_from_extension(std::string_view path);
+
+}  // namespace lightcast::api

@@ -1,0 +1,42 @@
+// A PNG writer that deflates horizontal bands of the image in parallel (the pigz scheme), because
+// one-threaded zlib cannot write a 1920x1080 frame in the 40 ms a render answer may spend on it.
+//
+// The frame is cut into bands of whole scanlines whose size depends only on the image width and
+// bit depth, never on the number of threads, so the bytes are the same on any machine. Each band
+// is filtered and deflated on its own as raw deflate ending in a sync flush (byte-aligned, not
+// final), the last with Z_FINISH; their concatenation behind a zlib header, with the Adler-32 of
+// all the filtered bytes combined from the bands' (adler32_combine), is one valid zlib stream.
+// Each band goes into its own IDAT chunk. A band does not see the previous band's bytes as
+// history; measured on 1080p frames against one stream, that costs < 0.1 % with the default
+// options (Z_RLE looks back one byte only) and up to 0.6 % with LZ77 at level 1.
+#pragma once
+
+#include <string>
+
+#include "core/image.h"
+
+namespace lightcast::api {
+
+// The PNG row filter, one for every row (PNG filter types 0..4 without 3, "average").
+enum class PngFilter { none, sub, up, paeth };
+
+// The defaults are the choice for render answers, by measurement on rendered 1080p frames
+// (bench/image_encode_bench.cpp has all of them): Paeth + Z_RLE gave the smallest files of the
+// fast settings on smooth-shaded frames (5-19 % below Sub + level 1) and the smallest worst case
+// (1.21 MB, against 1.37 MB for Sub + level 1 and 1.50 MB for Sub + Z_RLE), for about 3 ms
+// more than the fastest (Sub + Z_RLE); flat-shaded frames come out 10-20 % smaller still with
+// Sub + Z_RLE, but they are small anyway. Levels above 1 cost 20-30 % more time for 5-8 % less.
+struct PngOptions {
+  int level = 1;  // zlib level 1..9 (Z_RLE ignores it)
+  PngFilter filter = PngFilter::paeth;
+  bool rle = true;  // zlib strategy Z_RLE instead of Z_DEFAULT_STRATEGY
+};
+
+// 8- or 16-bit RGBA (colour type 6), values quantised as round(clamp(v,0,1) * (2^bits - 1)),
+// alpha stored as given (PNG alpha is unassociated). No gAMA/sRGB/text chunks: values are
+// written as computed, like the OpenGL framebuffer, and nothing varies from run to run.
+// Throws std::runtime_error on a malformed image (empty, or rgba of the wrong size), a bit depth
+// other than 8 or 16, or a zlib failure.
+std::string write_png(const Image& image, int bit_depth, const PngOptions& options = {});
+
+}  // namespace lightcast::api
