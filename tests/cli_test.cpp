@@ -158,6 +158,20 @@ TEST_F(Cli, RenderRefusesBadImageSettingsAndWritesNothing) {
   }
 }
 
+TEST_F(Cli, RenderBytesDoNotDependOnThreads) {
+  const fs::path scene = fs::path(LIGHTCAST_SOURCE_DIR) / "examples" / "shading-modes.json";
+  std::string first;
+  for (const char* threads : {"1", "2", "4"}) {
+    const fs::path out = dir_ / (std::string("t") + threads + ".png");
+    ASSERT_EQ(run("render " + scene.string() + " -o " + out.string() + " --threads " + threads)
+                  .exit_code,
+              0);
+    const std::string bytes = slurp(out);
+    if (first.empty()) first = bytes;
+    EXPECT_EQ(bytes, first) << threads << " threads";
+  }
+}
+
 TEST_F(Cli, ExamplesAreValid) {
   for (const auto& entry : fs::directory_iterator(fs::path(LIGHTCAST_SOURCE_DIR) / "examples")) {
     if (entry.path().extension() != ".json") continue;
