@@ -6,7 +6,8 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_path(LIGHTCAST_GL_INCLUDE_DIR GL/gl.h HINTS ${OSMESA_INCLUDE_DIRS} REQUIRED)
 find_path(LIGHTCAST_OSMESA_INCLUDE_DIR GL/osmesa.h HINTS ${OSMESA_INCLUDE_DIRS} REQUIRED)
 
-add_library(lightcast_mesa_reference STATIC mesa_reference.cpp)
+# mesa_image: whole scenes rendered by OSMesa, for the image conformance tests.
+add_library(lightcast_mesa_reference STATIC mesa_reference.cpp mesa_image.cpp)
 target_include_directories(lightcast_mesa_reference PUBLIC ${LIGHTCAST_GL_INCLUDE_DIR}
                            ${LIGHTCAST_OSMESA_INCLUDE_DIR})
 target_link_libraries(lightcast_mesa_reference PUBLIC lightcast_core PRIVATE PkgConfig::OSMESA)
