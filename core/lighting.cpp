@@ -95,18 +95,15 @@ LightSums light_sums(const LightingContext& ctx, float shininess, glm::vec3 p, g
   return sums;
 }
 
-Color combine(const LightModel& model, const Material& m, const LightSums& sums) {
+ColorParts combine_parts(const LightModel& model, const Material& m, const LightSums& sums) {
   const glm::vec3 primary =
       glm::vec3(m.emission) + glm::vec3(m.ambient) * glm::vec3(model.ambient) +
       glm::vec3(m.ambient) * sums.ambient + glm::vec3(m.diffuse) * sums.diffuse;
   const glm::vec3 specular = glm::vec3(m.specular) * sums.specular;
-  glm::vec3 rgb;
-  if (model.separate_specular) {
-    rgb = clamp01(clamp01(primary) + clamp01(specular));
-  } else {
-    rgb = clamp01(primary + specular);
-  }
-  return Color(rgb, std::clamp(m.diffuse.a, 0.0f, 1.0f));
+  const float alpha = std::clamp(m.diffuse.a, 0.0f, 1.0f);
+  // GL_SINGLE_COLOR: the specular terms are part of the primary colour.
+  if (!model.separate_specular) return {Color(clamp01(primary + specular), alpha), glm::vec3(0.0f)};
+  return {Color(clamp01(primary), alpha), clamp01(specular)};
 }
 
 Color light_vertex(const LightingContext& ctx, const Material& m, glm::vec3 p_eye,

@@ -22,11 +22,11 @@ namespace lightcast {
 
 // One light, carried to eye space and reduced to what the equation reads.
 struct EyeLight {
-  glm::vec3 position{0.0f};     // positional: P_i / w in eye space
-  glm::vec3 direction{0.0f};    // directional: unit vector towards the light, eye space
+  glm::vec3 position{0.0f};   // positional: P_i / w in eye space
+  glm::vec3 direction{0.0f};  // directional: unit vector towards the light, eye space
   bool directional = true;
   glm::vec3 spot_direction{0.0f, 0.0f, -1.0f};  // unit, eye space
-  bool spot = false;            // spot_cutoff != 180
+  bool spot = false;                            // spot_cutoff != 180
   float spot_exponent = 0.0f;
   float spot_cos_cutoff = -1.0f;
   Attenuation attenuation;
@@ -53,9 +53,25 @@ struct LightSums {
 // specular), for a material of the given shininess.
 LightSums light_sums(const LightingContext& ctx, float shininess, glm::vec3 p, glm::vec3 n);
 
-// Puts the material back in: primary (+ secondary with separate_specular) colour, each clamped,
-// alpha = diffuse alpha.
-Color combine(const LightModel& model, const Material& m, const LightSums& sums);
+// The two colours of GL's colour sum, each clamped: primary (alpha = diffuse alpha) and secondary
+// (the specular terms with separate_specular; zero otherwise). GL interpolates them separately
+// across a primitive and adds them per fragment (OpenGL 2.1, 3.9), so Gouraud shading needs both.
+struct ColorParts {
+  Color primary;
+  glm::vec3 secondary;
+};
+ColorParts combine_parts(const LightModel& model, const Material& m, const LightSums& sums);
+
+// The colour sum: clamp(primary + secondary).
+inline Color color_sum(const ColorParts& c) {
+  return Color(glm::clamp(glm::vec3(c.primary) + c.secondary, glm::vec3(0.0f), glm::vec3(1.0f)),
+               c.primary.a);
+}
+
+// Puts the material back in: color_sum(combine_parts(...)).
+inline Color combine(const LightModel& model, const Material& m, const LightSums& sums) {
+  return color_sum(combine_parts(model, m, sums));
+}
 
 // The lit colour of one vertex: combine(light_sums(...)). n need not be unit; it is normalized
 // (GL_NORMALIZE). For the back colour of two-sided lighting pass the back material and -n.

@@ -2,13 +2,13 @@
 // tiles in parallel: camera rays in packets, and each hit shaded flat, Gouraud or Phong.
 #include "core/render.h"
 
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <numeric>
-
-#include <tbb/blocked_range2d.h>
-#include <tbb/parallel_for.h>
 
 #include "core/camera.h"
 #include "core/embree_device.h"
@@ -120,8 +120,8 @@ class Renderer {
   Renderer(const Scene& scene, const std::vector<RenderObject>& objects, RTCScene bvh,
            const LightingContext& ctx)
       : scene_(scene), objects_(objects), bvh_(bvh), ctx_(ctx) {
-    const glm::mat4 projection = projection_matrix(
-        scene.camera, static_cast<float>(scene.image.width) / scene.image.height);
+    const glm::mat4 projection =
+        projection_matrix(scene.camera, static_cast<float>(scene.image.width) / scene.image.height);
     rays_.inverse_projection = glm::inverse(projection);
     rays_.width = static_cast<float>(scene.image.width);
     rays_.height = static_cast<float>(scene.image.height);
@@ -180,7 +180,8 @@ class Renderer {
     const int x0 = tx * kTile, y0 = ty * kTile;
     const int w = std::min(kTile, image.width - x0), h = std::min(kTile, image.height - y0);
     const int samples = static_cast<int>(offsets_.size());
-    buf.hits.assign(static_cast<size_t>(kTile) * kTile * samples, Hit{RTC_INVALID_GEOMETRY_ID, 0, 0, 0});
+    buf.hits.assign(static_cast<size_t>(kTile) * kTile * samples,
+                    Hit{RTC_INVALID_GEOMETRY_ID, 0, 0, 0});
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -252,7 +253,14 @@ class Renderer {
           alpha += c.a;
         }
         float* out = image.pixel(x0 + lx, y0 + ly);
-        const glm::vec3 rgb = alpha > 0.0f ? premultiplied / alpha : glm::vec3(0.0f);
+        // Unassociated colour: the alpha-weighted mean; where every sample has alpha 0 the colour
+        // still counts (a transparent background keeps its RGB): the plain mean.
+        glm::vec3 rgb = premultiplied / alpha;
+        if (!(alpha > 0.0f)) {
+          rgb = glm::vec3(0.0f);
+          for (int s = 0; s < samples; ++s) rgb += glm::vec3(buf.colors[base + s]);
+          rgb *= inv;
+        }
         out[0] = rgb.r, out[1] = rgb.g, out[2] = rgb.b, out[3] = alpha * inv;
       }
   }
@@ -267,7 +275,8 @@ class Renderer {
     glm::vec3 bary(1.0f - hit.u - hit.v, hit.u, hit.v);
     if (ro.interpolation == Interpolation::screen && ro.shading != Shading::flat) {
       const float wx = image_x + off.x, wy = scene_.image.height - image_y - 1 + (1.0f - off.y);
-      const glm::vec2 q(2.0f * wx / scene_.image.width - 1.0f, 2.0f * wy / scene_.image.height - 1.0f);
+      const glm::vec2 q(2.0f * wx / scene_.image.width - 1.0f,
+                        2.0f * wy / scene_.image.height - 1.0f);
       bary = screen_barycentrics(ro, v, q, bary);
     }
     const std::vector<float>& colors = back ? lit.back_colors : lit.colors;
@@ -281,8 +290,17 @@ class Renderer {
         }
         break;
       case Shading::gouraud:
-        buf.colors[slot] =
-            lerp3(color_at(colors, v[0]), color_at(colors, v[1]), color_at(colors, v[2]), bary);
+        if (scene_.lighting.separate_specular) {
+          // GL's colour sum happens per fragment: the two colours are interpolated apart.
+          const auto& pri = back ? lit.back_primary : lit.primary;
+          const auto& sec = back ? lit.back_secondary : lit.secondary;
+          buf.colors[slot] =
+              color_sum({lerp3(color_at(pri, v[0]), color_at(pri, v[1]), color_at(pri, v[2]), bary),
+                         lerp3(vec3_at(sec, v[0]), vec3_at(sec, v[1]), vec3_at(sec, v[2]), bary)});
+        } else {
+          buf.colors[slot] =
+              lerp3(color_at(colors, v[0]), color_at(colors, v[1]), color_at(colors, v[2]), bary);
+        }
         break;
       case Shading::phong: {
         PhongSample ps;
@@ -296,9 +314,9 @@ class Renderer {
         n = len2 > 0.0f ? n / std::sqrt(len2) : glm::vec3(0.0f);
         ps.n = n;  // the back side's -n is applied by the batch (normal_sign)
         const auto& mc = lit.mesh.colors;
-        ps.vertex_color = mc.empty() ? Color(1.0f)
-                                     : lerp3(color_at(mc, v[0]), color_at(mc, v[1]),
-                                             color_at(mc, v[2]), bary);
+        ps.vertex_color =
+            mc.empty() ? Color(1.0f)
+                       : lerp3(color_at(mc, v[0]), color_at(mc, v[1]), color_at(mc, v[2]), bary);
         buf.phong.push_back(ps);
         break;
       }
@@ -341,11 +359,11 @@ class Renderer {
                            {sums.dr[j], sums.dg[j], sums.db[j]},
                            {sums.sr[j], sums.sg[j], sums.sb[j]}};
         buf.colors[s.slot] =
-            tracked ? combine(ctx_.model,
-                              apply_color_material(material, ro.object->color_material,
-                                                   s.vertex_color),
-                              ls)
-                    : combine(ctx_.model, material, ls);
+            tracked
+                ? combine(ctx_.model,
+                          apply_color_material(material, ro.object->color_material, s.vertex_color),
+                          ls)
+                : combine(ctx_.model, material, ls);
       }
       i += count;
     }

@@ -53,23 +53,38 @@ Color vertex_color_of(const ShadedMesh& mesh, size_t i) {
   return Color(c[0], c[1], c[2], c[3]);
 }
 
-// Puts the material back into a block's light sums and writes RGBA.
+// Where one side's colours go: the colour sum, and (separate specular) its two parts.
+struct SideOutput {
+  float* colors;     // RGBA
+  float* primary;    // RGBA, or null
+  float* secondary;  // RGB, or null
+};
+
+// Puts the material back into a block's light sums and writes the block's colours.
 void combine_block(const LightModel& model, const Material& material, ColorMaterial color_material,
                    const ShadedMesh& mesh, size_t first, size_t count, const LightSumsBlock& sums,
-                   float* out) {
+                   SideOutput out) {
   const bool per_vertex_material = color_material != ColorMaterial::none;
   for (size_t j = 0; j < count; ++j) {
     const LightSums s{{sums.ar[j], sums.ag[j], sums.ab[j]},
                       {sums.dr[j], sums.dg[j], sums.db[j]},
                       {sums.sr[j], sums.sg[j], sums.sb[j]}};
-    const Color c = per_vertex_material
-                        ? combine(model,
-                                  apply_color_material(material, color_material,
-                                                       vertex_color_of(mesh, first + j)),
-                                  s)
-                        : combine(model, material, s);
-    float* o = out + 4 * j;
+    const ColorParts parts =
+        per_vertex_material ? combine_parts(model,
+                                            apply_color_material(material, color_material,
+                                                                 vertex_color_of(mesh, first + j)),
+                                            s)
+                            : combine_parts(model, material, s);
+    const Color c = color_sum(parts);
+    float* o = out.colors + 4 * j;
     o[0] = c.r, o[1] = c.g, o[2] = c.b, o[3] = c.a;
+    if (out.primary) {
+      float* p = out.primary + 4 * j;
+      p[0] = parts.primary.r, p[1] = parts.primary.g, p[2] = parts.primary.b,
+      p[3] = parts.primary.a;
+      float* q = out.secondary + 3 * j;
+      q[0] = parts.secondary.r, q[1] = parts.secondary.g, q[2] = parts.secondary.b;
+    }
   }
 }
 
@@ -92,6 +107,17 @@ void light_object(const LightingContext& ctx, const Object& object, const glm::m
     reserve_prefaulted(out.back_colors, 4 * n);
     out.back_colors.resize(4 * n);
   }
+  const bool parts = ctx.model.separate_specular;
+  if (parts) {
+    out.primary.resize(4 * n);
+    out.secondary.resize(3 * n);
+    if (two_side) out.back_primary.resize(4 * n), out.back_secondary.resize(3 * n);
+  }
+  const auto side = [&](std::vector<float>& colors, std::vector<float>& primary,
+                        std::vector<float>& secondary, size_t first) {
+    return SideOutput{&colors[4 * first], parts ? &primary[4 * first] : nullptr,
+                      parts ? &secondary[3 * first] : nullptr};
+  };
   const glm::mat3 nm = normal_matrix(model_view);
   const bool affine = model_view[0][3] == 0.0f && model_view[1][3] == 0.0f &&
                       model_view[2][3] == 0.0f && model_view[3][3] == 1.0f;
@@ -125,11 +151,12 @@ void light_object(const LightingContext& ctx, const Object& object, const glm::m
           const VertexBlock vb{px, py, pz, nx, ny, nz, count};
           light_sums_block(ctx, object.material.shininess, vb, 1.0f, sums);
           combine_block(ctx.model, object.material, object.color_material, mesh, first, count, sums,
-                        &out.colors[4 * first]);
+                        side(out.colors, out.primary, out.secondary, first));
           if (two_side) {
             light_sums_block(ctx, object.back_material.shininess, vb, -1.0f, sums);
             combine_block(ctx.model, object.back_material, object.color_material, mesh, first,
-                          count, sums, &out.back_colors[4 * first]);
+                          count, sums,
+                          side(out.back_colors, out.back_primary, out.back_secondary, first));
           }
         }
       });

@@ -11,12 +11,15 @@ namespace lightcast {
 
 struct ObjectVertexColors {
   std::string name;
-  ShadedMesh mesh;                 // object-space geometry that was lit
+  ShadedMesh mesh;                   // object-space geometry that was lit
   std::vector<float> eye_positions;  // xyz per vertex, eye space, plus one float of padding
                                      // (Embree reads 16 bytes at the last vertex)
   std::vector<float> eye_normals;    // xyz per vertex, unit, eye space
-  std::vector<float> colors;       // RGBA per vertex, clamped
-  std::vector<float> back_colors;  // RGBA per vertex, only with two_side
+  std::vector<float> colors;         // RGBA per vertex, clamped
+  std::vector<float> back_colors;    // RGBA per vertex, only with two_side
+  // With separate_specular only: GL's two colours before their sum (lighting.h ColorParts),
+  // which Gouraud shading interpolates apart. primary RGBA, secondary RGB per vertex.
+  std::vector<float> primary, secondary, back_primary, back_secondary;
 };
 
 // Lights every vertex of every object. Throws SceneError for geometry that cannot be built.

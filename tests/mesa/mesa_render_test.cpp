@@ -10,17 +10,11 @@
 // lighting equation is discontinuous (a spot cone boundary, n.L ~ 0: see random_scene.h) are left
 // out too: there a float rounding flips a whole vertex colour.
 //
-// KNOWN LIGHTCAST BUG (reported to the lead; pinned by
-// MesaRender.DISABLED_GouraudSeparateSpecularSumsPerFragment below): with separate specular,
-// lightcast's Gouraud interpolates each vertex's final colour clamp(clamp(primary) +
-// clamp(secondary)), while GL interpolates the primary and the secondary colour separately and
-// adds them per fragment (the Color Sum stage, GL 2.1 section 3.9): where a vertex's sum exceeds
-// 1, lightcast's triangle comes out darker than GL's. Until it is fixed,
-// kLeaveOutSaturatedColourSums keeps the triangles where that can happen (Gouraud, separate
-// specular, a vertex whose primary + secondary exceeds 1 as Mesa computes them) out of the other
-// comparisons, and counts them. Once fixed: set it to false and enable the DISABLED_ test.
-// A second one, colours of alpha 0 written as (0,0,0,0), is pinned by
-// MesaRender.DISABLED_ZeroAlphaKeepsItsColour; the scenes here keep alphas above 0.1.
+// Gouraud with separate specular interpolates GL's primary and secondary colours apart and sums
+// them per sample, as GL's Color Sum stage does (GL 2.1 section 3.9):
+// MesaRender.GouraudSeparateSpecularSumsPerFragment pins it (lightcast once interpolated the
+// summed vertex colours, up to 26/255 darker). Colours of alpha 0 keep their RGB:
+// MesaRender.ZeroAlphaKeepsItsColour.
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
@@ -47,7 +41,7 @@ constexpr int kTolerance = 2;               // per channel, in 1/255
 // The interior must be a meaningful part of what GL drew, or the test would compare nothing.
 constexpr double kMinInteriorShare = 0.30;
 constexpr size_t kMinCompared = 1000;                // pixels, after the triangles left out
-constexpr bool kLeaveOutSaturatedColourSums = true;  // see the KNOWN LIGHTCAST BUG above
+constexpr bool kLeaveOutSaturatedColourSums = false;  // the bug it worked around is fixed
 
 int quantise(float v) {
   return static_cast<int>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
@@ -136,7 +130,7 @@ std::vector<bool> singular_triangles(const Scene& scene, size_t& count) {
   return out;
 }
 
-// Per triangle id, whether lightcast's per-vertex colour sum can show (the KNOWN LIGHTCAST BUG):
+// Per triangle id, whether a per-vertex colour sum could show (the separate-specular bug, fixed):
 // a Gouraud object under separate specular with a vertex whose primary + secondary colour, as
 // Mesa's vertex stage computes them, exceeds 1 in a channel, on either side.
 std::vector<bool> saturated_sum_triangles(const Scene& scene, size_t& count) {
@@ -231,7 +225,7 @@ std::string rgba_string(const float* p) {
 
 // Compares `ours` with Mesa's image of `scene` over the interior mask. `report` = false only
 // counts (for the checks that lightcast's other modes are visibly NOT what GL draws);
-// `leave_out_saturated` applies the KNOWN LIGHTCAST BUG's exclusion.
+// `leave_out_saturated` leaves out triangles the fixed separate-specular bug affected.
 ImageAgreement compare_with(const Scene& scene, const Image& ours, const std::string& name,
                             bool report = true,
                             bool leave_out_saturated = kLeaveOutSaturatedColourSums) {
@@ -575,7 +569,7 @@ TEST(MesaRender, TwoSidedOpenSurfacesMatchGl) {
     }
 }
 
-// The KNOWN LIGHTCAST BUG (see the top of this file), without the exclusion: Gouraud under
+// The separate-specular case (see the top of this file), without the exclusion: Gouraud under
 // separate specular where vertex colour sums exceed 1. Measured: up to 26/255 here (objects) and
 // 14/255 (open surfaces), always lightcast darker, only in channels where a vertex's sum exceeds 1.
 // Worked through at 160x120, open surfaces, pixel (126, 69) [row 0 = top], triangle 49 (the
@@ -583,9 +577,8 @@ TEST(MesaRender, TwoSidedOpenSurfacesMatchGl) {
 // primary R (0.8585, 0.8355, 0.8526), secondary R (0.0454, 0.0934, 0.2735); GL draws
 // clamp(0.84825 + 0.13992) = 0.98818 (Mesa's pixel: 0.98818), lightcast the interpolation of the
 // clamped sums (0.9039, 0.9289, 1) = 0.94539 (lightcast's pixel: 0.94539), 11/255 apart.
-// DISABLED_ until lightcast sums the two colours per sample; then enable it and set
-// kLeaveOutSaturatedColourSums to false.
-TEST(MesaRender, DISABLED_GouraudSeparateSpecularSumsPerFragment) {
+// (Fixed: lightcast now sums the two colours per sample.)
+TEST(MesaRender, GouraudSeparateSpecularSumsPerFragment) {
   Scene objects = lit_objects_scene();
   set_shading(objects, Shading::gouraud);
   objects.lighting.separate_specular = true;
@@ -601,15 +594,14 @@ TEST(MesaRender, DISABLED_GouraudSeparateSpecularSumsPerFragment) {
   }
 }
 
-// SECOND LIGHTCAST BUG (reported to the lead): a colour of alpha 0 loses its RGB. GL writes the
+// Formerly a lightcast bug, now fixed: a colour of alpha 0 lost its RGB. GL writes the
 // fragment's colour as it is, alpha 0 included (no blending), and the API says the background is
 // written "alpha included" and colours unassociated; lightcast's resolve (core/render.cpp,
 // shade_tile) divides the premultiplied sum by the alpha and writes (0, 0, 0, 0) where the alpha
 // is 0. Measured, 64x48, background (0.1, 0.2, 0.3, 0), a sphere of diffuse alpha 0 under
 // GL_LIGHT0: pixel (0, 0) Mesa (0.1, 0.2, 0.3, 0), lightcast (0, 0, 0, 0); pixel (32, 24) Mesa
-// (0.832213, 0.63416, 0.436107, 0), lightcast (0, 0, 0, 0). DISABLED_ until fixed (the other tests
-// keep the alphas above 0.1, where the division only rounds).
-TEST(MesaRender, DISABLED_ZeroAlphaKeepsItsColour) {
+// (0.832213, 0.63416, 0.436107, 0), lightcast (0, 0, 0, 0).
+TEST(MesaRender, ZeroAlphaKeepsItsColour) {
   Scene s = lit_objects_scene();
   set_shading(s, Shading::gouraud);
   s.image.background.a = 0.0f;
@@ -655,7 +647,7 @@ class Rand {
 Material random_material(Rand& r) {
   Material m;
   m.ambient = r.color(0.0, 1.0);
-  m.diffuse = r.color(0.0, 1.0, 0.1);  // alpha 0: DISABLED_ZeroAlphaKeepsItsColour
+  m.diffuse = r.color(0.0, 1.0, 0.1);  // alpha 0 has its own test: ZeroAlphaKeepsItsColour
   m.specular = r.color(0.0, 1.0);
   m.emission = r.color(0.0, 0.3);
   m.shininess = r.chance(0.15) ? 0.0f : r.uniformf(1.0, r.chance(0.5) ? 10.0 : 128.0);
