@@ -62,7 +62,7 @@ std::string write_with_oiio(const char* plugin, const OIIO::ImageSpec& spec, OII
   if (!out)
     throw std::runtime_error(std::string("no OpenImageIO writer for ") + plugin + ": " +
                              OIIO::geterror());
-  // All four writers support it in OIIO 2.4 (checked by the tests); no temporary-file fallback.
+  // The writers used here all support it in OIIO 2.4 (a test checks); so no temporary files.
   if (!out->supports("ioproxy"))
     throw std::runtime_error(std::string("the OpenImageIO ") + plugin +
                              " writer cannot write to memory");

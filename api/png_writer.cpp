@@ -3,6 +3,10 @@
 #include <tbb/parallel_for.h>
 #include <zlib.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
@@ -24,12 +28,51 @@ void put_u32(std::string& s, uint32_t v) {
   s.append(b, 4);
 }
 
-// One row of samples as PNG stores them: big-endian, 4 channels.
+#if defined(__SSE2__)
+// quantise() on four samples: max(v, 0) gives 0 for NaN (SSE returns the second operand), and
+// round-half-up of p >= 0 is trunc(p) + (p - trunc(p) >= 0.5), the difference being exact:
+// the same integers as quantise()'s double addition, for every float.
+inline __m128i quantise4(__m128 v, __m128 max) {
+  const __m128 c = _mm_min_ps(_mm_max_ps(v, _mm_setzero_ps()), _mm_set1_ps(1.0f));
+  const __m128 p = _mm_mul_ps(c, max);
+  const __m128i t = _mm_cvttps_epi32(p);
+  const __m128 up = _mm_cmpge_ps(_mm_sub_ps(p, _mm_cvtepi32_ps(t)), _mm_set1_ps(0.5f));
+  return _mm_sub_epi32(t, _mm_castps_si128(up));  // the mask is -1 where it rounds up
+}
+#endif
+
+// One row of samples as PNG stores them: big-endian, 4 channels. Explicitly vectorised: the
+// compiler does not vectorise quantise() (the NaN-safe clamp before a conversion), and this
+// was an eighth of the time of a 1080p frame.
 void quantise_row(const float* src, size_t samples, int bit_depth, uint8_t* dst) {
+  size_t i = 0;
   if (bit_depth == 8) {
-    for (size_t i = 0; i < samples; ++i) dst[i] = quantise8(src[i]);
+#if defined(__SSE2__)
+    const __m128 max = _mm_set1_ps(255.0f);
+    for (; i + 16 <= samples; i += 16) {
+      const __m128i a = quantise4(_mm_loadu_ps(src + i), max);
+      const __m128i b = quantise4(_mm_loadu_ps(src + i + 4), max);
+      const __m128i c = quantise4(_mm_loadu_ps(src + i + 8), max);
+      const __m128i d = quantise4(_mm_loadu_ps(src + i + 12), max);
+      const __m128i bytes = _mm_packus_epi16(_mm_packs_epi32(a, b), _mm_packs_epi32(c, d));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + i), bytes);
+    }
+#endif
+    for (; i < samples; ++i) dst[i] = quantise8(src[i]);
   } else {
-    for (size_t i = 0; i < samples; ++i) {
+#if defined(__SSE2__)
+    const __m128 max = _mm_set1_ps(65535.0f);
+    const __m128i bias = _mm_set1_epi32(32768);
+    for (; i + 8 <= samples; i += 8) {
+      // Signed saturating pack of values biased into int16 range, then unbiased and byte-swapped.
+      const __m128i a = _mm_sub_epi32(quantise4(_mm_loadu_ps(src + i), max), bias);
+      const __m128i b = _mm_sub_epi32(quantise4(_mm_loadu_ps(src + i + 4), max), bias);
+      const __m128i u16 = _mm_xor_si128(_mm_packs_epi32(a, b), _mm_set1_epi16(-32768));
+      const __m128i be = _mm_or_si128(_mm_slli_epi16(u16, 8), _mm_srli_epi16(u16, 8));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 2 * i), be);
+    }
+#endif
+    for (; i < samples; ++i) {
       const uint16_t q = quantise16(src[i]);
       dst[2 * i] = static_cast<uint8_t>(q >> 8);
       dst[2 * i + 1] = static_cast<uint8_t>(q);

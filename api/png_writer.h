@@ -20,12 +20,13 @@ namespace lightcast::api {
 // The PNG row filter, one for every row (PNG filter types 0..4 without 3, "average").
 enum class PngFilter { none, sub, up, paeth };
 
-// The defaults are the choice for render answers, by measurement on rendered 1080p frames
-// (bench/image_encode_bench.cpp has all of them): Paeth + Z_RLE gave the smallest files of the
-// fast settings on smooth-shaded frames (5-19 % below Sub + level 1) and the smallest worst case
-// (1.21 MB, against 1.37 MB for Sub + level 1 and 1.50 MB for Sub + Z_RLE), for about 3 ms
-// more than the fastest (Sub + Z_RLE); flat-shaded frames come out 10-20 % smaller still with
-// Sub + Z_RLE, but they are small anyway. Levels above 1 cost 20-30 % more time for 5-8 % less.
+// The defaults are the choice for render answers, by measurement on 1080p frames with two cores
+// (bench/image_encode_bench.cpp): Paeth + Z_RLE made the smallest files of the fast settings on
+// smooth-shaded frames, 6-13 % below Sub + level 1 and up to 19 % below Sub + Z_RLE (worst case,
+// a lit height field filling the frame: 1.21 MB, against 1.37 and 1.50 MB), in 2-5 ms more than
+// those (23, 30 and 34 ms for the whole scene, a close-up and the height field). Flat-shaded
+// frames are small whatever the choice (0.14-0.20 MB, within 5 %). Level 2 costs 20-30 % more
+// time for 6-8 % less. OIIO's own writer takes 45-64 ms at level 1, 270-440 ms by default.
 struct PngOptions {
   int level = 1;  // zlib level 1..9 (Z_RLE ignores it)
   PngFilter filter = PngFilter::paeth;

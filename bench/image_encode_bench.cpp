@@ -6,7 +6,9 @@
 // The frame is what the renderer makes of a typical scene, traced here with the real lighting
 // equation so as not to depend on the renderer: a floor whose normals follow the height field
 // 0.3 sin(2x) cos(2z) (shaded per pixel, colour varying across it) and a glossy red sphere, lit
-// by a point light and a directional one, over a flat background, one sample per pixel.
+// by a point light and a directional one, over a flat background, one sample per pixel; seen
+// whole and close up (the floor filling the frame), smooth-shaded and faceted; and a height field
+// that fills the frame, the worst case for the answer's size.
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <benchmark/benchmark.h>
@@ -14,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "api/image_encoder.h"
@@ -24,7 +27,9 @@
 namespace lightcast {
 namespace {
 
-Image render_frame(int width, int height, const Camera& camera) {
+// With `faceted`, flat shading: the sphere in 64 x 32 facets and the floor in 0.25-unit squares,
+// each lit once at its centre, as a tessellated mesh would be.
+Image render_frame(int width, int height, const Camera& camera, bool faceted) {
   const glm::mat4 view = view_matrix(camera);
   const glm::mat4 to_world = glm::inverse(view);
 
@@ -58,11 +63,22 @@ Image render_frame(int width, int height, const Camera& camera) {
       if (disc >= 0) {
         p = eye + (-b - std::sqrt(disc)) * d;
         n = p - centre;
+        if (faceted) {
+          const float step_t = 2 * std::numbers::pi_v<float> / 64,
+                      step_p = std::numbers::pi_v<float> / 32;
+          const float t = (std::floor(std::atan2(n.y, n.x) / step_t) + 0.5f) * step_t;
+          const float f =
+              (std::floor(std::acos(std::clamp(n.z, -1.0f, 1.0f)) / step_p) + 0.5f) * step_p;
+          n = {std::sin(f) * std::cos(t), std::sin(f) * std::sin(t), std::cos(f)};
+          p = centre + n;
+        }
         m = sphere;
         hit = true;
       } else if (d.y < 0) {
         p = eye + (-eye.y / d.y) * d;
         if (std::abs(p.x) < 8 && std::abs(p.z) < 8) {
+          if (faceted)
+            p = {(std::floor(4 * p.x) + 0.5f) / 4, 0.0f, (std::floor(4 * p.z) + 0.5f) / 4};
           n = {-0.6f * std::cos(2 * p.x) * std::cos(2 * p.z), 1.0f,
                0.6f * std::sin(2 * p.x) * std::sin(2 * p.z)};
           m.diffuse = {0.45f + 0.3f * std::sin(0.5f * p.x), 0.55f,
@@ -79,6 +95,36 @@ Image render_frame(int width, int height, const Camera& camera) {
       }
       float* px = image.pixel(x, y);
       for (int k = 0; k < 4; ++k) px[k] = c[k];
+    }
+  }
+  return image;
+}
+
+// The hardest to compress: a lit height field z = sin(u) cos(v) filling the frame, seen straight
+// down, its colour varying across it, so that no two neighbouring pixels are alike (Blinn-Phong
+// with two lights, evaluated directly).
+Image heightfield_frame(int width, int height) {
+  Image image{width, height, std::vector<float>(4 * size_t(width) * height)};
+  const glm::vec3 to_light[2] = {glm::normalize(glm::vec3(0.5f, 0.5f, 0.7f)),
+                                 glm::normalize(glm::vec3(-0.6f, 0.2f, 0.77f))};
+  const glm::vec3 light[2] = {{1.0f, 0.9f, 0.8f}, {0.3f, 0.4f, 0.6f}};
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const float u = (x + 0.5f) / width * 12 - 6, v = (y + 0.5f) / height * 6.75f - 3.375f;
+      const glm::vec3 n =
+          glm::normalize(glm::vec3(-std::cos(u) * std::cos(v), std::sin(u) * std::sin(v), 1.0f));
+      const glm::vec3 colour{0.5f + 0.4f * std::sin(0.3f * u), 0.5f + 0.4f * std::sin(0.4f * v + 1),
+                             0.6f};
+      glm::vec3 c = 0.04f * colour;
+      for (int i = 0; i < 2; ++i) {
+        const float n_l = glm::dot(n, to_light[i]);
+        if (n_l <= 0) continue;
+        const glm::vec3 h = glm::normalize(to_light[i] + glm::vec3(0.0f, 0.0f, 1.0f));
+        c += light[i] * (colour * n_l + 0.6f * std::pow(std::max(glm::dot(n, h), 0.0f), 32.0f));
+      }
+      float* px = image.pixel(x, y);
+      for (int k = 0; k < 3; ++k) px[k] = std::min(c[k], 1.0f);
+      px[3] = 1.0f;
     }
   }
   return image;
@@ -101,12 +147,15 @@ Camera closeup_camera() {
   return camera;
 }
 
-enum class Frame { scene, closeup };
+enum class Frame { scene, closeup, scene_faceted, closeup_faceted, heightfield };
 
 const Image& frame(Frame f) {
-  static const Image scene = render_frame(1920, 1080, scene_camera());
-  static const Image closeup = render_frame(1920, 1080, closeup_camera());
-  return f == Frame::scene ? scene : closeup;
+  static const Image frames[] = {render_frame(1920, 1080, scene_camera(), false),
+                                 render_frame(1920, 1080, closeup_camera(), false),
+                                 render_frame(1920, 1080, scene_camera(), true),
+                                 render_frame(1920, 1080, closeup_camera(), true),
+                                 heightfield_frame(1920, 1080)};
+  return frames[static_cast<int>(f)];
 }
 
 double process_cpu_ms() {
@@ -193,6 +242,13 @@ BENCH(BM_Encode, exr_float, ImageFormat::exr, 32);
   BENCH(BM_Png8Oiio, frame##_oiio_l1_sub, Frame::frame, 1, kPngFilterSub)
 VARIANTS(scene);
 VARIANTS(closeup);
+#define FEW(frame)                                                                    \
+  BENCH(BM_Png8Variant, frame##_sub_l1, Frame::frame, api::PngFilter::sub, 1, false); \
+  BENCH(BM_Png8Variant, frame##_sub_rle, Frame::frame, api::PngFilter::sub, 1, true); \
+  BENCH(BM_Png8Variant, frame##_paeth_rle, Frame::frame, api::PngFilter::paeth, 1, true)
+FEW(scene_faceted);
+FEW(closeup_faceted);
+FEW(heightfield);
 
 }  // namespace
 }  // namespace lightcast

@@ -181,6 +181,15 @@ TEST(FormatFromExtension, UnknownOrMissing) {
     EXPECT_EQ(format_from_extension(path), std::nullopt) << path;
 }
 
+TEST(EncodeImage, OiioWritersCanWriteToMemory) {
+  // encode_image() relies on it (no temporary-file fallback): true of OIIO 2.4's writers.
+  for (const char* plugin : {"jpeg", "tiff", "openexr", "png"}) {
+    auto out = OIIO::ImageOutput::create(plugin);
+    ASSERT_TRUE(out) << plugin;
+    EXPECT_TRUE(out->supports("ioproxy")) << plugin;
+  }
+}
+
 TEST(EncodeImage, Png8RoundTripsWithStraightAlpha) {
   const Image image = test_image(601, 397);
   const std::string png = encode_image(image, output(ImageFormat::png, 8));
@@ -192,6 +201,25 @@ TEST(EncodeImage, Png8RoundTripsWithStraightAlpha) {
   // Clamping and NaN.
   EXPECT_EQ(std::vector<uint16_t>(d.ints.begin() + 4, d.ints.begin() + 8),
             (std::vector<uint16_t>{0, 255, 0, 255}));
+}
+
+// Every half-way point n + 0.5 of both scales, and the floats either side of it, where rounding
+// is easiest to get wrong (PNG quantises with SIMD, TIFF with the scalar rule).
+TEST(EncodeImage, QuantisesHalfWayPointsLikeStdRound) {
+  std::vector<float> values;
+  for (float scale : {255.0f, 65535.0f})
+    for (int k = 0; k <= 2 * static_cast<int>(scale); ++k) {
+      const float v = k / 2.0f / scale;
+      values.insert(values.end(), {std::nextafter(v, -1.0f), v, std::nextafter(v, 2.0f)});
+    }
+  const int width = 512;
+  const int height = static_cast<int>((values.size() / 4 + width - 1) / width);
+  values.resize(4 * static_cast<size_t>(width) * height, 0.25f);
+  const Image image{width, height, values};
+  for (int bits : {8, 16}) {
+    expect_quantised(image, encode_image(image, output(ImageFormat::png, bits)), "x.png", bits);
+    expect_quantised(image, encode_image(image, output(ImageFormat::tiff, bits)), "x.tif", bits);
+  }
 }
 
 TEST(EncodeImage, Png16RoundTrips) {
