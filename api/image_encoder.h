@@ -3,7 +3,7 @@
 // Values are written as computed (no gamma, like the OpenGL framebuffer), integers quantised as
 // round(clamp(v, 0, 1) * (2^bits - 1)); floats (EXR) unclamped. Alpha is unassociated (straight),
 // as the image holds it and as API.md promises, in every format that has alpha:
-//   png   8 or 16 bit RGBA: our own parallel writer (png_writer.h), zlib level 1, filter "up".
+//   png   8 or 16 bit RGBA: our own parallel writer (png_writer.h), Paeth filter, zlib Z_RLE.
 //   jpeg  8 bit RGB, quality 95, 4:4:4 chroma (no subsampling): JPEG has no alpha, so alpha is
 //         dropped (the colour is written as it is, not composited over anything).
 //   tiff  8 or 16 bit RGBA, deflate with the horizontal predictor; ExtraSamples says
@@ -11,8 +11,11 @@
 //   exr   16 (half) or 32 (float) bit RGBA, zip compression. Note that OpenEXR's convention is
 //         associated alpha: an EXR reader that follows it will take our straight colour as
 //         premultiplied where alpha < 1.
-// Everything goes through OpenImageIO's IOVecOutput proxy (all four OIIO 2.4 writers support
-// "ioproxy"; no temporary files). The same image and settings always give the same bytes.
+// JPEG, TIFF and EXR are written by OpenImageIO into memory through its IOVecOutput proxy (OIIO
+// 2.4's writers support "ioproxy"), PNG by our own code: no temporary files. The same image and
+// settings give the same bytes (no time stamps, thread counts do not matter). One caveat: OIIO's
+// TIFF writer checkpoints the directory when a write has taken over 5 s, which may move bytes; a
+// 1080p TIFF takes a quarter of a second.
 #pragma once
 
 #include <optional>
