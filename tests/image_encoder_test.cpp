@@ -322,6 +322,8 @@ TEST(EncodeImage, PngBytesDoNotDependOnThreadCount) {
   }
   {
     tbb::global_control only(tbb::global_control::max_allowed_parallelism, 1);
+    // The per-thread zlib state has just done other work (another size, depth and stream end).
+    encode_image(test_image(33, 1000), output(ImageFormat::png, 16));
     one = encode_image(image, output(ImageFormat::png, 8));
   }
   EXPECT_EQ(one, many);
