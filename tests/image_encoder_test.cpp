@@ -418,7 +418,8 @@ TEST(PngWriter, WideRowsAndTinyImages) {
 }
 
 TEST(PngWriter, PassesPngcheckWhenInstalled) {
-  if (!std::filesystem::exists("/usr/bin/pngcheck")) GTEST_SKIP() << "pngcheck not installed";
+  // tools/install-deps.sh installs pngcheck: its absence is a broken set-up, not a reason to skip.
+  ASSERT_TRUE(std::filesystem::exists("/usr/bin/pngcheck")) << "pngcheck not installed";
   const std::filesystem::path path = std::filesystem::path(testing::TempDir()) /
                                      ("lightcast_pngcheck_" + std::to_string(::getpid()) + ".png");
   std::ofstream(path, std::ios::binary)

@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config ninja-build
   libembree-dev libtbb-dev libopenimageio-dev libglm-dev
   nlohmann-json3-dev libsimdjson-dev libcpp-httplib-dev libmuparser-dev libhwy-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev pngcheck
   libosmesa6-dev
 )
 
