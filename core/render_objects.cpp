@@ -60,6 +60,10 @@ RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& o
     const bool culled = ro.object->cull != Cull::none;
     const std::vector<uint32_t>& indices = culled ? ro.kept_indices : mesh.indices;
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // One BVH per request, traced once: the cheapest build wins. Measured on a 1M-triangle mesh
+    // (bench/render_bench): scene LOW alone builds in ~155 ms, with the geometry LOW too in ~42 ms,
+    // for a trace ~10% slower.
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
     // Empty geometry still takes its id, so that geometry id = object index.
     static const float kNoVertex[4] = {0, 0, 0, 0};
     static const uint32_t kNoIndex[3] = {0, 0, 0};
