@@ -1,7 +1,7 @@
 # Benchmarks (Google Benchmark). Each bench/*_bench.cpp is its own binary.
 file(GLOB LIGHTCAST_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
-# mesa_lighting_bench links OSMesa: built below, only with LIGHTCAST_MESA_TESTS.
-list(FILTER LIGHTCAST_BENCH_SOURCES EXCLUDE REGEX "/mesa_lighting_bench\\.cpp$")
+# mesa_lighting_bench and render_bench link OSMesa: built below, only with LIGHTCAST_MESA_TESTS.
+list(FILTER LIGHTCAST_BENCH_SOURCES EXCLUDE REGEX "/(mesa_lighting|render)_bench\\.cpp$")
 foreach(src ${LIGHTCAST_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -13,4 +13,8 @@ if(LIGHTCAST_MESA_TESTS)
   add_executable(mesa_lighting_bench mesa_lighting_bench.cpp)
   target_link_libraries(mesa_lighting_bench PRIVATE lightcast_core benchmark::benchmark
                         PkgConfig::OSMESA TBB::tbb)
+  # A whole render answer (render + PNG) against Mesa's frame + the same PNG encoder.
+  add_executable(render_bench render_bench.cpp)
+  target_link_libraries(render_bench PRIVATE lightcast_api lightcast_core PkgConfig::OSMESA
+                        TBB::tbb)
 endif()

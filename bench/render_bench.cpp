@@ -1,0 +1,812 @@
+// One render answer end to end, lightcast against Mesa llvmpipe, in the same process and run:
+// a 1920x1080 frame of a 1,000,000-triangle wavy grid (given normals) filling most of the frame,
+// 8 point lights with attenuation, local viewer, 2 threads on both sides.
+//
+//   lightcast  render() (per-vertex lighting, setup, Embree BVH, primary rays, Gouraud or Phong
+//              shading) on a tbb::task_arena(2), then api::encode_image() to PNG 8-bit
+//   mesa       OSMesa compatibility context on llvmpipe with LP_NUM_THREADS=2: the mesh in VBOs
+//              (uploaded once, outside the timing), glClear, glDrawElements with GL_SMOOTH, depth
+//              test, the same 8 lights; glFinish and glReadPixels of the RGBA8 frame. Then the same
+//              PNG encoder on that frame (bytes -> float Image outside the timing). Also timed:
+//              the same frame from client arrays (Mesa copies the mesh on every draw), for a
+//              mesh that arrives with the request and is not resident in a VBO.
+//   embree     the BVH alone: core's build (scene quality LOW, geometry quality left at Embree's
+//              default) against scene + geometry LOW (the Morton builder), MEDIUM and HIGH, and
+//              without RTC_SCENE_FLAG_ROBUST for its cost; each traced with the same primary rays
+//              as core traces them (16x16 tiles, coherent packets) with rtcIntersect16/8/4/1, so
+//              that "which build gives the lower build + trace" is a measurement.
+//
+// Repetitions interleave the three (lightcast gouraud, phong, Mesa) so that load from other users
+// of the machine falls on all of them alike; the table shows medians, wall clock unless marked
+// CPU (process CPU time of all threads, llvmpipe's included). RenderStats::trace_ms and shade_ms
+// are summed over threads, so they are shown as such ("sum") and rays / trace time is per thread.
+//
+//   render_bench [--reps=N] [--mesa=0] [--embree=0] [--only=gouraud|phong] [--write=DIR]
+//
+// --only runs just that lightcast frame (N times, no Mesa, no Embree section): for perf record.
+#include <stdlib.h>  // setenv
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <time.h>  // clock_gettime
+
+#define GL_GLEXT_PROTOTYPES  // glGenBuffers & co. are declared by glext.h only with this
+#include <GL/gl.h>
+#include <GL/osmesa.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "api/image_encoder.h"
+#include "core/camera.h"
+#include "core/embree_device.h"
+#include "core/render.h"
+#include "core/render_objects.h"
+#include "core/vertex_colors.h"
+
+namespace lightcast {
+namespace {
+
+constexpr int kWidth = 1920, kHeight = 1080;
+constexpr int kThreads = 2;
+// 1000 x 500 quads: 1,000,000 triangles on 501,501 vertices.
+constexpr int kQuadsX = 1000, kQuadsY = 500;
+constexpr int kLights = 8;
+
+double process_cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+// Wall clock and process CPU time since construction, in ms.
+struct Stopwatch {
+  std::chrono::steady_clock::time_point wall0 = std::chrono::steady_clock::now();
+  double cpu0 = process_cpu_ms();
+  double wall() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0)
+        .count();
+  }
+  double cpu() const { return process_cpu_ms() - cpu0; }
+};
+
+// ---- The scene ----
+
+float height(float x, float y) {
+  return 0.25f * std::sin(2.1f * x) * std::cos(1.7f * y) + 0.06f * std::sin(5.0f * x + 3.0f * y);
+}
+glm::vec3 height_normal(float x, float y) {
+  const float dx = 0.25f * 2.1f * std::cos(2.1f * x) * std::cos(1.7f * y) +
+                   0.06f * 5.0f * std::cos(5.0f * x + 3.0f * y);
+  const float dy = -0.25f * 1.7f * std::sin(2.1f * x) * std::sin(1.7f * y) +
+                   0.06f * 3.0f * std::cos(5.0f * x + 3.0f * y);
+  return glm::normalize(glm::vec3(-dx, -dy, 1.0f));
+}
+
+// A height field over [-4.4, 4.4] x [-3.4, 3.4] seen from above at an angle, extending past the
+// frame's sides and bottom: the background shows only above the far edge.
+Mesh wavy_grid() {
+  Mesh m;
+  const int vx = kQuadsX + 1, vy = kQuadsY + 1;
+  m.positions.resize(3 * static_cast<size_t>(vx) * vy);
+  m.normals.resize(m.positions.size());
+  for (int j = 0; j < vy; ++j)
+    for (int i = 0; i < vx; ++i) {
+      const float x = -4.4f + 8.8f * i / kQuadsX, y = -3.4f + 6.8f * j / kQuadsY;
+      const size_t v = static_cast<size_t>(j) * vx + i;
+      const glm::vec3 n = height_normal(x, y);
+      m.positions[3 * v] = x, m.positions[3 * v + 1] = y, m.positions[3 * v + 2] = height(x, y);
+      m.normals[3 * v] = n.x, m.normals[3 * v + 1] = n.y, m.normals[3 * v + 2] = n.z;
+    }
+  m.indices.reserve(6 * static_cast<size_t>(kQuadsX) * kQuadsY);
+  for (int j = 0; j < kQuadsY; ++j)
+    for (int i = 0; i < kQuadsX; ++i) {
+      const uint32_t a = j * vx + i, b = a + 1, c = a + vx, d = c + 1;
+      m.indices.insert(m.indices.end(), {a, b, d, a, d, c});  // counter-clockwise from +z
+    }
+  return m;
+}
+
+Scene make_scene(Shading shading) {
+  Scene s;
+  s.image.width = kWidth;
+  s.image.height = kHeight;
+  s.image.background = {0.05f, 0.05f, 0.08f, 1.0f};
+  s.camera.position = {0.0f, -3.6f, 3.4f};
+  s.camera.target = {0.0f, 0.3f, 0.0f};
+  s.camera.up = {0.0f, 0.0f, 1.0f};
+  s.camera.fov_y = 45.0f;
+  s.lighting.local_viewer = true;
+  s.shading = shading;
+  for (int i = 0; i < kLights; ++i) {
+    Light l;
+    const float a = 2.0f * 3.14159265f * (i + 0.5f) / kLights;
+    l.position = {2.6f * std::cos(a), 2.0f * std::sin(a), 0.8f + 0.4f * (i % 3), 1.0f};
+    l.ambient = {0.02f, 0.02f, 0.02f, 1.0f};
+    l.diffuse = {0.35f + 0.05f * (i % 4), 0.3f, 0.45f - 0.05f * (i % 4), 1.0f};
+    l.specular = {0.3f, 0.3f, 0.3f, 1.0f};
+    l.attenuation = {1.0f, 0.25f, 0.08f};
+    s.lights.push_back(l);
+  }
+  Object o;
+  o.name = "wavy grid";
+  o.geometry = wavy_grid();
+  o.normals.mode = NormalsMode::given;
+  o.material.diffuse = {0.8f, 0.7f, 0.6f, 1.0f};
+  o.material.specular = {0.6f, 0.6f, 0.6f, 1.0f};
+  o.material.shininess = 32.0f;
+  o.back_material = o.material;
+  s.objects.push_back(std::move(o));
+  return s;
+}
+
+const Mesh& mesh_of(const Scene& s) {
+  return std::get<Mesh>(s.objects[0].geometry);
+}
+
+// ---- Results ----
+
+// Samples of every figure, by name; the table prints medians.
+std::map<std::string, std::vector<double>> g_samples;
+void record(const std::string& name, double v) {
+  g_samples[name].push_back(v);
+}
+double median(const std::string& name) {
+  auto it = g_samples.find(name);
+  if (it == g_samples.end() || it->second.empty()) return NAN;
+  std::vector<double> v = it->second;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+double minimum(const std::string& name) {
+  auto it = g_samples.find(name);
+  if (it == g_samples.end() || it->second.empty()) return NAN;
+  return *std::min_element(it->second.begin(), it->second.end());
+}
+
+void write_file(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// ---- lightcast ----
+
+struct LightcastFrame {
+  RenderStats stats;
+  double render_wall = 0, encode_wall = 0, wall = 0, cpu = 0;
+  size_t png_bytes = 0;
+  Image image;
+  std::string png;
+};
+
+LightcastFrame lightcast_frame(tbb::task_arena& arena, const Scene& scene) {
+  LightcastFrame f;
+  arena.execute([&] {
+    const Stopwatch all;
+    f.image = render(scene, &f.stats);
+    f.render_wall = all.wall();
+    const Stopwatch enc;
+    f.png = api::encode_image(f.image, scene.output);
+    f.encode_wall = enc.wall();
+    f.wall = all.wall();
+    f.cpu = all.cpu();
+  });
+  f.png_bytes = f.png.size();
+  return f;
+}
+
+void record_lightcast(const std::string& tag, const LightcastFrame& f) {
+  const RenderStats& s = f.stats;
+  record(tag + ".vertex", s.vertex_ms);
+  record(tag + ".setup", s.setup_ms);
+  record(tag + ".build", s.build_ms);
+  record(tag + ".trace", s.trace_ms);
+  record(tag + ".shade", s.shade_ms);
+  // The tile loop's wall clock: what render() spent after the build (lighting context, tiles).
+  record(tag + ".tiles", s.total_ms - s.vertex_ms - s.setup_ms - s.build_ms);
+  record(tag + ".render", f.render_wall);
+  record(tag + ".mrays", static_cast<double>(s.rays) / (s.trace_ms * 1e3));
+  record(tag + ".png", f.encode_wall);
+  record(tag + ".png_mb", f.png_bytes / 1e6);
+  record(tag + ".total", f.wall);
+  record(tag + ".cpu", f.cpu);
+}
+
+// ---- Mesa ----
+
+class Mesa {
+ public:
+  explicit Mesa(const Scene& scene)
+      : color_(4 * static_cast<size_t>(kWidth) * kHeight), readback_(color_.size()) {
+    ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+    if (!ctx_ || !OSMesaMakeCurrent(ctx_, color_.data(), GL_UNSIGNED_BYTE, kWidth, kHeight))
+      throw std::runtime_error("no OSMesa context");
+    std::printf("Mesa: %s, %s\n", reinterpret_cast<const char*>(glGetString(GL_VERSION)),
+                reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
+    load_state(scene);
+    const Stopwatch up;
+    upload(mesh_of(scene));
+    upload_ms_ = up.wall();
+    draw();  // compiles llvmpipe's shader variants outside the timed frames
+    draw(true);
+    if (glGetError() != GL_NO_ERROR) throw std::runtime_error("GL error during Mesa setup");
+  }
+  ~Mesa() {
+    glDeleteBuffers(2, buffers_);
+    OSMesaDestroyContext(ctx_);
+  }
+
+  // One frame: clear, draw, finish, read back RGBA8 (rows bottom-up, as GL gives them). With
+  // `client`, the mesh comes from client arrays instead of the VBOs: Mesa then copies the vertices
+  // and indices on every draw, as a server would have to for a mesh that arrives with the request.
+  void draw(bool client = false) {
+    if (client) {
+      glBindBuffer(GL_ARRAY_BUFFER, 0);
+      glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+      glVertexPointer(3, GL_FLOAT, 6 * sizeof(float), interleaved_.data());
+      glNormalPointer(GL_FLOAT, 6 * sizeof(float), interleaved_.data() + 3);
+    } else {
+      glBindBuffer(GL_ARRAY_BUFFER, buffers_[0]);
+      glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers_[1]);
+      glVertexPointer(3, GL_FLOAT, 6 * sizeof(float), nullptr);
+      glNormalPointer(GL_FLOAT, 6 * sizeof(float),
+                      reinterpret_cast<const void*>(3 * sizeof(float)));
+    }
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(indices_->size()), GL_UNSIGNED_INT,
+                   client ? indices_->data() : nullptr);
+    glFinish();
+    glReadPixels(0, 0, kWidth, kHeight, GL_RGBA, GL_UNSIGNED_BYTE, readback_.data());
+  }
+
+  // The last frame as a lightcast Image (top row first), for the PNG encoder.
+  Image image() const {
+    Image img;
+    img.width = kWidth;
+    img.height = kHeight;
+    img.rgba.resize(readback_.size());
+    const size_t row = 4 * static_cast<size_t>(kWidth);
+    for (int y = 0; y < kHeight; ++y) {
+      const uint8_t* src = &readback_[(kHeight - 1 - y) * row];
+      float* dst = &img.rgba[y * row];
+      for (size_t i = 0; i < row; ++i) dst[i] = src[i] / 255.0f;
+    }
+    return img;
+  }
+  double upload_ms() const { return upload_ms_; }
+
+ private:
+  // The fixed-function state an OpenGL 1.x program would set for lightcast's scene.
+  void load_state(const Scene& scene) {
+    const glm::mat4 projection =
+        projection_matrix(scene.camera, static_cast<float>(kWidth) / kHeight);
+    const glm::mat4 view = view_matrix(scene.camera);
+    glViewport(0, 0, kWidth, kHeight);
+    glMatrixMode(GL_PROJECTION);
+    glLoadMatrixf(glm::value_ptr(projection));
+    glMatrixMode(GL_MODELVIEW);
+    glLoadMatrixf(glm::value_ptr(view));  // world lights are given under the view matrix
+    glEnable(GL_LIGHTING);
+    glEnable(GL_NORMALIZE);  // lightcast normalizes given normals too
+    glShadeModel(GL_SMOOTH);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDisable(GL_CULL_FACE);
+    const Color bg = scene.image.background;
+    glClearColor(bg.r, bg.g, bg.b, bg.a);
+    glLightModelfv(GL_LIGHT_MODEL_AMBIENT, glm::value_ptr(scene.lighting.ambient));
+    glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, scene.lighting.local_viewer ? GL_TRUE : GL_FALSE);
+    for (size_t i = 0; i < scene.lights.size(); ++i) {
+      const Light& l = scene.lights[i];
+      const GLenum id = GL_LIGHT0 + static_cast<GLenum>(i);
+      glLightfv(id, GL_AMBIENT, glm::value_ptr(l.ambient));
+      glLightfv(id, GL_DIFFUSE, glm::value_ptr(l.diffuse));
+      glLightfv(id, GL_SPECULAR, glm::value_ptr(l.specular));
+      glLightfv(id, GL_POSITION, glm::value_ptr(l.position));
+      glLightf(id, GL_CONSTANT_ATTENUATION, l.attenuation.constant);
+      glLightf(id, GL_LINEAR_ATTENUATION, l.attenuation.linear);
+      glLightf(id, GL_QUADRATIC_ATTENUATION, l.attenuation.quadratic);
+      glEnable(id);
+    }
+    const Material& m = scene.objects[0].material;
+    glMaterialfv(GL_FRONT_AND_BACK, GL_AMBIENT, glm::value_ptr(m.ambient));
+    glMaterialfv(GL_FRONT_AND_BACK, GL_DIFFUSE, glm::value_ptr(m.diffuse));
+    glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, glm::value_ptr(m.specular));
+    glMaterialfv(GL_FRONT_AND_BACK, GL_EMISSION, glm::value_ptr(m.emission));
+    glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, m.shininess);
+    glMultMatrixf(glm::value_ptr(scene.objects[0].model));
+  }
+
+  // Interleaved position + normal and the indices in buffer objects, as a GL program keeps a
+  // static mesh: the draw reads them in place, nothing is copied per frame.
+  void upload(const Mesh& mesh) {
+    const size_t n = mesh.vertex_count();
+    std::vector<float>& interleaved = interleaved_;
+    interleaved.resize(6 * n);
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) {
+        interleaved[6 * i + k] = mesh.positions[3 * i + k];
+        interleaved[6 * i + 3 + k] = mesh.normals[3 * i + k];
+      }
+    glGenBuffers(2, buffers_);
+    glBindBuffer(GL_ARRAY_BUFFER, buffers_[0]);
+    glBufferData(GL_ARRAY_BUFFER, interleaved.size() * sizeof(float), interleaved.data(),
+                 GL_STATIC_DRAW);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers_[1]);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, mesh.indices.size() * sizeof(uint32_t),
+                 mesh.indices.data(), GL_STATIC_DRAW);
+    indices_ = &mesh.indices;
+    glEnableClientState(GL_VERTEX_ARRAY);
+    glEnableClientState(GL_NORMAL_ARRAY);
+  }
+
+  OSMesaContext ctx_ = nullptr;
+  std::vector<uint8_t> color_;     // OSMesa's colour buffer
+  std::vector<uint8_t> readback_;  // glReadPixels' copy
+  GLuint buffers_[2] = {0, 0};
+  std::vector<float> interleaved_;  // the client arrays (and the VBO's contents)
+  const std::vector<uint32_t>* indices_ = nullptr;
+  double upload_ms_ = 0;
+};
+
+// One Mesa frame from client arrays, one from the VBOs + PNG; recorded unless warm_up.
+void mesa_frame(tbb::task_arena& arena, Mesa& mesa, bool warm_up, std::string* png_out) {
+  const Stopwatch client;
+  mesa.draw(true);
+  const double frame_client = client.wall();
+  const Stopwatch all;
+  mesa.draw();
+  const double frame = all.wall(), frame_cpu = all.cpu();
+  const Image img = mesa.image();  // format conversion: not a cost of either renderer
+  std::string png;
+  double encode = 0, encode_cpu = 0;
+  arena.execute([&] {
+    const Stopwatch enc;
+    png = api::encode_image(img, OutputSettings{});
+    encode = enc.wall();
+    encode_cpu = enc.cpu();
+  });
+  if (png_out) *png_out = png;
+  if (warm_up) return;
+  record("mesa.frame_client", frame_client);
+  record("mesa.frame", frame);
+  record("mesa.frame_cpu", frame_cpu);
+  record("mesa.cpu", frame_cpu + encode_cpu);
+  record("mesa.png", encode);
+  record("mesa.png_mb", png.size() / 1e6);
+  record("mesa.total", frame + encode);
+}
+
+// ---- Embree: build quality and packet width ----
+
+struct Prepared {
+  std::vector<ObjectVertexColors> lit;
+  std::vector<RenderObject> objects;
+};
+
+// What render() makes before it builds the BVH (vertex lighting, clip coordinates).
+void prepare(const Scene& scene, Prepared& p) {
+  p.lit = shade_vertices(scene);
+  const glm::mat4 projection =
+      projection_matrix(scene.camera, static_cast<float>(kWidth) / kHeight);
+  p.objects.resize(scene.objects.size());
+  for (size_t i = 0; i < p.objects.size(); ++i) {
+    RenderObject& ro = p.objects[i];
+    ro.object = &scene.objects[i];
+    ro.lit = &p.lit[i];
+    ro.shading = scene.shading;
+    ro.interpolation = scene.interpolation;
+    prepare_render_object(ro, projection);
+  }
+}
+
+// How the BVH is built. Embree 3 reads the per-geometry quality only when the scene quality is
+// LOW, and then builds a two-level structure with one BVH per geometry of the geometry's quality,
+// whose default is MEDIUM: core's scene LOW alone is therefore a two-level SAH (MEDIUM) build;
+// the fast Morton builder needs geometry LOW as well.
+struct BvhVariant {
+  const char* name;
+  RTCBuildQuality scene;
+  std::optional<RTCBuildQuality> geometry;  // nullopt: Embree's default (MEDIUM)
+  bool robust;
+  bool core;  // what build_embree_scene() does now
+};
+constexpr BvhVariant kVariants[] = {
+    {"LOW (core)", RTC_BUILD_QUALITY_LOW, std::nullopt, true, true},
+    {"LOW + geometry LOW", RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, true, false},
+    {"MEDIUM", RTC_BUILD_QUALITY_MEDIUM, std::nullopt, true, false},
+    {"HIGH", RTC_BUILD_QUALITY_HIGH, std::nullopt, true, false},
+    // Only to show what RTC_SCENE_FLAG_ROBUST costs; core needs it (no cracks along edges).
+    {"LOW + geom LOW, no ROBUST", RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, false, false},
+    {"MEDIUM, no ROBUST", RTC_BUILD_QUALITY_MEDIUM, std::nullopt, false, false}};
+
+// build_embree_scene() (render_objects.cpp) with the qualities and the robust flag as parameters.
+RTCScene build_bvh(const Prepared& p, const BvhVariant& v) {
+  RTCDevice device = embree_device();
+  RTCScene scene = rtcNewScene(device);
+  rtcSetSceneBuildQuality(scene, v.scene);
+  rtcSetSceneFlags(scene, v.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+  for (size_t id = 0; id < p.objects.size(); ++id) {
+    const ObjectVertexColors& lit = p.lit[id];
+    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    if (v.geometry) rtcSetGeometryBuildQuality(geom, *v.geometry);
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                               lit.eye_positions.data(), 0, 3 * sizeof(float),
+                               lit.mesh.vertex_count());
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                               lit.mesh.indices.data(), 0, 3 * sizeof(uint32_t),
+                               lit.mesh.triangle_count());
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(scene, geom, static_cast<unsigned>(id));
+    rtcReleaseGeometry(geom);
+  }
+  rtcCommitScene(scene);
+  return scene;
+}
+
+template <int N>
+struct Packet;
+template <>
+struct Packet<16> {
+  using T = RTCRayHit16;
+  static constexpr int w = 4, h = 4;
+  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, T* r) {
+    rtcIntersect16(v, s, c, r);
+  }
+};
+template <>
+struct Packet<8> {
+  using T = RTCRayHit8;
+  static constexpr int w = 4, h = 2;
+  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, T* r) {
+    rtcIntersect8(v, s, c, r);
+  }
+};
+template <>
+struct Packet<4> {
+  using T = RTCRayHit4;
+  static constexpr int w = 2, h = 2;
+  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, T* r) {
+    rtcIntersect4(v, s, c, r);
+  }
+};
+
+struct TraceResult {
+  double wall = 0, thread_sum = 0;  // ms
+  size_t hits = 0;
+};
+
+// The camera rays of render() (pixel centres, near to far plane, eye space), traced in 16x16
+// tiles over the arena as core does, in packets of N (N == 1: rtcIntersect1 per ray).
+template <int N>
+TraceResult trace_frame(RTCScene bvh, const Scene& scene) {
+  const glm::mat4 inv =
+      glm::inverse(projection_matrix(scene.camera, static_cast<float>(kWidth) / kHeight));
+  const auto ray = [&](int px, int py, glm::vec3& org, glm::vec3& dir) {
+    const float x = 2.0f * (px + 0.5f) / kWidth - 1.0f;
+    const float y = 2.0f * (kHeight - py - 1 + 0.5f) / kHeight - 1.0f;
+    const glm::vec4 a = inv * glm::vec4(x, y, -1.0f, 1.0f), b = inv * glm::vec4(x, y, 1.0f, 1.0f);
+    org = glm::vec3(a) / a.w;
+    dir = glm::vec3(b) / b.w - org;
+  };
+  std::atomic<int64_t> ns{0};
+  std::atomic<size_t> hits{0};
+  const Stopwatch sw;
+  constexpr int kTile = 16;
+  tbb::parallel_for(
+      tbb::blocked_range2d<int>(0, (kHeight + kTile - 1) / kTile, 1, 0,
+                                (kWidth + kTile - 1) / kTile, 1),
+      [&](const tbb::blocked_range2d<int>& r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        size_t h = 0;
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        for (int ty = r.rows().begin(); ty != r.rows().end(); ++ty)
+          for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
+            const int x0 = tx * kTile, y0 = ty * kTile;
+            const int w = std::min(kTile, kWidth - x0), hh = std::min(kTile, kHeight - y0);
+            if constexpr (N == 1) {
+              for (int y = 0; y < hh; ++y)
+                for (int x = 0; x < w; ++x) {
+                  RTCRayHit rh;
+                  glm::vec3 o, d;
+                  ray(x0 + x, y0 + y, o, d);
+                  rh.ray = {o.x, o.y, o.z, 0.0f, d.x, d.y, d.z, 0.0f, 1.0f, 0xFFFFFFFFu, 0, 0};
+                  rh.hit.geomID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                  rtcIntersect1(bvh, &context, &rh);
+                  h += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+                }
+            } else {
+              using P = Packet<N>;
+              alignas(64) typename P::T rh;
+              alignas(64) int valid[N];
+              for (int py = 0; py < hh; py += P::h)
+                for (int px = 0; px < w; px += P::w) {
+                  for (int lane = 0; lane < N; ++lane) {
+                    const int lx = px + lane % P::w, ly = py + lane / P::w;
+                    valid[lane] = lx < w && ly < hh ? -1 : 0;
+                    glm::vec3 o, d;
+                    ray(x0 + lx, y0 + ly, o, d);
+                    rh.ray.org_x[lane] = o.x, rh.ray.org_y[lane] = o.y, rh.ray.org_z[lane] = o.z;
+                    rh.ray.dir_x[lane] = d.x, rh.ray.dir_y[lane] = d.y, rh.ray.dir_z[lane] = d.z;
+                    rh.ray.tnear[lane] = 0.0f, rh.ray.tfar[lane] = 1.0f, rh.ray.time[lane] = 0.0f;
+                    rh.ray.mask[lane] = 0xFFFFFFFFu, rh.ray.id[lane] = 0, rh.ray.flags[lane] = 0;
+                    rh.hit.geomID[lane] = rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+                  }
+                  P::intersect(valid, bvh, &context, &rh);
+                  for (int lane = 0; lane < N; ++lane)
+                    h += valid[lane] && rh.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID;
+                }
+            }
+          }
+        hits += h;
+        ns += std::chrono::duration_cast<std::chrono::nanoseconds>(
+                  std::chrono::steady_clock::now() - t0)
+                  .count();
+      },
+      tbb::simple_partitioner());
+  return {sw.wall(), ns.load() * 1e-6, hits.load()};
+}
+
+TraceResult trace_with(int n, RTCScene bvh, const Scene& scene) {
+  switch (n) {
+    case 16:
+      return trace_frame<16>(bvh, scene);
+    case 8:
+      return trace_frame<8>(bvh, scene);
+    case 4:
+      return trace_frame<4>(bvh, scene);
+    default:
+      return trace_frame<1>(bvh, scene);
+  }
+}
+
+constexpr int kWidths[] = {16, 8, 4, 1};
+
+void embree_section(tbb::task_arena& arena, const Scene& scene, int reps) {
+  Prepared p;
+  arena.execute([&] { prepare(scene, p); });
+  const double rays = static_cast<double>(kWidth) * kHeight;
+  std::printf(
+      "\nEmbree BVH over the %zu-triangle mesh, %d threads; primary rays as core traces "
+      "them (%d reps, medians):\n",
+      p.lit[0].mesh.triangle_count(), kThreads, reps);
+  std::printf("  %-26s %9s %9s | %-5s %9s %9s %11s %11s %15s\n", "quality (scene + geometry)",
+              "build ms", "build CPU", "rtcN", "trace ms", "sum ms", "Mrays/s/thr", "Mrays/s 2thr",
+              "build+trace ms");
+  size_t hits = 0;
+  double core_total = 0;
+  for (const BvhVariant& v : kVariants) {
+    const bool all_widths = v.robust;  // the non-robust rows: the robust flag's cost only
+    std::vector<double> build, build_cpu;
+    std::map<int, std::vector<TraceResult>> traces;
+    for (int r = 0; r < reps; ++r) {
+      RTCScene bvh = nullptr;
+      arena.execute([&] {
+        const Stopwatch sw;
+        bvh = build_bvh(p, v);
+        build.push_back(sw.wall());
+        build_cpu.push_back(sw.cpu());
+        for (int n : kWidths) {
+          if (!all_widths && n != native_packet_width()) continue;
+          traces[n].push_back(trace_with(n, bvh, scene));
+        }
+      });
+      rtcReleaseScene(bvh);
+    }
+    const auto med = [](std::vector<double> x) {
+      std::sort(x.begin(), x.end());
+      return x.size() % 2 ? x[x.size() / 2] : 0.5 * (x[x.size() / 2 - 1] + x[x.size() / 2]);
+    };
+    const double b = med(build), bc = med(build_cpu);
+    bool first = true;
+    for (int n : kWidths) {
+      if (!traces.count(n)) continue;
+      std::vector<double> wall, sum;
+      for (const TraceResult& t : traces[n]) wall.push_back(t.wall), sum.push_back(t.thread_sum);
+      hits = traces[n].back().hits;
+      const double tw = med(wall), ts = med(sum);
+      if (v.core && n == native_packet_width()) core_total = b + tw;
+      char name[32], bs[16] = "", bcs[16] = "";
+      std::snprintf(name, sizeof name, "rtcIntersect%d", n);
+      if (first)
+        std::snprintf(bs, sizeof bs, "%.1f", b), std::snprintf(bcs, sizeof bcs, "%.1f", bc);
+      std::printf("  %-26s %9s %9s | %-5s %9.1f %9.1f %11.1f %11.1f %15.1f", first ? v.name : "",
+                  bs, bcs, name + 12, tw, ts, rays / (ts * 1e3), rays / (tw * 1e3), b + tw);
+      if (n == native_packet_width() && core_total > 0)
+        std::printf("  (%+.1f vs core)", b + tw - core_total);
+      std::printf("\n");
+      first = false;
+    }
+  }
+  std::printf("  rays %.0f, hits %zu: the mesh covers %.1f%% of the frame\n", rays, hits,
+              100.0 * hits / rays);
+}
+
+// ---- The table ----
+
+void row(const char* label, const char* unit, double g, double p, double m, int prec = 1) {
+  const auto cell = [&](double v) {
+    char b[32];
+    if (std::isnan(v))
+      std::snprintf(b, sizeof b, "%10s", "-");
+    else
+      std::snprintf(b, sizeof b, "%10.*f", prec, v);
+    return std::string(b);
+  };
+  std::printf("  %-40s %-6s %s %s %s\n", label, unit, cell(g).c_str(), cell(p).c_str(),
+              cell(m).c_str());
+}
+
+void ratio(const char* label, double v, const char* target, bool met) {
+  if (std::strcmp(target, "-") == 0)
+    std::printf("  %-52s %7.3f\n", label, v);
+  else
+    std::printf("  %-52s %7.3f   target %-8s %s\n", label, v, target, met ? "met" : "NOT met");
+}
+
+// Per pixel, the largest channel difference of two RGBA8 images: how many pixels differ and by
+// how much (the same scene, so only rasterisation details should differ).
+void compare_images(const Image& a, const Image& b) {
+  size_t over2 = 0, over8 = 0;
+  double sum = 0;
+  const size_t n = static_cast<size_t>(a.width) * a.height;
+  for (size_t i = 0; i < n; ++i) {
+    int d = 0;
+    for (int c = 0; c < 3; ++c)
+      d = std::max(d, std::abs(static_cast<int>(std::lround(a.rgba[4 * i + c] * 255.0f)) -
+                               static_cast<int>(std::lround(b.rgba[4 * i + c] * 255.0f))));
+    sum += d;
+    over2 += d > 2;
+    over8 += d > 8;
+  }
+  std::printf(
+      "lightcast gouraud vs Mesa frame: mean max-channel |diff| %.2f/255, %.2f%% of pixels "
+      "differ by > 2, %.2f%% by > 8\n",
+      sum / n, 100.0 * over2 / n, 100.0 * over8 / n);
+}
+
+int arg_int(int argc, char** argv, const char* name, int fallback) {
+  const size_t len = std::strlen(name);
+  for (int i = 1; i < argc; ++i)
+    if (std::strncmp(argv[i], name, len) == 0 && argv[i][len] == '=')
+      return std::atoi(argv[i] + len + 1);
+  return fallback;
+}
+std::string arg_str(int argc, char** argv, const char* name) {
+  const size_t len = std::strlen(name);
+  for (int i = 1; i < argc; ++i)
+    if (std::strncmp(argv[i], name, len) == 0 && argv[i][len] == '=') return argv[i] + len + 1;
+  return "";
+}
+
+int run(int argc, char** argv) {
+  const int reps = std::max(1, arg_int(argc, argv, "--reps", 7));
+  const bool with_mesa = arg_int(argc, argv, "--mesa", 1) != 0;
+  const bool with_embree = arg_int(argc, argv, "--embree", 1) != 0;
+  const std::string only = arg_str(argc, argv, "--only");
+  const std::string dir = arg_str(argc, argv, "--write");
+
+  tbb::task_arena arena(kThreads);
+  const Scene gouraud = make_scene(Shading::gouraud);
+  const Scene phong = make_scene(Shading::phong);
+  const int packet = native_packet_width();
+  std::printf(
+      "render_bench: %dx%d, %zu triangles on %zu vertices, %d point lights, %d threads; "
+      "Embree runs rtcIntersect%d (native_packet_width)\n",
+      kWidth, kHeight, mesh_of(gouraud).triangle_count(), mesh_of(gouraud).vertex_count(), kLights,
+      kThreads, packet);
+
+  if (!only.empty()) {
+    const Scene& s = only == "phong" ? phong : gouraud;
+    lightcast_frame(arena, s);  // warm-up
+    for (int r = 0; r < reps; ++r) record_lightcast("x", lightcast_frame(arena, s));
+    std::printf("%s x%d: total %.1f ms (median), render %.1f, png %.1f\n", only.c_str(), reps,
+                median("x.total"), median("x.render"), median("x.png"));
+    return 0;
+  }
+
+  std::unique_ptr<Mesa> mesa;
+  if (with_mesa) {
+    mesa = std::make_unique<Mesa>(gouraud);
+    std::printf("Mesa: mesh uploaded to VBOs in %.1f ms (once, not in the frame times)\n",
+                mesa->upload_ms());
+  }
+  // Warm-up: Embree's device, TBB's threads, first-touch of the allocator's pages.
+  LightcastFrame lg = lightcast_frame(arena, gouraud), lp = lightcast_frame(arena, phong);
+  std::string mesa_png;
+  if (mesa) mesa_frame(arena, *mesa, true, nullptr);
+  for (int r = 0; r < reps; ++r) {
+    // The previous frame's buffers go first, as a server frees an answer's image after encoding
+    // it: otherwise three 33 MB images are alive at once and where the allocator finds room for
+    // the next one (fresh pages or not) varies from frame to frame.
+    lg = {};
+    lg = lightcast_frame(arena, gouraud);
+    record_lightcast("g", lg);
+    lp = {};
+    lp = lightcast_frame(arena, phong);
+    record_lightcast("p", lp);
+    if (mesa) mesa_frame(arena, *mesa, false, &mesa_png);
+  }
+
+  std::printf("\nmedians of %d interleaved frames, ms unless marked (sum = summed over threads):\n",
+              reps);
+  std::printf("  %-40s %-6s %10s %10s %10s\n", "", "", "gouraud", "phong", "Mesa");
+  const auto M = [](const std::string& k) { return median(k); };
+  row("vertex (normals, eye space, lighting)", "ms", M("g.vertex"), M("p.vertex"), NAN);
+  row("setup (facing, clip coordinates)", "ms", M("g.setup"), M("p.setup"), NAN);
+  row("BVH build (Embree, core's LOW)", "ms", M("g.build"), M("p.build"), NAN);
+  row("primary rays: trace", "ms sum", M("g.trace"), M("p.trace"), NAN);
+  row("primary rays per thread (rays/trace)", "Mray/s", M("g.mrays"), M("p.mrays"), NAN);
+  row("shading", "ms sum", M("g.shade"), M("p.shade"), NAN);
+  row("tiles (trace + shade), wall", "ms", M("g.tiles"), M("p.tiles"), NAN);
+  row("render() wall", "ms", M("g.render"), M("p.render"), NAN);
+  row("Mesa frame (clear, draw, finish, readback)", "ms", NAN, NAN, M("mesa.frame"));
+  row("  the same from client arrays (not VBOs)", "ms", NAN, NAN, M("mesa.frame_client"));
+  row("PNG encode (api::encode_image)", "ms", M("g.png"), M("p.png"), M("mesa.png"));
+  row("PNG size", "MB", M("g.png_mb"), M("p.png_mb"), M("mesa.png_mb"), 3);
+  row("total: frame + PNG, wall", "ms", M("g.total"), M("p.total"), M("mesa.total"));
+  row("total: fastest of the runs", "ms", minimum("g.total"), minimum("p.total"),
+      minimum("mesa.total"));
+  row("total CPU (all threads, frame + PNG)", "ms", M("g.cpu"), M("p.cpu"), M("mesa.cpu"));
+
+  std::printf("\nratios and targets:\n");
+  if (mesa) {
+    const double ref = M("mesa.total");
+    ratio("gouraud total / (Mesa frame + PNG)", M("g.total") / ref, "<= 1.0",
+          M("g.total") / ref <= 1.0);
+    ratio("phong total / (Mesa frame + PNG)", M("p.total") / ref, "<= 1.3",
+          M("p.total") / ref <= 1.3);
+    ratio("gouraud total / (Mesa frame + PNG), CPU time", M("g.cpu") / M("mesa.cpu"), "-", true);
+    ratio("phong total / (Mesa frame + PNG), CPU time", M("p.cpu") / M("mesa.cpu"), "-", true);
+    ratio("gouraud render() / Mesa frame (no PNG on either side)", M("g.render") / M("mesa.frame"),
+          "-", true);
+  }
+  ratio("phong shading ms (summed over threads)", M("p.shade"), "< 30", M("p.shade") < 30);
+  ratio("phong shading ms (wall share: sum / threads)", M("p.shade") / kThreads, "< 30",
+        M("p.shade") / kThreads < 30);
+  ratio("PNG encode ms (gouraud frame)", M("g.png"), "< 40", M("g.png") < 40);
+  ratio("PNG size MB (gouraud frame)", M("g.png_mb"), "<= 1.5", M("g.png_mb") <= 1.5);
+  ratio("PNG size MB (phong frame)", M("p.png_mb"), "<= 1.5", M("p.png_mb") <= 1.5);
+
+  if (mesa) compare_images(lg.image, mesa->image());
+  if (!dir.empty()) {
+    write_file(dir + "/render_bench_gouraud.png", lg.png);
+    write_file(dir + "/render_bench_phong.png", lp.png);
+    if (mesa) write_file(dir + "/render_bench_mesa.png", mesa_png);
+    std::printf("images written to %s/render_bench_{gouraud,phong,mesa}.png\n", dir.c_str());
+  }
+  if (with_embree) embree_section(arena, gouraud, reps);
+  return 0;
+}
+
+}  // namespace
+}  // namespace lightcast
+
+int main(int argc, char** argv) {
+  // Before the first OSMesa context: llvmpipe reads these once.
+  setenv("GALLIUM_DRIVER", "llvmpipe", 1);
+  setenv("LP_NUM_THREADS", "2", 1);
+  try {
+    return lightcast::run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "render_bench: %s\n", e.what());
+    return 1;
+  }
+}
