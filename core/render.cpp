@@ -3,6 +3,7 @@
 #include "core/render.h"
 
 #include <tbb/blocked_range2d.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -135,11 +136,14 @@ class Renderer {
     image.height = region_.y1 - region_.y0;
     image.rgba.resize(4 * static_cast<size_t>(image.width) * image.height);
     const int packet = native_packet_width();
+    tbb::enumerable_thread_specific<TileBuffers> tile_buffers;
     tbb::parallel_for(
         tbb::blocked_range2d<int>(0, (image.height + kTile - 1) / kTile, 1, 0,
                                   (image.width + kTile - 1) / kTile, 1),
         [&](const tbb::blocked_range2d<int>& r) {
-          TileBuffers buffers;
+          // Per thread, kept across tiles: no allocation per tile (contents are reset per tile,
+          // so results do not depend on which thread ran which tile).
+          TileBuffers& buffers = tile_buffers.local();
           for (int ty = r.rows().begin(); ty != r.rows().end(); ++ty)
             for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
               switch (packet) {
