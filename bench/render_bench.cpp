@@ -10,8 +10,8 @@
 //              PNG encoder on that frame (bytes -> float Image outside the timing). Also timed:
 //              the same frame from client arrays (Mesa copies the mesh on every draw), for a
 //              mesh that arrives with the request and is not resident in a VBO.
-//   embree     the BVH alone: core's build (scene quality LOW, geometry quality left at Embree's
-//              default) against scene + geometry LOW (the Morton builder), MEDIUM and HIGH, and
+//   embree     the BVH alone: core's build (scene and geometry quality LOW: the Morton builder)
+//              against scene LOW with Embree's default geometry quality, MEDIUM and HIGH, and
 //              without RTC_SCENE_FLAG_ROBUST for its cost; each traced with the same primary rays
 //              as core traces them (16x16 tiles, coherent packets) with rtcIntersect16/8/4/1, so
 //              that "which build gives the lower build + trace" is a measurement.
@@ -417,8 +417,8 @@ void prepare(const Scene& scene, Prepared& p) {
 
 // How the BVH is built. Embree 3 reads the per-geometry quality only when the scene quality is
 // LOW, and then builds a two-level structure with one BVH per geometry of the geometry's quality,
-// whose default is MEDIUM: core's scene LOW alone is therefore a two-level SAH (MEDIUM) build;
-// the fast Morton builder needs geometry LOW as well.
+// whose default is MEDIUM: scene LOW alone is a two-level SAH (MEDIUM) build; the fast Morton
+// builder needs geometry LOW as well, which build_embree_scene() sets.
 struct BvhVariant {
   const char* name;
   RTCBuildQuality scene;
@@ -427,8 +427,8 @@ struct BvhVariant {
   bool core;  // what build_embree_scene() does now
 };
 constexpr BvhVariant kVariants[] = {
-    {"LOW (core)", RTC_BUILD_QUALITY_LOW, std::nullopt, true, true},
-    {"LOW + geometry LOW", RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, true, false},
+    {"LOW + geometry LOW (core)", RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, true, true},
+    {"LOW, geometry default", RTC_BUILD_QUALITY_LOW, std::nullopt, true, false},
     {"MEDIUM", RTC_BUILD_QUALITY_MEDIUM, std::nullopt, true, false},
     {"HIGH", RTC_BUILD_QUALITY_HIGH, std::nullopt, true, false},
     // Only to show what RTC_SCENE_FLAG_ROBUST costs; core needs it (no cracks along edges).
