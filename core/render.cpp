@@ -15,6 +15,7 @@
 #include "core/embree_device.h"
 #include "core/lighting.h"
 #include "core/lighting_batch.h"
+#include "core/prefault.h"
 #include "core/render_objects.h"
 #include "core/sample_pattern.h"
 
@@ -134,6 +135,9 @@ class Renderer {
     Image image;
     image.width = region_.x1 - region_.x0;
     image.height = region_.y1 - region_.y0;
+    // Faulted in with one system call: first-touching a fresh 1080p frame page by page costs
+    // ~120 ms on the VMs we run on (bench/render_bench), ~6 ms this way.
+    reserve_prefaulted(image.rgba, 4 * static_cast<size_t>(image.width) * image.height);
     image.rgba.resize(4 * static_cast<size_t>(image.width) * image.height);
     const int packet = native_packet_width();
     tbb::enumerable_thread_specific<TileBuffers> tile_buffers;
