@@ -23,7 +23,8 @@ find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# -Wno-psabi: the 64-byte vectors of core/simd_math.h are always inlined, never passed across an ABI.
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-psabi)
 
 add_subdirectory(core)
 add_subdirectory(api)

@@ -14,10 +14,6 @@ glm::vec3 safe_normalize(glm::vec3 v) {
   return len2 > 0.0f ? v / std::sqrt(len2) : glm::vec3(0.0f);
 }
 
-glm::vec3 clamp01(glm::vec3 c) {
-  return glm::clamp(c, glm::vec3(0.0f), glm::vec3(1.0f));
-}
-
 }  // namespace
 
 LightingContext prepare_lighting(const LightModel& model, const std::vector<Light>& lights,
@@ -93,17 +89,6 @@ LightSums light_sums(const LightingContext& ctx, float shininess, glm::vec3 p, g
     sums.specular += (k * specular) * light.specular;
   }
   return sums;
-}
-
-ColorParts combine_parts(const LightModel& model, const Material& m, const LightSums& sums) {
-  const glm::vec3 primary =
-      glm::vec3(m.emission) + glm::vec3(m.ambient) * glm::vec3(model.ambient) +
-      glm::vec3(m.ambient) * sums.ambient + glm::vec3(m.diffuse) * sums.diffuse;
-  const glm::vec3 specular = glm::vec3(m.specular) * sums.specular;
-  const float alpha = std::clamp(m.diffuse.a, 0.0f, 1.0f);
-  // GL_SINGLE_COLOR: the specular terms are part of the primary colour.
-  if (!model.separate_specular) return {Color(clamp01(primary + specular), alpha), glm::vec3(0.0f)};
-  return {Color(clamp01(primary), alpha), clamp01(specular)};
 }
 
 Color light_vertex(const LightingContext& ctx, const Material& m, glm::vec3 p_eye,

@@ -60,7 +60,19 @@ struct ColorParts {
   Color primary;
   glm::vec3 secondary;
 };
-ColorParts combine_parts(const LightModel& model, const Material& m, const LightSums& sums);
+// Inline: it runs once per vertex and per Phong sample, and out of line it cost as much as the
+// lighting kernel (bench/render_bench profile).
+inline ColorParts combine_parts(const LightModel& model, const Material& m, const LightSums& sums) {
+  const glm::vec3 primary =
+      glm::vec3(m.emission) + glm::vec3(m.ambient) * glm::vec3(model.ambient) +
+      glm::vec3(m.ambient) * sums.ambient + glm::vec3(m.diffuse) * sums.diffuse;
+  const glm::vec3 specular = glm::vec3(m.specular) * sums.specular;
+  const float alpha = glm::clamp(m.diffuse.a, 0.0f, 1.0f);
+  const auto clamp01 = [](glm::vec3 c) { return glm::clamp(c, glm::vec3(0.0f), glm::vec3(1.0f)); };
+  // GL_SINGLE_COLOR: the specular terms are part of the primary colour.
+  if (!model.separate_specular) return {Color(clamp01(primary + specular), alpha), glm::vec3(0.0f)};
+  return {Color(clamp01(primary), alpha), clamp01(specular)};
+}
 
 // The colour sum: clamp(primary + secondary).
 inline Color color_sum(const ColorParts& c) {

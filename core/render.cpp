@@ -337,8 +337,10 @@ class Renderer {
     if (buf.phong.empty()) return;
     buf.order.resize(buf.phong.size());
     std::iota(buf.order.begin(), buf.order.end(), 0u);
-    std::stable_sort(buf.order.begin(), buf.order.end(),
-                     [&](uint32_t a, uint32_t b) { return buf.phong[a].key < buf.phong[b].key; });
+    const auto by_key = [&](uint32_t a, uint32_t b) { return buf.phong[a].key < buf.phong[b].key; };
+    // Most tiles hold one object seen from one side: already in order.
+    if (!std::is_sorted(buf.order.begin(), buf.order.end(), by_key))
+      std::stable_sort(buf.order.begin(), buf.order.end(), by_key);
     alignas(64) float px[kLightBlock], py[kLightBlock], pz[kLightBlock], nx[kLightBlock],
         ny[kLightBlock], nz[kLightBlock];
     LightSumsBlock sums;
