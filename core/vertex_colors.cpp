@@ -15,6 +15,36 @@
 
 namespace lightcast {
 
+namespace {
+
+// ModelView for positions, the normal matrix (and GL_NORMALIZE) for normals: the one place both
+// to_eye_space() and the fused per-block pass carry a vertex to eye space.
+struct EyeTransform {
+  explicit EyeTransform(const glm::mat4& model_view)
+      : mv(model_view),
+        nm(normal_matrix(model_view)),
+        affine(model_view[0][3] == 0.0f && model_view[1][3] == 0.0f && model_view[2][3] == 0.0f &&
+               model_view[3][3] == 1.0f) {}
+
+  glm::vec3 position(const float* p) const {
+    glm::vec4 e = mv * glm::vec4(p[0], p[1], p[2], 1.0f);
+    // A projective ModelView: eye coordinates are the homogeneous point's affine position.
+    if (!affine && e.w != 0.0f) e /= e.w;
+    return glm::vec3(e);
+  }
+  glm::vec3 normal(const float* q) const {
+    const glm::vec3 m = nm * glm::vec3(q[0], q[1], q[2]);
+    const float len2 = glm::dot(m, m);
+    return len2 > 0.0f ? m / std::sqrt(len2) : glm::vec3(0.0f);  // GL_NORMALIZE; zero stays zero
+  }
+
+  glm::mat4 mv;
+  glm::mat3 nm;
+  bool affine;
+};
+
+}  // namespace
+
 EyeSpaceVertices to_eye_space(const ShadedMesh& mesh, const glm::mat4& model_view) {
   const size_t n = mesh.vertex_count();
   EyeSpaceVertices eye;
@@ -22,24 +52,16 @@ EyeSpaceVertices to_eye_space(const ShadedMesh& mesh, const glm::mat4& model_vie
   const size_t padded = padded_to_lanes(n);
   eye.px.resize(padded), eye.py.resize(padded), eye.pz.resize(padded);
   eye.nx.resize(padded), eye.ny.resize(padded), eye.nz.resize(padded);
-  const glm::mat3 nm = normal_matrix(model_view);
-  const bool affine = model_view[0][3] == 0.0f && model_view[1][3] == 0.0f &&
-                      model_view[2][3] == 0.0f && model_view[3][3] == 1.0f;
-  tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i != r.end(); ++i) {
-          const float* p = &mesh.positions[3 * i];
-          glm::vec4 e = model_view * glm::vec4(p[0], p[1], p[2], 1.0f);
-          // A projective ModelView: eye coordinates are the homogeneous point's affine position.
-          if (!affine && e.w != 0.0f) e /= e.w;
-          eye.px[i] = e.x, eye.py[i] = e.y, eye.pz[i] = e.z;
-          const float* q = &mesh.normals[3 * i];
-          glm::vec3 m = nm * glm::vec3(q[0], q[1], q[2]);
-          const float len2 = glm::dot(m, m);
-          m = len2 > 0.0f ? m / std::sqrt(len2) : glm::vec3(0.0f);  // GL_NORMALIZE; zero stays zero
-          eye.nx[i] = m.x, eye.ny[i] = m.y, eye.nz[i] = m.z;
-        }
-      });
+  const EyeTransform to_eye(model_view);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t i = r.begin(); i != r.end(); ++i) {
+                        const glm::vec3 e = to_eye.position(&mesh.positions[3 * i]);
+                        const glm::vec3 m = to_eye.normal(&mesh.normals[3 * i]);
+                        eye.px[i] = e.x, eye.py[i] = e.y, eye.pz[i] = e.z;
+                        eye.nx[i] = m.x, eye.ny[i] = m.y, eye.nz[i] = m.z;
+                      }
+                    });
   return eye;
 }
 
@@ -118,9 +140,7 @@ void light_object(const LightingContext& ctx, const Object& object, const glm::m
     return SideOutput{&colors[4 * first], parts ? &primary[4 * first] : nullptr,
                       parts ? &secondary[3 * first] : nullptr};
   };
-  const glm::mat3 nm = normal_matrix(model_view);
-  const bool affine = model_view[0][3] == 0.0f && model_view[1][3] == 0.0f &&
-                      model_view[2][3] == 0.0f && model_view[3][3] == 1.0f;
+  const EyeTransform to_eye(model_view);
   const size_t blocks = (n + kLightBlock - 1) / kLightBlock;
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, blocks, 16), [&](const tbb::blocked_range<size_t>& r) {
@@ -131,15 +151,8 @@ void light_object(const LightingContext& ctx, const Object& object, const glm::m
           const size_t first = blk * kLightBlock;
           const size_t count = std::min(kLightBlock, n - first);
           for (size_t j = 0; j < count; ++j) {
-            const float* p = &mesh.positions[3 * (first + j)];
-            glm::vec4 e = model_view * glm::vec4(p[0], p[1], p[2], 1.0f);
-            // A projective ModelView: eye coordinates are the homogeneous point's affine position.
-            if (!affine && e.w != 0.0f) e /= e.w;
-            const float* q = &mesh.normals[3 * (first + j)];
-            glm::vec3 m = nm * glm::vec3(q[0], q[1], q[2]);
-            const float len2 = glm::dot(m, m);
-            m = len2 > 0.0f ? m / std::sqrt(len2)
-                            : glm::vec3(0.0f);  // GL_NORMALIZE; zero stays zero
+            const glm::vec3 e = to_eye.position(&mesh.positions[3 * (first + j)]);
+            const glm::vec3 m = to_eye.normal(&mesh.normals[3 * (first + j)]);
             px[j] = e.x, py[j] = e.y, pz[j] = e.z, nx[j] = m.x, ny[j] = m.y, nz[j] = m.z;
             float* ep = &out.eye_positions[3 * (first + j)];
             ep[0] = e.x, ep[1] = e.y, ep[2] = e.z;
