@@ -492,9 +492,10 @@ TEST(LightingBatch, MatchesScalarForEveryKindOfLight) {
       for (size_t i = 0; i < kLightBlock - 3; ++i) {
         const LightSums s = light_sums(ctx, shininess, {px[i], py[i], pz[i]},
                                        sign * glm::vec3(nx[i], ny[i], nz[i]));
-        // fast-math rsqrt and libmvec powf (4 ulp) raised to exponents up to 128: ~1e-5 relative.
+        // simd::pow01 is within 4e-6 relative (tests/simd_math_test.cpp); a spot and a specular
+        // factor multiply two of them: ~8e-6, plus float sums over up to 6 lights.
         const auto near = [](float a, float b) {
-          return std::abs(a - b) <= 1e-4f * (1 + std::abs(b));
+          return std::abs(a - b) <= 2e-5f * (1 + std::abs(b));
         };
         ASSERT_TRUE(near(out.ar[i], s.ambient.r) && near(out.ag[i], s.ambient.g) &&
                     near(out.ab[i], s.ambient.b))
