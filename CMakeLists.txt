@@ -22,6 +22,9 @@ find_package(muparser REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+find_package(prometheus-cpp REQUIRED)
 
 # -Wno-psabi: the 64-byte vectors of core/simd_math.h are always inlined, never passed across an ABI.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-psabi)

@@ -14,14 +14,6 @@
 namespace lightcast::api {
 namespace {
 
-Answer error_answer(ApiError error) {
-  Answer a;
-  a.status = error.status;
-  a.body = error_json(error);
-  a.error = std::move(error);
-  return a;
-}
-
 // The same mapping for every request: what core and the encoders throw, as an answer.
 template <class F>
 Answer guarded(F&& f) {
@@ -36,14 +28,29 @@ Answer guarded(F&& f) {
   }
 }
 
+size_t input_triangles(const Scene& scene) {
+  size_t n = 0;
+  for (const auto& object : scene.objects)
+    if (const auto* mesh = std::get_if<Mesh>(&object.geometry)) n += mesh->triangle_count();
+  return n;
+}
+
 }  // namespace
 
-Answer render_request(std::string_view body, const Limits& limits,
-                      std::optional<ImageFormat> default_format, RenderStats* stats) {
+Answer error_answer(ApiError error) {
+  Answer a;
+  a.status = error.status;
+  a.body = error_json(error);
+  a.error = std::move(error);
+  return a;
+}
+
+std::variant<Scene, ApiError> parse_request(RequestBody body, const Limits& limits) {
+  return parse_scene(body.bytes, limits, body.padded);
+}
+
+Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, RenderStats* stats) {
   return guarded([&] {
-    auto parsed = parse_scene(body, limits);
-    if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
-    Scene& scene = std::get<Scene>(parsed);
     if (!scene.output.format_given && default_format) {
       scene.output.format = *default_format;
       if (scene.output.format == ImageFormat::exr && scene.output.bit_depth == 8)
@@ -51,23 +58,46 @@ Answer render_request(std::string_view body, const Limits& limits,
     }
     if (auto problem = check_output(scene.output))
       return error_answer({422, "invalid_scene", *problem, "/output/bit_depth"});
+    RenderStats local;
+    if (!stats) stats = &local;
     const Image image = render(scene, stats);
     Answer a;
     a.content_type = content_type(scene.output.format);
     a.body = encode_image(image, scene.output);
+    a.pixels = size_t(image.width) * size_t(image.height);
+    a.samples = stats->rays;
+    a.triangles = input_triangles(scene);
     return a;
   });
 }
 
-Answer vertex_colors_request(std::string_view body, const Limits& limits) {
+Answer vertex_colors_scene(const Scene& scene) {
   return guarded([&] {
-    auto parsed = parse_scene(body, limits);
-    if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
-    const Scene& scene = std::get<Scene>(parsed);
     const auto shaded = shade_vertices(scene);
     Answer a;
     a.body = vertex_colors_json(shaded, scene.vertex_encoding, scene.lighting.two_side);
+    for (const auto& object : shaded) {
+      a.vertices += object.mesh.vertex_count();
+      a.triangles += object.mesh.indices.size() / 3;
+    }
     return a;
+  });
+}
+
+Answer render_request(RequestBody body, const Limits& limits,
+                      std::optional<ImageFormat> default_format, RenderStats* stats) {
+  return guarded([&] {
+    auto parsed = parse_request(body, limits);
+    if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
+    return render_scene(std::get<Scene>(parsed), default_format, stats);
+  });
+}
+
+Answer vertex_colors_request(RequestBody body, const Limits& limits) {
+  return guarded([&] {
+    auto parsed = parse_request(body, limits);
+    if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
+    return vertex_colors_scene(std::get<Scene>(parsed));
   });
 }
 

@@ -90,7 +90,10 @@ void set_parser_buffer_retention(size_t max_body_bytes) {
   g_retain_bytes.store(max_body_bytes, std::memory_order_relaxed);
 }
 
-std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits) {
+static_assert(simdjson::SIMDJSON_PADDING == 64, "api::kBodyPadding must equal SIMDJSON_PADDING");
+
+std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits,
+                                          bool body_is_padded) {
   try {
     std::unique_ptr<simdjson::dom::parser> one_off;
     simdjson::dom::parser& parser = parser_for(body.size(), one_off);
@@ -103,8 +106,9 @@ std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& l
       }
     }
     simdjson::dom::element root;
-    // realloc_if_needed: simdjson reads past the end, so it copies the body into a padded buffer.
-    if (const auto error = parser.parse(body.data(), body.size(), true).get(root)) {
+    // realloc_if_needed: simdjson reads past the end, so it copies an unpadded body into a
+    // padded buffer of its own.
+    if (const auto error = parser.parse(body.data(), body.size(), !body_is_padded).get(root)) {
       return parse_error(error, body);
     }
     return read_scene(JsonValue(root, "", "scene"), limits);

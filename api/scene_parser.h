@@ -15,7 +15,9 @@ namespace lightcast::api {
 // first problem found: 400 malformed_json (not JSON, not UTF-8, nested deeper than 64 levels),
 // 413 too_large (over a value of `limits`, checked before allocating for it) or 422 invalid_scene
 // (well-formed but wrong), with the JSON Pointer of the offending field. Never throws, whatever
-// the bytes. Costs one copy of the body (simdjson needs padding after it).
+// the bytes. Costs one copy of the body (simdjson needs padding after it) unless `body_is_padded`:
+// then the 64 bytes after body.end() (api::kBodyPadding) must be readable, and the body is read
+// where it is.
 //
 // A number that does not fit a double or a 64-bit integer (1e400) is a 422 at its path, even if
 // the JSON is also malformed after it.
@@ -24,7 +26,8 @@ namespace lightcast::api {
 // it has parsed up to the retention limit (resident: about 2x that body for base64 meshes, 4x
 // for JSON arrays of numbers), because faulting fresh buffers in costs more than parsing; bodies
 // over the limit use buffers that are freed on return.
-std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits);
+std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits,
+                                          bool body_is_padded = false);
 
 // Largest body whose parser buffers a thread keeps (default 64 MB; 0: never keep). Process-wide.
 void set_parser_buffer_retention(size_t max_body_bytes);

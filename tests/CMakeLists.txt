@@ -11,6 +11,8 @@ target_compile_definitions(lightcast_tests PRIVATE
 add_dependencies(lightcast_tests lightcast)
 gtest_discover_tests(lightcast_tests DISCOVERY_TIMEOUT 60)
 
+add_subdirectory(server)
+
 if(LIGHTCAST_MESA_TESTS)
   add_subdirectory(mesa)
 endif()

@@ -1,0 +1,317 @@
+#include "server/config.h"
+
+#include <charconv>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+extern char** environ;
+
+namespace lightcast::server {
+namespace {
+
+// One configurable value: its flag, its variable, what it means, and how a string sets it.
+// `set` returns an error message ("" when the value is good).
+struct Option {
+  const char* flag;  // without the leading "--"
+  const char* env;
+  const char* value_name;
+  const char* help;
+  std::function<std::string(ServerConfig&, const std::string&)> set;
+  std::function<std::string(const ServerConfig&)> show;  // the default, for --help
+};
+
+std::optional<unsigned long long> parse_unsigned(const std::string& text) {
+  unsigned long long value = 0;
+  const char* end = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || text.empty()) return std::nullopt;
+  return value;
+}
+
+// A byte count with an optional binary suffix: 1048576, 1024k, 256M, 1G.
+std::optional<unsigned long long> parse_bytes(std::string text) {
+  unsigned long long scale = 1;
+  if (!text.empty()) {
+    switch (text.back()) {
+      case 'k': case 'K': scale = 1ull << 10; break;
+      case 'm': case 'M': scale = 1ull << 20; break;
+      case 'g': case 'G': scale = 1ull << 30; break;
+      default: break;
+    }
+    if (scale != 1) text.pop_back();
+  }
+  auto value = parse_unsigned(text);
+  if (!value || *value > std::numeric_limits<unsigned long long>::max() / scale) return std::nullopt;
+  return *value * scale;
+}
+
+template <class T>
+std::function<std::string(ServerConfig&, const std::string&)> integer(
+    T ServerConfig::*field, unsigned long long lo, unsigned long long hi) {
+  return [=](ServerConfig& c, const std::string& text) -> std::string {
+    auto v = parse_unsigned(text);
+    if (!v || *v < lo || *v > hi)
+      return "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
+    c.*field = static_cast<T>(*v);
+    return "";
+  };
+}
+
+template <class T>
+std::function<std::string(ServerConfig&, const std::string&)> limit(T Limits::*field,
+                                                                   unsigned long long hi) {
+  return [=](ServerConfig& c, const std::string& text) -> std::string {
+    auto v = parse_bytes(text);
+    if (!v || *v < 1 || *v > hi) return "must be an integer from 1 to " + std::to_string(hi);
+    c.limits.*field = static_cast<T>(*v);
+    return "";
+  };
+}
+
+std::function<std::string(ServerConfig&, const std::string&)> milliseconds(
+    std::chrono::milliseconds ServerConfig::*field) {
+  return [=](ServerConfig& c, const std::string& text) -> std::string {
+    auto v = parse_unsigned(text);
+    if (!v || *v < 1 || *v > 86'400'000ull) return "must be milliseconds from 1 to 86400000";
+    c.*field = std::chrono::milliseconds(*v);
+    return "";
+  };
+}
+
+std::function<std::string(ServerConfig&, const std::string&)> seconds(
+    std::chrono::seconds ServerConfig::*field) {
+  return [=](ServerConfig& c, const std::string& text) -> std::string {
+    auto v = parse_unsigned(text);
+    if (!v || *v < 1 || *v > 3600) return "must be seconds from 1 to 3600";
+    c.*field = std::chrono::seconds(*v);
+    return "";
+  };
+}
+
+std::string set_cors(ServerConfig& c, const std::string& text) {
+  c.cors_origins.clear();
+  std::stringstream in(text);
+  std::string origin;
+  while (std::getline(in, origin, ',')) {
+    while (!origin.empty() && origin.front() == ' ') origin.erase(origin.begin());
+    while (!origin.empty() && origin.back() == ' ') origin.pop_back();
+    if (origin.empty()) continue;
+    if (origin != "*" && origin.find("://") == std::string::npos)
+      return "each origin must be * or scheme://host[:port], got \"" + origin + "\"";
+    if (origin.back() == '/') return "an origin has no path (drop the trailing /): \"" + origin + "\"";
+    c.cors_origins.push_back(origin);
+  }
+  if (c.cors_origins.size() > 1) {
+    for (const auto& o : c.cors_origins)
+      if (o == "*") return "* cannot be combined with other origins";
+  }
+  return "";
+}
+
+std::string set_log_level(ServerConfig& c, const std::string& text) {
+  if (text == "debug") c.log_level = LogLevel::debug;
+  else if (text == "info") c.log_level = LogLevel::info;
+  else if (text == "warn") c.log_level = LogLevel::warn;
+  else if (text == "error") c.log_level = LogLevel::error;
+  else return "must be one of debug, info, warn, error";
+  return "";
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ",") + x;
+  return s.empty() ? "none" : s;
+}
+
+std::string num(unsigned long long v) { return std::to_string(v); }
+
+const std::vector<Option>& options() {
+  static const std::vector<Option> table = {
+      {"host", "LIGHTCAST_HOST", "ADDR", "address to listen on",
+       [](ServerConfig& c, const std::string& t) -> std::string {
+         if (t.empty() || t.size() > 255) return "must be a host name or IP address";
+         c.host = t;
+         return "";
+       },
+       [](const ServerConfig& c) { return c.host; }},
+      {"port", "LIGHTCAST_PORT", "N", "TCP port (0: any free port, logged at start)",
+       integer(&ServerConfig::port, 0, 65535), [](const ServerConfig& c) { return num(c.port); }},
+      {"workers", "LIGHTCAST_WORKERS", "N",
+       "requests computed at once (0: the CPU limit of the cgroup, else the cores)",
+       integer(&ServerConfig::workers, 0, 1024),
+       [](const ServerConfig& c) { return num(c.workers); }},
+      {"render-threads", "LIGHTCAST_RENDER_THREADS", "N",
+       "threads of the render arena shared by all requests (0: the CPU limit)",
+       integer(&ServerConfig::render_threads, 0, 1024),
+       [](const ServerConfig& c) { return num(c.render_threads); }},
+      {"queue", "LIGHTCAST_QUEUE", "N",
+       "requests that may wait for a worker; beyond that: 503 with Retry-After",
+       integer(&ServerConfig::queue, 0, 100000), [](const ServerConfig& c) { return num(c.queue); }},
+      {"max-body-bytes", "LIGHTCAST_MAX_BODY_BYTES", "BYTES",
+       "largest request body (suffix k, M, G allowed); larger: 413 before it is read",
+       [](ServerConfig& c, const std::string& t) -> std::string {
+         auto v = parse_bytes(t);
+         if (!v || *v < 1024 || *v > (1ull << 34)) return "must be bytes from 1024 to 16G";
+         c.max_body_bytes = *v;
+         return "";
+       },
+       [](const ServerConfig& c) { return num(c.max_body_bytes); }},
+      {"max-width", "LIGHTCAST_MAX_WIDTH", "N", "largest image width",
+       limit(&Limits::max_width, 1 << 20), [](const ServerConfig& c) { return num(c.limits.max_width); }},
+      {"max-height", "LIGHTCAST_MAX_HEIGHT", "N", "largest image height",
+       limit(&Limits::max_height, 1 << 20),
+       [](const ServerConfig& c) { return num(c.limits.max_height); }},
+      {"max-pixels", "LIGHTCAST_MAX_PIXELS", "N", "largest width * height",
+       limit(&Limits::max_pixels, 1ull << 32),
+       [](const ServerConfig& c) { return num(c.limits.max_pixels); }},
+      {"max-samples", "LIGHTCAST_MAX_SAMPLES", "N", "most samples per pixel (at most 64)",
+       limit(&Limits::max_samples, 64), [](const ServerConfig& c) { return num(c.limits.max_samples); }},
+      {"max-lights", "LIGHTCAST_MAX_LIGHTS", "N", "most lights in a scene",
+       limit(&Limits::max_lights, 4096), [](const ServerConfig& c) { return num(c.limits.max_lights); }},
+      {"max-vertices", "LIGHTCAST_MAX_VERTICES", "N", "most input vertices, all objects together",
+       limit(&Limits::max_vertices, 1ull << 31),
+       [](const ServerConfig& c) { return num(c.limits.max_vertices); }},
+      {"max-triangles", "LIGHTCAST_MAX_TRIANGLES", "N", "most triangles after tessellation",
+       limit(&Limits::max_triangles, 1ull << 31),
+       [](const ServerConfig& c) { return num(c.limits.max_triangles); }},
+      {"max-objects", "LIGHTCAST_MAX_OBJECTS", "N", "most objects in a scene",
+       limit(&Limits::max_objects, 1ull << 20),
+       [](const ServerConfig& c) { return num(c.limits.max_objects); }},
+      {"deadline-ms", "LIGHTCAST_DEADLINE_MS", "MS",
+       "a request still computing after this is abandoned with 504",
+       milliseconds(&ServerConfig::deadline),
+       [](const ServerConfig& c) { return num(c.deadline.count()); }},
+      {"drain-timeout-ms", "LIGHTCAST_DRAIN_TIMEOUT_MS", "MS",
+       "on SIGTERM/SIGINT, how long in-flight requests may take to finish",
+       milliseconds(&ServerConfig::drain_timeout),
+       [](const ServerConfig& c) { return num(c.drain_timeout.count()); }},
+      {"keep-alive-timeout", "LIGHTCAST_KEEP_ALIVE_TIMEOUT", "S",
+       "seconds an idle keep-alive connection is kept", seconds(&ServerConfig::keep_alive_timeout),
+       [](const ServerConfig& c) { return num(c.keep_alive_timeout.count()); }},
+      {"read-timeout", "LIGHTCAST_READ_TIMEOUT", "S",
+       "seconds a client may pause while sending a request", seconds(&ServerConfig::read_timeout),
+       [](const ServerConfig& c) { return num(c.read_timeout.count()); }},
+      {"cors-origins", "LIGHTCAST_CORS_ORIGINS", "LIST",
+       "origins browsers may call from, comma-separated, or *", set_cors,
+       [](const ServerConfig& c) { return join(c.cors_origins); }},
+      {"log-level", "LIGHTCAST_LOG_LEVEL", "LEVEL", "debug, info, warn or error", set_log_level,
+       [](const ServerConfig& c) { return std::string(log_level_name(c.log_level)); }},
+  };
+  return table;
+}
+
+}  // namespace
+
+const char* log_level_name(LogLevel level) {
+  switch (level) {
+    case LogLevel::debug: return "debug";
+    case LogLevel::info: return "info";
+    case LogLevel::warn: return "warn";
+    case LogLevel::error: return "error";
+  }
+  return "info";
+}
+
+ConfigResult parse_config(const std::vector<std::string>& args,
+                          const std::map<std::string, std::string>& env) {
+  ConfigResult result;
+  ServerConfig config;
+  // Environment first, so that flags win.
+  for (const auto& [name, value] : env) {
+    if (name.rfind("LIGHTCAST_", 0) != 0) continue;
+    const Option* found = nullptr;
+    for (const auto& o : options())
+      if (name == o.env) found = &o;
+    if (!found) {
+      result.error = "unknown environment variable " + name + " (see --help for the known ones)";
+      return result;
+    }
+    if (auto problem = found->set(config, value); !problem.empty()) {
+      result.error = name + "=\"" + value + "\": " + problem;
+      return result;
+    }
+  }
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (arg == "--help" || arg == "-h") {
+      result.help = true;
+      return result;
+    }
+    if (arg == "--version") {
+      result.version = true;
+      return result;
+    }
+    if (arg == "--health-check") {
+      config.health_check = true;
+      continue;
+    }
+    if (arg.rfind("--", 0) != 0) {
+      result.error = "unexpected argument \"" + arg + "\" (see --help)";
+      return result;
+    }
+    std::string name = arg.substr(2), value;
+    bool has_value = false;
+    if (auto eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name.resize(eq);
+      has_value = true;
+    }
+    const Option* found = nullptr;
+    for (const auto& o : options())
+      if (name == o.flag) found = &o;
+    if (!found) {
+      result.error = "unknown option --" + name + " (see --help)";
+      return result;
+    }
+    if (!has_value) {
+      if (i + 1 >= args.size()) {
+        result.error = "--" + name + " needs a value";
+        return result;
+      }
+      value = args[++i];
+    }
+    if (auto problem = found->set(config, value); !problem.empty()) {
+      result.error = "--" + name + " \"" + value + "\": " + problem;
+      return result;
+    }
+  }
+  if (config.limits.max_pixels < 1) config.limits.max_pixels = 1;
+  result.config = std::move(config);
+  return result;
+}
+
+std::string config_help() {
+  std::ostringstream out;
+  out << "usage: lightcast-server [options]\n\n"
+         "The lightcast HTTP service (API: GET /openapi.json). Every option can also be set by\n"
+         "its environment variable; a flag wins over the variable. Bad values stop the server\n"
+         "before it listens, with exit code 2.\n\n";
+  const ServerConfig defaults;
+  for (const auto& o : options()) {
+    std::string left = std::string("  --") + o.flag + " " + o.value_name;
+    out << left;
+    out << std::string(left.size() < 30 ? 30 - left.size() : 1, ' ') << o.help << "\n"
+        << std::string(30, ' ') << o.env << ", default " << o.show(defaults) << "\n";
+  }
+  out << "  --health-check              GET /v1/health on --host/--port and exit 0 if it answers\n"
+         "                              (for container HEALTHCHECKs; 127.0.0.1 when host is 0.0.0.0)\n"
+         "  --help                      this text\n"
+         "  --version                   the version\n\n"
+         "Signals: SIGTERM or SIGINT stop accepting connections, turn /v1/ready to 503, let\n"
+         "in-flight requests finish within --drain-timeout-ms and exit 0.\n";
+  return out.str();
+}
+
+std::map<std::string, std::string> process_environment() {
+  std::map<std::string, std::string> env;
+  for (char** e = environ; e && *e; ++e) {
+    std::string entry(*e);
+    auto eq = entry.find('=');
+    if (eq != std::string::npos) env[entry.substr(0, eq)] = entry.substr(eq + 1);
+  }
+  return env;
+}
+
+}  // namespace lightcast::server

@@ -1,0 +1,56 @@
+// lightcast-server's configuration: command-line flags and LIGHTCAST_* environment variables.
+// Every flag has an environment twin; flags win. Bad values are refused before anything starts.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/limits.h"
+
+namespace lightcast::server {
+
+enum class LogLevel { debug, info, warn, error };
+
+struct ServerConfig {
+  std::string host = "0.0.0.0";
+  int port = 8080;               // 0: an ephemeral port, printed in the "listening" log line
+  unsigned workers = 0;          // requests computed at once; 0: the CPU limit of the container
+  unsigned render_threads = 0;   // threads of the shared render arena; 0: the CPU limit
+  size_t queue = 64;             // requests waiting for a worker beyond those; more get 503
+  size_t max_body_bytes = size_t{256} << 20;
+  Limits limits;
+  std::chrono::milliseconds deadline{60000};       // a request still computing after this: 504
+  std::chrono::milliseconds drain_timeout{25000};  // SIGTERM: how long in-flight work may finish
+  std::chrono::seconds keep_alive_timeout{5};
+  std::chrono::seconds read_timeout{30};  // a client that stops sending for this long is dropped
+  std::vector<std::string> cors_origins;  // exact origins, or the single entry "*"
+  LogLevel log_level = LogLevel::info;
+  bool health_check = false;  // --health-check: GET /v1/health on host:port, exit 0 if it answers
+};
+
+// What parse_config found: a configuration, a request for --help/--version, or a problem.
+struct ConfigResult {
+  std::optional<ServerConfig> config;
+  bool help = false;
+  bool version = false;
+  std::string error;  // names the flag or variable and the value
+};
+
+// `args` are argv[1..]; `env` the process environment (only LIGHTCAST_* names are read, and an
+// unknown LIGHTCAST_* name is an error: a typo must not silently run with a default).
+ConfigResult parse_config(const std::vector<std::string>& args,
+                          const std::map<std::string, std::string>& env);
+
+// The --help text: every flag, its variable, its default.
+std::string config_help();
+
+// The process environment as a map.
+std::map<std::string, std::string> process_environment();
+
+const char* log_level_name(LogLevel level);
+
+}  // namespace lightcast::server

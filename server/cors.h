@@ -1,0 +1,28 @@
+// CORS for browser frontends: which origins may call, and the headers that say so.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace lightcast::server {
+
+class Cors {
+ public:
+  explicit Cors(std::vector<std::string> origins) : origins_(std::move(origins)) {}
+
+  // The Access-Control-Allow-Origin value for a request from `origin`, or nothing when that
+  // origin is not allowed (then no CORS header is sent and the browser refuses the answer).
+  std::optional<std::string> allow_origin(const std::string& origin) const;
+  bool any() const { return origins_.size() == 1 && origins_[0] == "*"; }
+
+  static constexpr const char* kAllowMethods = "GET, POST, OPTIONS";
+  static constexpr const char* kAllowHeaders = "Content-Type, If-None-Match, X-Request-Id, Accept-Encoding";
+  static constexpr const char* kExposeHeaders = "ETag, X-Request-Id, Retry-After, Content-Length";
+  static constexpr const char* kMaxAge = "600";
+
+ private:
+  std::vector<std::string> origins_;
+};
+
+}  // namespace lightcast::server

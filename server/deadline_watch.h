@@ -1,0 +1,49 @@
+// Abandons requests that run past their deadline: one thread cancels the TBB context a request
+// computes in, so its parallel loops stop taking work and its worker is freed; the handler then
+// answers 504. Serial stretches (parsing, one tile) finish first, so abandoning takes at most
+// about one such stretch.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <tbb/task_group.h>
+
+namespace lightcast::server {
+
+class DeadlineWatch {
+ public:
+  using Clock = std::chrono::steady_clock;
+  using Context = tbb::task_group_context;
+
+  DeadlineWatch();
+  ~DeadlineWatch();
+  DeadlineWatch(const DeadlineWatch&) = delete;
+  DeadlineWatch& operator=(const DeadlineWatch&) = delete;
+
+  // Cancels `context` at `deadline` unless remove()d first.
+  uint64_t add(Context* context, Clock::time_point deadline);
+  void remove(uint64_t id);
+  // Cancels everything watched now (the drain timeout ran out).
+  void cancel_all();
+
+ private:
+  void run();
+
+  struct Entry {
+    Context* context;
+    Clock::time_point deadline;
+  };
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::map<uint64_t, Entry> entries_;
+  uint64_t next_id_ = 1;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+}  // namespace lightcast::server

@@ -1,0 +1,110 @@
+#include "server/metrics.h"
+
+#include <prometheus/counter.h>
+#include <prometheus/family.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/registry.h>
+#include <prometheus/text_serializer.h>
+
+namespace lightcast::server {
+
+struct Metrics::Families {
+  prometheus::Family<prometheus::Counter>& requests;
+  prometheus::Family<prometheus::Histogram>& latency;
+  prometheus::Family<prometheus::Counter>& bytes_in;
+  prometheus::Family<prometheus::Counter>& bytes_out;
+  prometheus::Family<prometheus::Counter>& rejected;
+  prometheus::Counter& pixels;
+  prometheus::Counter& samples;
+  prometheus::Counter& vertices;
+  prometheus::Counter& triangles;
+  prometheus::Gauge& in_flight;
+  prometheus::Gauge& queue_depth;
+  prometheus::Gauge& workers;
+  prometheus::Gauge& queue_capacity;
+  prometheus::Gauge& ready;
+};
+
+namespace {
+
+// Seconds: from a health check (well under 1 ms) to a huge render.
+const prometheus::Histogram::BucketBoundaries kLatencyBuckets = {
+    0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30, 60};
+
+}  // namespace
+
+Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
+  auto& r = *registry_;
+  auto gauge = [&](const char* name, const char* help) -> prometheus::Gauge& {
+    return prometheus::BuildGauge().Name(name).Help(help).Register(r).Add({});
+  };
+  auto counter = [&](const char* name, const char* help) -> prometheus::Counter& {
+    return prometheus::BuildCounter().Name(name).Help(help).Register(r).Add({});
+  };
+  families_.reset(new Families{
+      prometheus::BuildCounter()
+          .Name("lightcast_http_requests_total")
+          .Help("HTTP requests answered, by route, method and status")
+          .Register(r),
+      prometheus::BuildHistogram()
+          .Name("lightcast_http_request_duration_seconds")
+          .Help("Time from the request's arrival to its answer, by route")
+          .Register(r),
+      prometheus::BuildCounter()
+          .Name("lightcast_http_request_bytes_total")
+          .Help("Request body bytes received, by route")
+          .Register(r),
+      prometheus::BuildCounter()
+          .Name("lightcast_http_response_bytes_total")
+          .Help("Response body bytes sent, by route")
+          .Register(r),
+      prometheus::BuildCounter()
+          .Name("lightcast_rejected_total")
+          .Help("Requests refused or abandoned: overloaded, draining, deadline")
+          .Register(r),
+      counter("lightcast_pixels_shaded_total", "Image pixels rendered"),
+      counter("lightcast_samples_shaded_total", "Camera rays traced (pixels times samples)"),
+      counter("lightcast_vertices_shaded_total", "Vertices lit by the per-vertex path"),
+      counter("lightcast_triangles_total", "Triangles of the scenes rendered or shaded"),
+      gauge("lightcast_requests_in_flight", "Compute requests running now"),
+      gauge("lightcast_queue_depth", "Compute requests waiting for a worker"),
+      gauge("lightcast_workers", "Compute requests that may run at once"),
+      gauge("lightcast_queue_capacity", "Compute requests that may wait"),
+      gauge("lightcast_ready", "1 when the server takes work (GET /v1/ready is 200)"),
+  });
+}
+
+Metrics::~Metrics() = default;
+
+void Metrics::request(const std::string& route, const std::string& method, int status,
+                      double seconds, size_t bytes_in, size_t bytes_out) {
+  families_->requests.Add({{"route", route}, {"method", method}, {"status", std::to_string(status)}})
+      .Increment();
+  families_->latency.Add({{"route", route}}, kLatencyBuckets).Observe(seconds);
+  families_->bytes_in.Add({{"route", route}}).Increment(static_cast<double>(bytes_in));
+  families_->bytes_out.Add({{"route", route}}).Increment(static_cast<double>(bytes_out));
+}
+
+void Metrics::shaded(size_t pixels, size_t samples, size_t vertices, size_t triangles) {
+  families_->pixels.Increment(static_cast<double>(pixels));
+  families_->samples.Increment(static_cast<double>(samples));
+  families_->vertices.Increment(static_cast<double>(vertices));
+  families_->triangles.Increment(static_cast<double>(triangles));
+}
+
+void Metrics::rejected(const std::string& reason) {
+  families_->rejected.Add({{"reason", reason}}).Increment();
+}
+
+std::string Metrics::text(size_t in_flight, size_t queue_depth, size_t workers,
+                          size_t queue_capacity, bool ready) {
+  families_->in_flight.Set(static_cast<double>(in_flight));
+  families_->queue_depth.Set(static_cast<double>(queue_depth));
+  families_->workers.Set(static_cast<double>(workers));
+  families_->queue_capacity.Set(static_cast<double>(queue_capacity));
+  families_->ready.Set(ready ? 1 : 0);
+  return prometheus::TextSerializer().Serialize(registry_->Collect());
+}
+
+}  // namespace lightcast::server

@@ -1,0 +1,469 @@
+#include "server/service.h"
+
+#include <httplib.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+#include <optional>
+#include <set>
+#include <variant>
+
+#include "api/api_error.h"
+#include "api/requests.h"
+#include "api/scene_hash.h"
+#include "server/admission.h"
+#include "server/cors.h"
+#include "server/deadline_watch.h"
+#include "server/info.h"
+#include "server/log.h"
+#include "server/metrics.h"
+
+#ifndef LIGHTCAST_VERSION
+#define LIGHTCAST_VERSION "0.0.0"
+#endif
+
+namespace lightcast::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The routes and the methods each takes, for 405 answers and the metrics' route label.
+const std::map<std::string, std::string, std::less<>>& known_routes() {
+  static const std::map<std::string, std::string, std::less<>> routes = {
+      {"/v1/render", "POST, OPTIONS"},   {"/v1/vertex-colors", "POST, OPTIONS"},
+      {"/v1/validate", "POST, OPTIONS"}, {"/v1/health", "GET, HEAD, OPTIONS"},
+      {"/v1/ready", "GET, HEAD, OPTIONS"}, {"/v1/info", "GET, HEAD, OPTIONS"},
+      {"/metrics", "GET, HEAD, OPTIONS"}, {"/openapi.json", "GET, HEAD, OPTIONS"},
+  };
+  return routes;
+}
+
+std::string route_label(const std::string& path) {
+  return known_routes().count(path) ? path : "unmatched";
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// The media type of a Content-Type value: lower case, without parameters.
+std::string media_type(const std::string& content_type) {
+  std::string t = lower(content_type.substr(0, content_type.find(';')));
+  while (!t.empty() && t.back() == ' ') t.pop_back();
+  while (!t.empty() && t.front() == ' ') t.erase(t.begin());
+  return t;
+}
+
+bool is_json(const std::string& content_type) {
+  const std::string t = media_type(content_type);
+  // No Content-Type at all is taken as JSON: a body without a label is most likely a scene.
+  return t.empty() || t == "application/json" ||
+         (t.size() > 5 && t.compare(t.size() - 5, 5, "+json") == 0);
+}
+
+// Does an If-None-Match header name `etag`? (A list of tags, weak or strong, or *.)
+bool etag_matches(const std::string& if_none_match, const std::string& etag) {
+  if (if_none_match.empty()) return false;
+  size_t i = 0;
+  while (i < if_none_match.size()) {
+    while (i < if_none_match.size() && (if_none_match[i] == ' ' || if_none_match[i] == ',')) ++i;
+    size_t j = if_none_match.find(',', i);
+    if (j == std::string::npos) j = if_none_match.size();
+    std::string tag = if_none_match.substr(i, j - i);
+    while (!tag.empty() && tag.back() == ' ') tag.pop_back();
+    if (tag.rfind("W/", 0) == 0) tag = tag.substr(2);
+    if (tag == "*" || tag == etag) return true;
+    i = j + 1;
+  }
+  return false;
+}
+
+// When the request in the connection thread's hands arrived, for the latency of its log line.
+struct RequestClock {
+  const httplib::Request* request = nullptr;
+  Clock::time_point start;
+};
+thread_local RequestClock t_clock;
+
+}  // namespace
+
+// Every request computes in one fixed arena, so that concurrent requests share the cores
+// instead of oversubscribing them; each runs under a TBB context its deadline can cancel.
+struct Service::Arena {
+  tbb::task_arena arena;
+  explicit Arena(unsigned threads) : arena(static_cast<int>(threads)) {}
+
+  // Runs `f` in the arena; false when the deadline cancelled it (its result is then garbage).
+  template <class F>
+  bool run(DeadlineWatch& watch, Clock::time_point deadline, F&& f) {
+    bool cancelled = false;
+    arena.execute([&] {
+      tbb::task_group_context context;
+      const uint64_t id = watch.add(&context, deadline);
+      tbb::task_group group(context);
+      // The status, not the context: wait() resets a cancelled context before it returns.
+      cancelled = group.run_and_wait([&] { f(); }) == tbb::task_group_status::canceled;
+      watch.remove(id);
+    });
+    return !cancelled;
+  }
+};
+
+Service::Service(ServerConfig config, Log& log)
+    : config_(std::move(config)),
+      log_(log),
+      http_(std::make_unique<httplib::Server>()),
+      admission_(std::make_unique<Admission>(config_.workers, config_.queue)),
+      metrics_(std::make_unique<Metrics>()),
+      cors_(std::make_unique<Cors>(config_.cors_origins)),
+      deadlines_(std::make_unique<DeadlineWatch>()),
+      arena_(std::make_unique<Arena>(config_.render_threads)),
+      info_(info_json(config_, config_.workers, config_.render_threads)) {
+  // Connection threads: the compute workers, the queue, and room for cheap requests (health,
+  // metrics) and idle keep-alive connections, so that those answer while renders run.
+  const size_t connection_threads =
+      std::clamp<size_t>(config_.workers + config_.queue + 16, 8, 512);
+  http_->new_task_queue = [connection_threads] { return new httplib::ThreadPool(connection_threads); };
+  http_->set_payload_max_length(config_.max_body_bytes);
+  http_->set_keep_alive_timeout(config_.keep_alive_timeout.count());
+  http_->set_read_timeout(config_.read_timeout.count());
+  http_->set_write_timeout(config_.read_timeout.count());
+  http_->set_tcp_nodelay(true);
+  http_->set_keep_alive_max_count(1000);
+  install_routes();
+}
+
+Service::~Service() = default;
+
+void Service::send_error(httplib::Response& res, int status, const std::string& code,
+                         const std::string& message, const std::string& path) {
+  res.status = status;
+  res.set_content(api::error_json({status, code, message, path}), "application/json");
+}
+
+void Service::install_routes() {
+  auto& http = *http_;
+
+  http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    t_clock = {&req, Clock::now()};
+    res.set_header("X-Request-Id", request_id(req.get_header_value("X-Request-Id")));
+    if (auto origin = cors_->allow_origin(req.get_header_value("Origin"))) {
+      res.set_header("Access-Control-Allow-Origin", *origin);
+      res.set_header("Access-Control-Expose-Headers", Cors::kExposeHeaders);
+    }
+    if (!config_.cors_origins.empty() && !cors_->any()) res.set_header("Vary", "Origin");
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+
+  // A body announced over the limit is refused before the client sends it.
+  http.set_expect_100_continue_handler([this](const httplib::Request& req, httplib::Response& res) {
+    const auto length = req.get_header_value<uint64_t>("Content-Length");
+    if (length > config_.max_body_bytes) {
+      send_error(res, 413, "too_large",
+                 "the body of " + std::to_string(length) + " bytes is over the limit of " +
+                     std::to_string(config_.max_body_bytes));
+      res.set_header("Connection", "close");
+      return 413;
+    }
+    return 100;
+  });
+
+  // Answers of cpp-httplib itself (404, 413 on a body over the limit, 400 on a broken request)
+  // become JSON errors too; a known path with the wrong method is a 405.
+  http.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request& req,
+                                                                    httplib::Response& res) {
+    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    auto route = known_routes().find(req.path);
+    // A body-less POST/PUT/PATCH to a GET route fails in cpp-httplib's body reader with a 400
+    // before routing; the method is what is wrong.
+    const bool wrong_method = route != known_routes().end() &&
+                              route->second.find(req.method) == std::string::npos;
+    if ((res.status == 404 || res.status == 400) && wrong_method) {
+      res.set_header("Allow", route->second);
+      send_error(res, 405, "method_not_allowed",
+                 req.method + " is not allowed on " + req.path + "; allowed: " + route->second);
+    } else if (res.status == 404) {
+      send_error(res, 404, "not_found", "no route " + req.path + " (see GET /openapi.json)");
+    } else if (res.status == 413) {
+      send_error(res, 413, "too_large",
+                 "the body is over the limit of " + std::to_string(config_.max_body_bytes) + " bytes");
+    } else if (res.status == 400) {
+      send_error(res, 400, "bad_request", "the HTTP request is malformed");
+    } else {
+      send_error(res, res.status, "http_error", "HTTP status " + std::to_string(res.status));
+    }
+    return httplib::Server::HandlerResponse::Handled;
+  }));
+
+  http.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+    const auto now = Clock::now();
+    const auto start = t_clock.request == &req ? t_clock.start : now;
+    const double seconds = std::chrono::duration<double>(now - start).count();
+    const size_t bytes_in = req.body.empty() ? size_t(req.get_header_value<uint64_t>("Content-Length"))
+                                             : req.body.size();
+    size_t bytes_out = res.body.size();
+    if (res.has_header("Content-Length") && res.body.empty())
+      bytes_out = size_t(res.get_header_value<uint64_t>("Content-Length"));
+    const std::string route = route_label(req.path);
+    metrics_->request(route, req.method, res.status, seconds, bytes_in, bytes_out);
+    if (!log_.enabled(LogLevel::info)) return;
+    log_.write(res.status >= 500 ? LogLevel::warn : LogLevel::info, "request",
+               {{"request_id", log_string(res.get_header_value("X-Request-Id"))},
+                {"method", log_string(req.method)},
+                {"path", log_string(req.path)},
+                {"route", log_string(route)},
+                {"status", log_number(static_cast<long long>(res.status))},
+                {"bytes_in", log_number(static_cast<long long>(bytes_in))},
+                {"bytes", log_number(static_cast<long long>(bytes_out))},
+                {"ms", log_number(seconds * 1000.0)},
+                {"remote", log_string(req.remote_addr)}});
+  });
+
+  http.Get("/v1/health", [](const httplib::Request&, httplib::Response& res) {
+    res.set_content(R"({"status":"ok"})", "application/json");
+  });
+  http.Get("/v1/ready", [this](const httplib::Request&, httplib::Response& res) {
+    if (stopping_) {
+      res.status = 503;
+      res.set_header("Retry-After", "5");
+      res.set_content(R"({"status":"draining"})", "application/json");
+    } else if (!admission_->ready()) {
+      res.status = 503;
+      res.set_header("Retry-After", "1");
+      res.set_content(R"({"status":"overloaded"})", "application/json");
+    } else {
+      res.set_content(R"({"status":"ready"})", "application/json");
+    }
+  });
+  http.Get("/v1/info", [this](const httplib::Request&, httplib::Response& res) {
+    res.set_content(info_, "application/json");
+  });
+  http.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+    res.set_content(metrics_->text(admission_->running(), admission_->waiting(), admission_->workers(),
+                                   admission_->queue_capacity(), !stopping_ && admission_->ready()),
+                    "text/plain; version=0.0.4; charset=utf-8");
+  });
+
+  http.Options(".*", [this](const httplib::Request& req, httplib::Response& res) {
+    auto route = known_routes().find(req.path);
+    if (route == known_routes().end()) {
+      res.status = 404;
+      return;
+    }
+    res.status = 204;
+    res.set_header("Allow", route->second);
+    if (req.has_header("Access-Control-Request-Method") && res.has_header("Access-Control-Allow-Origin")) {
+      res.set_header("Access-Control-Allow-Methods", Cors::kAllowMethods);
+      res.set_header("Access-Control-Allow-Headers", Cors::kAllowHeaders);
+      res.set_header("Access-Control-Max-Age", Cors::kMaxAge);
+    }
+  });
+
+  http.Post("/v1/render", [this](const httplib::Request& req, httplib::Response& res,
+                                 const httplib::ContentReader& reader) {
+    compute(Kind::render, req, res, reader);
+  });
+  http.Post("/v1/vertex-colors", [this](const httplib::Request& req, httplib::Response& res,
+                                        const httplib::ContentReader& reader) {
+    compute(Kind::vertex_colors, req, res, reader);
+  });
+
+  // Everything else: 405 on a known path, 404 elsewhere, for every method cpp-httplib routes
+  // (without these, some methods end in a bare 400).
+  const httplib::Server::Handler unrouted = [this](const httplib::Request& req, httplib::Response& res) {
+    auto route = known_routes().find(req.path);
+    if (route != known_routes().end()) {
+      res.set_header("Allow", route->second);
+      return send_error(res, 405, "method_not_allowed",
+                        req.method + " is not allowed on " + req.path + "; allowed: " + route->second);
+    }
+    send_error(res, 404, "not_found", "no route " + req.method + " " + req.path + " (see GET /openapi.json)");
+  };
+  http.Get(".*", unrouted);
+  http.Post(".*", unrouted);
+  http.Put(".*", unrouted);
+  http.Patch(".*", unrouted);
+  http.Delete(".*", unrouted);
+}
+
+void Service::compute(Kind kind, const httplib::Request& req, httplib::Response& res,
+                      const httplib::ContentReader& reader) {
+  const auto deadline = Clock::now() + config_.deadline;
+  const bool multipart = req.is_multipart_form_data();
+  if (!multipart && !is_json(req.get_header_value("Content-Type"))) {
+    res.set_header("Connection", "close");  // the body is not read: the connection cannot go on
+    return send_error(res, 415, "unsupported_media_type",
+                      "Content-Type \"" + req.get_header_value("Content-Type") +
+                          "\" is not accepted; send application/json (curl: -H 'Content-Type: "
+                          "application/json') or multipart/form-data");
+  }
+
+  Admission::Ticket ticket;
+  if (stopping_) {
+    metrics_->rejected("draining");
+    res.set_header("Retry-After", "5");
+    res.set_header("Connection", "close");
+    return send_error(res, 503, "overloaded", "the server is shutting down; try another replica");
+  }
+  switch (admission_->enter(deadline, ticket)) {
+    case Admission::Outcome::admitted:
+      break;
+    case Admission::Outcome::draining:
+      metrics_->rejected("draining");
+      res.set_header("Retry-After", "5");
+      res.set_header("Connection", "close");
+      return send_error(res, 503, "overloaded", "the server is shutting down; try another replica");
+    case Admission::Outcome::overloaded:
+    case Admission::Outcome::timed_out:
+      metrics_->rejected("overloaded");
+      res.set_header("Retry-After", "1");
+      res.set_header("Connection", "close");
+      return send_error(res, 503, "overloaded",
+                        "every worker is busy and the queue is full; retry after a second");
+  }
+
+  // The body, read once into a buffer with room for the parser's padding, so that it is parsed
+  // where it lies. Counted here too, because chunked or compressed bodies have no usable length.
+  std::string body;
+  std::map<std::string, std::string, std::less<>> parts;
+  bool over_limit = false;
+  bool duplicate_part = false;
+  const size_t limit = config_.max_body_bytes;
+  size_t received = 0;
+  // Past the limit the rest is read and dropped, up to a bound, so that a client still sending
+  // gets to read the 413 instead of a reset connection; beyond the bound the connection is cut.
+  const size_t discard_bound = limit + std::min<size_t>(limit, size_t{64} << 20);
+  auto count = [&](size_t n) {
+    received += n;
+    if (received > limit) over_limit = true;
+    return received <= discard_bound;
+  };
+  bool read_ok;
+  if (!multipart) {
+    const size_t announced = size_t(req.get_header_value<uint64_t>("Content-Length"));
+    body.reserve(std::min(announced, limit) + api::kBodyPadding);
+    read_ok = reader([&](const char* data, size_t n) {
+      if (!count(n)) return false;
+      if (over_limit) return true;
+      if (body.capacity() < body.size() + n + api::kBodyPadding)
+        body.reserve(std::max(body.capacity() * 2, body.size() + n + api::kBodyPadding));
+      body.append(data, n);
+      return true;
+    });
+  } else {
+    std::string* current = nullptr;
+    read_ok = reader(
+        [&](const httplib::MultipartFormData& part) {
+          auto [it, inserted] = parts.emplace(part.name, std::string());
+          if (!inserted) duplicate_part = true;
+          current = &it->second;
+          return inserted;
+        },
+        [&](const char* data, size_t n) {
+          if (!count(n)) return false;
+          if (!over_limit) current->append(data, n);
+          return true;
+        });
+  }
+  if (over_limit || res.status == 413) {
+    res.set_header("Connection", "close");
+    return send_error(res, 413, "too_large",
+                      "the body is over the limit of " + std::to_string(limit) + " bytes");
+  }
+  if (!read_ok) {
+    res.set_header("Connection", "close");
+    if (duplicate_part) return send_error(res, 400, "malformed_multipart", "a multipart part name appears twice");
+    return send_error(res, 400, multipart ? "malformed_multipart" : "bad_request",
+                      multipart ? "the multipart/form-data body is malformed" : "the body could not be read");
+  }
+  if (multipart) {
+    auto scene_part = parts.find("scene");
+    if (scene_part == parts.end())
+      return send_error(res, 400, "malformed_multipart",
+                        "a multipart request needs a part named \"scene\" holding the scene JSON");
+    body = std::move(scene_part->second);
+    parts.erase(scene_part);
+    body.reserve(body.size() + api::kBodyPadding);
+  }
+
+  api::Answer answer;
+  bool not_modified = false;
+  std::string etag;
+  const std::string if_none_match = req.get_header_value("If-None-Match");
+  const bool finished = arena_->run(*deadlines_, deadline, [&] {
+    auto parsed = api::parse_request({body, true}, config_.limits);
+    if (auto* error = std::get_if<api::ApiError>(&parsed)) {
+      answer = api::error_answer(std::move(*error));
+      return;
+    }
+    Scene& scene = std::get<Scene>(parsed);
+    switch (kind) {
+      case Kind::render:
+        etag = "\"" + api::scene_hash(scene, std::string("lightcast " LIGHTCAST_VERSION " render")) + "\"";
+        if (etag_matches(if_none_match, etag)) {
+          not_modified = true;
+          return;
+        }
+        answer = api::render_scene(scene);
+        break;
+      case Kind::vertex_colors:
+        answer = api::vertex_colors_scene(scene);
+        break;
+      case Kind::validate:
+        break;
+    }
+  });
+  ticket.release();
+
+  if (!finished) {
+    metrics_->rejected("deadline");
+    return send_error(res, 504, "deadline_exceeded",
+                      "the request took longer than the server's deadline of " +
+                          std::to_string(config_.deadline.count()) + " ms and was abandoned");
+  }
+  if (!etag.empty()) res.set_header("ETag", etag);
+  if (not_modified) {
+    res.status = 304;
+    return;
+  }
+  if (!answer.ok()) {
+    res.status = answer.status;
+    res.set_content(answer.body, "application/json");
+    return;
+  }
+  metrics_->shaded(answer.pixels, answer.samples, answer.vertices, answer.triangles);
+  res.status = 200;
+  if (answer.content_type == "application/json")
+    res.set_header("Vary", res.has_header("Vary") ? "Origin, Accept-Encoding" : "Accept-Encoding");
+  // Not a content provider, although that would save a copy: cpp-httplib stops writing provider
+  // content once the server is stopping, which would cut the answers a drain must deliver.
+  res.set_content(answer.body, answer.content_type);
+}
+
+int Service::bind() {
+  if (config_.port == 0) return http_->bind_to_any_port(config_.host);
+  return http_->bind_to_port(config_.host, config_.port) ? config_.port : -1;
+}
+
+bool Service::listen() { return http_->listen_after_bind(); }
+
+void Service::stop() {
+  if (stopping_.exchange(true)) return;
+  admission_->start_draining();
+  log_.write(LogLevel::info, "draining",
+             {{"in_flight", log_number(static_cast<long long>(admission_->running()))},
+              {"queued", log_number(static_cast<long long>(admission_->waiting()))},
+              {"drain_timeout_ms", log_number(static_cast<long long>(config_.drain_timeout.count()))}});
+  http_->stop();  // closes the listening socket; listen() returns once connections are done
+  if (!admission_->wait_idle(config_.drain_timeout)) {
+    log_.write(LogLevel::warn, "drain_timeout",
+               {{"cancelled", log_number(static_cast<long long>(admission_->running()))}});
+    deadlines_->cancel_all();
+  }
+}
+
+}  // namespace lightcast::server

@@ -1,0 +1,67 @@
+// The HTTP service: routes of API.md on cpp-httplib, with admission control, deadlines, CORS,
+// ETags, metrics and one JSON log line per request. main.cpp owns the process around it
+// (configuration, signals); tests start it in-process or as the real binary.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "server/config.h"
+
+namespace httplib {
+class Server;
+struct Request;
+struct Response;
+class ContentReader;
+}  // namespace httplib
+
+namespace lightcast::server {
+
+class Admission;
+class Cors;
+class DeadlineWatch;
+class Log;
+class Metrics;
+
+class Service {
+ public:
+  // `config.workers` / `render_threads` must be resolved (non-zero).
+  Service(ServerConfig config, Log& log);
+  ~Service();
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+
+  // Binds host:port; returns the port (useful with port 0), or -1 when binding failed.
+  int bind();
+  // Serves until stop(); returns when every connection has finished.
+  bool listen();
+  // Graceful stop: /v1/ready answers 503, new compute requests are refused, the listening socket
+  // closes, in-flight requests get `drain_timeout` to finish, then they are cancelled.
+  // Safe to call from any thread, once.
+  void stop();
+
+ private:
+  enum class Kind { render, vertex_colors, validate };
+  struct Arena;
+
+  void install_routes();
+  void compute(Kind kind, const httplib::Request& req, httplib::Response& res,
+               const httplib::ContentReader& reader);
+  void send_error(httplib::Response& res, int status, const std::string& code,
+                  const std::string& message, const std::string& path = "");
+
+  ServerConfig config_;
+  Log& log_;
+  std::unique_ptr<httplib::Server> http_;
+  std::unique_ptr<Admission> admission_;
+  std::unique_ptr<Metrics> metrics_;
+  std::unique_ptr<Cors> cors_;
+  std::unique_ptr<DeadlineWatch> deadlines_;
+  std::unique_ptr<Arena> arena_;
+  std::string info_;
+  std::atomic<bool> stopping_{false};
+};
+
+}  // namespace lightcast::server

@@ -1,0 +1,12 @@
+# The HTTP service: unit tests of its parts, and tests against the real lightcast-server binary
+# started on an ephemeral 127.0.0.1 port, over real HTTP.
+file(GLOB LIGHTCAST_SERVER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(lightcast_server_tests ${LIGHTCAST_SERVER_TEST_SOURCES} server_process.cpp)
+target_link_libraries(lightcast_server_tests PRIVATE lightcast_server GTest::gtest_main
+                      nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_compile_definitions(lightcast_server_tests PRIVATE
+  LIGHTCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  LIGHTCAST_CLI="$<TARGET_FILE:lightcast>"
+  LIGHTCAST_SERVER="$<TARGET_FILE:lightcast-server>")
+add_dependencies(lightcast_server_tests lightcast lightcast-server)
+gtest_discover_tests(lightcast_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
