@@ -1,0 +1,110 @@
+// lightcast-server's configuration: flags, their LIGHTCAST_* twins, precedence, refusals.
+#include "server/config.h"
+
+#include <gtest/gtest.h>
+
+namespace lightcast::server {
+namespace {
+
+ConfigResult parse(std::vector<std::string> args, std::map<std::string, std::string> env = {}) {
+  return parse_config(args, env);
+}
+
+TEST(ServerConfig, DefaultsAreTheDocumentedOnes) {
+  auto r = parse({});
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_EQ(r.config->host, "0.0.0.0");
+  EXPECT_EQ(r.config->port, 8080);
+  EXPECT_EQ(r.config->workers, 0u);
+  EXPECT_EQ(r.config->queue, 64u);
+  EXPECT_EQ(r.config->max_body_bytes, size_t{256} << 20);
+  EXPECT_EQ(r.config->deadline.count(), 60000);
+  EXPECT_TRUE(r.config->cors_origins.empty());
+  EXPECT_EQ(r.config->log_level, LogLevel::info);
+  EXPECT_EQ(r.config->limits.max_lights, Limits{}.max_lights);
+}
+
+TEST(ServerConfig, FlagsWinOverEnvironment) {
+  auto r = parse({"--port", "9000", "--queue=3"},
+                 {{"LIGHTCAST_PORT", "7000"}, {"LIGHTCAST_WORKERS", "5"}, {"PATH", "/bin"}});
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_EQ(r.config->port, 9000);
+  EXPECT_EQ(r.config->workers, 5u);
+  EXPECT_EQ(r.config->queue, 3u);
+}
+
+TEST(ServerConfig, EveryLimitIsSettable) {
+  auto r = parse({"--max-body-bytes", "2M", "--max-pixels", "1000000", "--max-width", "2000",
+                  "--max-height", "1000", "--max-samples", "4", "--max-lights", "8",
+                  "--max-vertices", "1000", "--max-triangles", "2000", "--max-objects", "3",
+                  "--deadline-ms", "1500", "--drain-timeout-ms", "700"});
+  ASSERT_TRUE(r.config) << r.error;
+  const auto& c = *r.config;
+  EXPECT_EQ(c.max_body_bytes, size_t{2} << 20);
+  EXPECT_EQ(c.limits.max_pixels, 1000000u);
+  EXPECT_EQ(c.limits.max_width, 2000);
+  EXPECT_EQ(c.limits.max_height, 1000);
+  EXPECT_EQ(c.limits.max_samples, 4);
+  EXPECT_EQ(c.limits.max_lights, 8u);
+  EXPECT_EQ(c.limits.max_vertices, 1000u);
+  EXPECT_EQ(c.limits.max_triangles, 2000u);
+  EXPECT_EQ(c.limits.max_objects, 3u);
+  EXPECT_EQ(c.deadline.count(), 1500);
+  EXPECT_EQ(c.drain_timeout.count(), 700);
+}
+
+TEST(ServerConfig, CorsOrigins) {
+  auto r = parse({}, {{"LIGHTCAST_CORS_ORIGINS", "https://a.example, http://localhost:3000"}});
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_EQ(r.config->cors_origins,
+            (std::vector<std::string>{"https://a.example", "http://localhost:3000"}));
+  r = parse({"--cors-origins", "*"});
+  ASSERT_TRUE(r.config);
+  EXPECT_EQ(r.config->cors_origins, std::vector<std::string>{"*"});
+  EXPECT_FALSE(parse({"--cors-origins", "*,https://a.example"}).config);
+  EXPECT_FALSE(parse({"--cors-origins", "a.example"}).config);
+  EXPECT_FALSE(parse({"--cors-origins", "https://a.example/"}).config);
+}
+
+TEST(ServerConfig, BadValuesAreRefusedNamingTheFlagOrVariable) {
+  struct Bad {
+    std::vector<std::string> args;
+    std::map<std::string, std::string> env;
+    std::string named;
+  };
+  const Bad bad[] = {
+      {{"--port", "70000"}, {}, "--port"},
+      {{"--port", "-1"}, {}, "--port"},
+      {{"--port", "80x"}, {}, "--port"},
+      {{"--port"}, {}, "--port"},
+      {{"--workers", "many"}, {}, "--workers"},
+      {{"--max-samples", "65"}, {}, "--max-samples"},
+      {{"--max-lights", "0"}, {}, "--max-lights"},
+      {{"--max-body-bytes", "12"}, {}, "--max-body-bytes"},
+      {{"--deadline-ms", "0"}, {}, "--deadline-ms"},
+      {{"--log-level", "loud"}, {}, "--log-level"},
+      {{"--colour", "red"}, {}, "--colour"},
+      {{"stray"}, {}, "stray"},
+      {{}, {{"LIGHTCAST_PORT", "tcp://10.0.0.1:8080"}}, "LIGHTCAST_PORT"},
+      {{}, {{"LIGHTCAST_LOG_LEVEL", ""}}, "LIGHTCAST_LOG_LEVEL"},
+      {{}, {{"LIGHTCAST_WORKRES", "4"}}, "LIGHTCAST_WORKRES"},
+  };
+  for (const auto& b : bad) {
+    auto r = parse(b.args, b.env);
+    EXPECT_FALSE(r.config) << b.named;
+    EXPECT_NE(r.error.find(b.named), std::string::npos) << r.error;
+  }
+}
+
+TEST(ServerConfig, HelpNamesEveryFlagAndVariable) {
+  const std::string help = config_help();
+  for (const char* name : {"--host", "LIGHTCAST_HOST", "--port", "LIGHTCAST_PORT", "--workers",
+                           "--render-threads", "--queue", "--max-body-bytes", "--max-pixels",
+                           "--max-triangles", "--max-lights", "--max-samples", "--deadline-ms",
+                           "--drain-timeout-ms", "--cors-origins", "--log-level"})
+    EXPECT_NE(help.find(name), std::string::npos) << name;
+  EXPECT_TRUE(parse({"--help"}).help);
+}
+
+}  // namespace
+}  // namespace lightcast::server
