@@ -1,12 +1,15 @@
 # Benchmarks (Google Benchmark). Each bench/*_bench.cpp is its own binary.
 file(GLOB LIGHTCAST_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 # mesa_lighting_bench and render_bench link OSMesa: built below, only with LIGHTCAST_MESA_TESTS.
-list(FILTER LIGHTCAST_BENCH_SOURCES EXCLUDE REGEX "/(mesa_lighting|render)_bench\\.cpp$")
+list(FILTER LIGHTCAST_BENCH_SOURCES EXCLUDE REGEX "/(mesa_lighting|render|http)_bench\\.cpp$")
 foreach(src ${LIGHTCAST_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE lightcast_api lightcast_core benchmark::benchmark)
 endforeach()
+# The HTTP layer's cost: in-process answers against the same over loopback HTTP.
+add_executable(http_bench http_bench.cpp)
+target_link_libraries(http_bench PRIVATE lightcast_server benchmark::benchmark)
 if(LIGHTCAST_MESA_TESTS)
   # libOSMesa carries the GL entry points; do not link glvnd's libGL too (see tests/mesa).
   pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)

@@ -15,6 +15,7 @@
 #include "api/requests.h"
 #include "api/scene_hash.h"
 #include "server/admission.h"
+#include "server/compression.h"
 #include "server/cors.h"
 #include "server/deadline_watch.h"
 #include "server/info.h"
@@ -86,6 +87,7 @@ bool etag_matches(const std::string& if_none_match, const std::string& etag) {
 struct RequestClock {
   const httplib::Request* request = nullptr;
   Clock::time_point start;
+  bool accepts_gzip = false;
 };
 thread_local RequestClock t_clock;
 
@@ -145,11 +147,28 @@ void Service::send_error(httplib::Response& res, int status, const std::string& 
   res.set_content(api::error_json({status, code, message, path}), "application/json");
 }
 
+void Service::send_body(httplib::Response& res, const std::string& body, const std::string& type) {
+  // Not a content provider, although that would save a copy: cpp-httplib stops writing provider
+  // content once the server is stopping, which would cut the answers a drain must deliver.
+  const bool text = type == "application/json" || type.rfind("text/", 0) == 0;
+  if (!text) return res.set_content(body, type);
+  res.set_header("Vary", res.has_header("Vary") ? "Origin, Accept-Encoding" : "Accept-Encoding");
+  if (t_clock.accepts_gzip && body.size() >= kCompressMinBytes && body.size() < (size_t{1} << 31)) {
+    res.set_header("Content-Encoding", "gzip");
+    return res.set_content(gzip(body), type);
+  }
+  res.set_content(body, type);
+}
+
 void Service::install_routes() {
   auto& http = *http_;
 
   http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    t_clock = {&req, Clock::now()};
+    // The server compresses itself (compression.h); cpp-httplib must not see what the client
+    // accepts, or it would compress again with brotli. The request object is cpp-httplib's own,
+    // non-const one, handed to handlers as const.
+    t_clock = {&req, Clock::now(), accepts_gzip(req.get_header_value("Accept-Encoding"))};
+    const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
     res.set_header("X-Request-Id", request_id(req.get_header_value("X-Request-Id")));
     if (auto origin = cors_->allow_origin(req.get_header_value("Origin"))) {
       res.set_header("Access-Control-Allow-Origin", *origin);
@@ -240,12 +259,13 @@ void Service::install_routes() {
     }
   });
   http.Get("/v1/info", [this](const httplib::Request&, httplib::Response& res) {
-    res.set_content(info_, "application/json");
+    send_body(res, info_, "application/json");
   });
   http.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
-    res.set_content(metrics_->text(admission_->running(), admission_->waiting(), admission_->workers(),
-                                   admission_->queue_capacity(), !stopping_ && admission_->ready()),
-                    "text/plain; version=0.0.4; charset=utf-8");
+    send_body(res,
+              metrics_->text(admission_->running(), admission_->waiting(), admission_->workers(),
+                             admission_->queue_capacity(), !stopping_ && admission_->ready()),
+              "text/plain; version=0.0.4; charset=utf-8");
   });
 
   http.Options(".*", [this](const httplib::Request& req, httplib::Response& res) {
@@ -437,11 +457,7 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
   }
   metrics_->shaded(answer.pixels, answer.samples, answer.vertices, answer.triangles);
   res.status = 200;
-  if (answer.content_type == "application/json")
-    res.set_header("Vary", res.has_header("Vary") ? "Origin, Accept-Encoding" : "Accept-Encoding");
-  // Not a content provider, although that would save a copy: cpp-httplib stops writing provider
-  // content once the server is stopping, which would cut the answers a drain must deliver.
-  res.set_content(answer.body, answer.content_type);
+  send_body(res, answer.body, answer.content_type);
 }
 
 int Service::bind() {

@@ -49,6 +49,8 @@ class Service {
   void install_routes();
   void compute(Kind kind, const httplib::Request& req, httplib::Response& res,
                const httplib::ContentReader& reader);
+  // A 200 answer; JSON and text gzip-compressed when the client accepts it.
+  void send_body(httplib::Response& res, const std::string& body, const std::string& type);
   void send_error(httplib::Response& res, int status, const std::string& code,
                   const std::string& message, const std::string& path = "");
 

@@ -154,14 +154,33 @@ TEST_F(ServerTest, VertexColorsAnswersJsonAndGzipWhenAsked) {
   EXPECT_NEAR(answer["objects"][0]["colors"][0].get<double>(), 0.84, 1e-6);
   EXPECT_NEAR(answer["objects"][0]["colors"][3].get<double>(), 1.0, 1e-6);
 
+  // Compression: an answer big enough to be worth it (a few kB).
+  const std::string big = R"({"lights":[{}],"objects":[{"primitive":{"type":"sphere","segments":16,"rings":8}}]})";
   httplib::Headers headers = {{"Accept-Encoding", "gzip"}};
   httplib::Client raw("127.0.0.1", server_->port());
   raw.set_decompress(false);
-  auto zipped = raw.Post("/v1/vertex-colors", headers, scene, "application/json");
+  plain = raw.Post("/v1/vertex-colors", {{"Accept-Encoding", "identity"}}, big, "application/json");
+  ASSERT_TRUE(plain);
+  ASSERT_EQ(plain->status, 200);
+  ASSERT_GT(plain->body.size(), 1024u);
+  EXPECT_FALSE(plain->has_header("Content-Encoding"));
+  auto zipped = raw.Post("/v1/vertex-colors", headers, big, "application/json");
   ASSERT_TRUE(zipped);
   ASSERT_EQ(zipped->status, 200);
   EXPECT_EQ(zipped->get_header_value("Content-Encoding"), "gzip");
   EXPECT_EQ(gunzip(zipped->body), plain->body);
+  // What browsers send: gzip, not brotli (cpp-httplib's brotli runs at quality 11: far too slow).
+  auto browser = raw.Post("/v1/vertex-colors", {{"Accept-Encoding", "gzip, deflate, br"}}, big,
+                          "application/json");
+  ASSERT_TRUE(browser);
+  EXPECT_EQ(browser->get_header_value("Content-Encoding"), "gzip");
+  EXPECT_EQ(gunzip(browser->body), plain->body);
+  for (const char* refused : {"br", "gzip;q=0", "identity"}) {
+    auto r = raw.Post("/v1/vertex-colors", {{"Accept-Encoding", refused}}, big, "application/json");
+    ASSERT_TRUE(r);
+    EXPECT_FALSE(r->has_header("Content-Encoding")) << refused;
+    EXPECT_EQ(r->body, plain->body) << refused;
+  }
 }
 
 TEST_F(ServerTest, ETagAndIfNoneMatch) {

@@ -1,0 +1,135 @@
+// What the HTTP layer costs: the same requests answered in-process (api::*_request, the CLI's
+// path) and through lightcast-server's Service over loopback HTTP with keep-alive (cpp-httplib
+// client). The difference is parsing the HTTP request, reading the body, writing the answer and
+// the transfer.
+//   build/release/bench/http_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+#include <httplib.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "api/base64.h"
+#include "api/requests.h"
+#include "server/config.h"
+#include "server/log.h"
+#include "server/service.h"
+
+namespace {
+
+using namespace lightcast;
+
+// The issue's scenes: a 256x256 lit sphere; a 10,000-vertex mesh for per-vertex colours; and a
+// 1,000,000-vertex base64 mesh.
+const std::string kSphere256 =
+    R"({"image":{"width":256,"height":256},"lights":[{"type":"point","position":[2,2,4]}],
+        "objects":[{"primitive":{"type":"sphere","segments":64,"rings":32},
+                    "material":{"diffuse":[0.8,0.3,0.2],"specular":[1,1,1],"shininess":32}}]})";
+
+std::string grid_scene(int n, bool base64) {
+  std::vector<float> p;
+  std::vector<uint32_t> idx;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) p.insert(p.end(), {x * 0.01f, y * 0.01f, 0.001f * ((x * 7 + y) % 13)});
+  for (int y = 0; y + 1 < n; ++y)
+    for (int x = 0; x + 1 < n; ++x) {
+      const uint32_t i = y * n + x;
+      idx.insert(idx.end(), {i, i + 1, i + uint32_t(n), i + 1, i + uint32_t(n) + 1, i + uint32_t(n)});
+    }
+  std::string s = R"({"lights":[{"type":"point","position":[2,2,4]}],"objects":[{"mesh":{)";
+  if (base64) {
+    s += R"("positions_b64":")" + api::base64_encode(p.data(), p.size() * 4) + R"(","indices_b64":")" +
+         api::base64_encode(idx.data(), idx.size() * 4) + "\"";
+    s += R"(}}],"vertex_output":{"encoding":"base64-f32"}})";
+    return s;
+  }
+  s += R"("positions":[)";
+  char buf[32];
+  for (size_t i = 0; i < p.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%s%g", i ? "," : "", p[i]);
+    s += buf;
+  }
+  s += R"(],"indices":[)";
+  for (size_t i = 0; i < idx.size(); ++i) s += (i ? "," : "") + std::to_string(idx[i]);
+  return s + "]}}]}";
+}
+
+const std::string& vertices10k() {
+  static const std::string s = grid_scene(100, false);
+  return s;
+}
+const std::string& vertices1m() {
+  static const std::string s = grid_scene(1000, true);
+  return s;
+}
+
+// One server for the whole run, on an ephemeral port, logging nothing.
+struct LocalServer {
+  server::Log log{server::LogLevel::error, stderr};
+  std::unique_ptr<server::Service> service;
+  std::thread thread;
+  int port = 0;
+  LocalServer() {
+    server::ServerConfig config;
+    config.host = "127.0.0.1";
+    config.port = 0;
+    config.workers = std::max(1u, std::thread::hardware_concurrency());
+    config.render_threads = config.workers;
+    config.max_body_bytes = size_t{1} << 30;
+    service = std::make_unique<server::Service>(config, log);
+    port = service->bind();
+    thread = std::thread([this] { service->listen(); });
+  }
+  ~LocalServer() {
+    service->stop();
+    thread.join();
+  }
+};
+
+LocalServer& local_server() {
+  static LocalServer s;
+  return s;
+}
+
+void in_process(benchmark::State& state, const std::string& body, bool render) {
+  for (auto _ : state) {
+    auto a = render ? api::render_request(body, Limits{}) : api::vertex_colors_request(body, Limits{});
+    if (!a.ok()) state.SkipWithError(a.body.c_str());
+    benchmark::DoNotOptimize(a.body.data());
+  }
+}
+
+void over_http(benchmark::State& state, const std::string& body, const char* path) {
+  httplib::Client client("127.0.0.1", local_server().port);
+  client.set_keep_alive(true);
+  client.set_tcp_nodelay(true);  // as curl and browsers do; else Nagle + delayed ACK add 40 ms
+  client.set_read_timeout(300);
+  client.set_write_timeout(300);
+  size_t bytes = 0;
+  for (auto _ : state) {
+    auto r = client.Post(path, body, "application/json");
+    if (!r || r->status != 200) state.SkipWithError("request failed");
+    else bytes = r->body.size();
+  }
+  state.counters["answer_bytes"] = double(bytes);
+}
+
+void BM_Render256_InProcess(benchmark::State& s) { in_process(s, kSphere256, true); }
+void BM_Render256_Http(benchmark::State& s) { over_http(s, kSphere256, "/v1/render"); }
+void BM_VertexColors10k_InProcess(benchmark::State& s) { in_process(s, vertices10k(), false); }
+void BM_VertexColors10k_Http(benchmark::State& s) { over_http(s, vertices10k(), "/v1/vertex-colors"); }
+void BM_VertexColors1M_Base64_InProcess(benchmark::State& s) { in_process(s, vertices1m(), false); }
+void BM_VertexColors1M_Base64_Http(benchmark::State& s) { over_http(s, vertices1m(), "/v1/vertex-colors"); }
+
+BENCHMARK(BM_Render256_InProcess)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Render256_Http)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VertexColors10k_InProcess)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VertexColors10k_Http)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VertexColors1M_Base64_InProcess)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VertexColors1M_Base64_Http)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
