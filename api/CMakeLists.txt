@@ -1,4 +1,18 @@
 # api: JSON <-> core scene (parsing, validation, defaults, answers).
 file(GLOB LIGHTCAST_API_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(lightcast_api STATIC ${LIGHTCAST_API_SOURCES})
+
+# GET /openapi.json: api/openapi.json compiled in as a string (see api/openapi.cmake). The filled-in
+# copy next to it is what the schema tests read.
+set(LIGHTCAST_OPENAPI_CPP ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp)
+set(LIGHTCAST_OPENAPI_JSON ${CMAKE_CURRENT_BINARY_DIR}/openapi.json PARENT_SCOPE)
+add_custom_command(
+  OUTPUT ${LIGHTCAST_OPENAPI_CPP} ${CMAKE_CURRENT_BINARY_DIR}/openapi.json
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/openapi.json
+          -DOUTPUT_CPP=${LIGHTCAST_OPENAPI_CPP} -DOUTPUT_JSON=${CMAKE_CURRENT_BINARY_DIR}/openapi.json
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/openapi.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/openapi.json ${CMAKE_CURRENT_SOURCE_DIR}/openapi.cmake
+  COMMENT "Embedding api/openapi.json"
+  VERBATIM)
+
+add_library(lightcast_api STATIC ${LIGHTCAST_API_SOURCES} ${LIGHTCAST_OPENAPI_CPP})
 target_link_libraries(lightcast_api PUBLIC lightcast_core PRIVATE simdjson::simdjson nlohmann_json::nlohmann_json PkgConfig::OpenImageIO ZLIB::ZLIB)

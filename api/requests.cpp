@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "api/image_encoder.h"
+#include "api/scene_dump.h"
 #include "api/scene_parser.h"
 #include "api/vertex_colors_answer.h"
 #include "core/error.h"
@@ -67,6 +68,16 @@ Answer vertex_colors_request(std::string_view body, const Limits& limits) {
     const auto shaded = shade_vertices(scene);
     Answer a;
     a.body = vertex_colors_json(shaded, scene.vertex_encoding, scene.lighting.two_side);
+    return a;
+  });
+}
+
+Answer validate_request(std::string_view body, const Limits& limits) {
+  return guarded([&] {
+    auto parsed = parse_scene(body, limits);
+    if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
+    Answer a;
+    a.body = validate_answer_json(std::get<Scene>(parsed));
     return a;
   });
 }

@@ -23,6 +23,11 @@ struct Answer {
 // POST /v1/vertex-colors: parse, validate, shade every vertex, encode. Never throws.
 Answer vertex_colors_request(std::string_view body, const Limits& limits);
 
+// POST /v1/validate: parse and validate as the other two do, then answer
+// {"valid":true,"scene":<the scene, every default filled in>,"stats":{...}} (api/scene_dump.h),
+// or the error the others would give. Never throws.
+Answer validate_request(std::string_view body, const Limits& limits);
+
 // POST /v1/render: parse, validate, render, encode the image. `default_format` is used when the
 // scene has no output.format (the CLI passes the output file's extension). Never throws.
 Answer render_request(std::string_view body, const Limits& limits,

@@ -14,3 +14,16 @@ gtest_discover_tests(lightcast_tests DISCOVERY_TIMEOUT 60)
 if(LIGHTCAST_MESA_TESTS)
   add_subdirectory(mesa)
 endif()
+
+# The OpenAPI document against the parser (tests/openapi_schema_test.py, Debian's
+# python3-jsonschema): the document's shape, the example scenes, and schema/parser agreement.
+add_executable(lightcast_validate_lines validate_lines.cpp)
+target_link_libraries(lightcast_validate_lines PRIVATE lightcast_api lightcast_core)
+find_program(LIGHTCAST_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(LIGHTCAST_PYTHON3 NAMES python3)
+add_test(NAME openapi_schema
+         COMMAND ${LIGHTCAST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/openapi_schema_test.py
+                 --document ${LIGHTCAST_OPENAPI_JSON}
+                 --validate-lines $<TARGET_FILE:lightcast_validate_lines>
+                 --examples ${PROJECT_SOURCE_DIR}/examples
+                 --scenes ${CMAKE_CURRENT_SOURCE_DIR}/openapi/valid-scenes.json)

@@ -1,0 +1,486 @@
+#include "api/scene_dump.h"
+
+#include <charconv>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <variant>
+
+#include "api/base64.h"
+#include "core/primitives.h"
+
+namespace lightcast::api {
+namespace {
+
+// Appends JSON to one string: numbers by std::to_chars (shortest text that reads back as the same
+// float), strings by nlohmann. Members after the first of an object or array get their comma
+// from `first`, which each open() pushes.
+class Writer {
+ public:
+  explicit Writer(std::string& out) : out_(out) {}
+
+  void open(char bracket) {
+    separate();
+    out_ += bracket;
+    first_.push_back(true);
+  }
+  void close(char bracket) {
+    out_ += bracket;
+    first_.pop_back();
+  }
+  Writer& key(std::string_view name) {
+    separate();
+    string_text(name);
+    out_ += ':';
+    pending_value_ = true;
+    return *this;
+  }
+
+  void number(float value) {
+    separate();
+    if (value == 0.0f && std::signbit(value)) {
+      out_ += "-0.0";  // "-0" would read back as the integer 0
+      return;
+    }
+    char buf[32];
+    out_.append(buf, std::to_chars(buf, buf + sizeof buf, value).ptr);
+  }
+  void integer(long long value) {
+    separate();
+    char buf[24];
+    out_.append(buf, std::to_chars(buf, buf + sizeof buf, value).ptr);
+  }
+  void boolean(bool value) {
+    separate();
+    out_ += value ? "true" : "false";
+  }
+  void null() {
+    separate();
+    out_ += "null";
+  }
+  void string(std::string_view value) {
+    separate();
+    string_text(value);
+  }
+  void raw(std::string_view json) {
+    separate();
+    out_ += json;
+  }
+
+  template <int N>
+  void vec(const glm::vec<N, float>& v) {
+    open('[');
+    for (int i = 0; i < N; ++i) number(v[i]);
+    close(']');
+  }
+  void ivec2(const glm::ivec2& v) {
+    open('[');
+    integer(v.x);
+    integer(v.y);
+    close(']');
+  }
+  void mat4(const glm::mat4& m) {
+    open('[');
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) number(m[c][r]);  // column-major, as glLoadMatrixf
+    close(']');
+  }
+  template <class T>
+  void numbers(const std::vector<T>& values) {
+    open('[');
+    for (const T& v : values) {
+      if constexpr (std::is_same_v<T, float>) {
+        number(v);
+      } else {
+        integer(v);
+      }
+    }
+    close(']');
+  }
+  template <class T>
+  void base64(const std::vector<T>& values) {
+    separate();
+    out_ += '"';
+    base64_encode_append(values.data(), values.size() * sizeof(T), out_);  // little-endian hosts
+    out_ += '"';
+  }
+
+ private:
+  void separate() {
+    if (pending_value_) {
+      pending_value_ = false;
+      return;
+    }
+    if (!first_.empty()) {
+      if (!first_.back()) out_ += ',';
+      first_.back() = false;
+    }
+  }
+  void string_text(std::string_view s) {
+    out_ += nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  }
+
+  std::string& out_;
+  std::vector<bool> first_;
+  bool pending_value_ = false;
+};
+
+template <class E>
+const char* name_of(E value, std::initializer_list<std::pair<E, const char*>> names) {
+  for (const auto& [v, n] : names)
+    if (v == value) return n;
+  return "?";
+}
+
+const char* shading_name(Shading s) {
+  return name_of(
+      s, {{Shading::flat, "flat"}, {Shading::gouraud, "gouraud"}, {Shading::phong, "phong"}});
+}
+const char* interpolation_name(Interpolation i) {
+  return name_of(i,
+                 {{Interpolation::perspective, "perspective"}, {Interpolation::screen, "screen"}});
+}
+
+void write_camera(Writer& w, const Camera& c) {
+  w.open('{');
+  if (c.view_matrix) {
+    w.key("view_matrix").mat4(*c.view_matrix);
+  } else {
+    w.key("position").vec(c.position);
+    w.key("target").vec(c.target);
+    w.key("up").vec(c.up);
+  }
+  switch (c.projection) {
+    case ProjectionKind::perspective:
+      w.key("projection").string("perspective");
+      w.key("fov_y").number(c.fov_y);
+      break;
+    case ProjectionKind::orthographic:
+      w.key("projection").string("orthographic");
+      w.key("height").number(c.height);
+      break;
+    case ProjectionKind::matrix:
+      w.key("projection_matrix").mat4(c.projection_matrix);
+      break;
+  }
+  if (c.projection != ProjectionKind::matrix) {
+    w.key("near").number(c.near);
+    w.key("far").number(c.far);
+  }
+  w.close('}');
+}
+
+void write_image(Writer& w, const ImageSettings& im) {
+  w.open('{');
+  w.key("width").integer(im.width);
+  w.key("height").integer(im.height);
+  w.key("background").vec(im.background);
+  w.key("samples").integer(im.samples);
+  w.key("region");
+  if (im.region) {
+    w.open('[');
+    for (int v : {im.region->x0, im.region->y0, im.region->x1, im.region->y1}) w.integer(v);
+    w.close(']');
+  } else {
+    w.null();
+  }
+  w.close('}');
+}
+
+void write_material(Writer& w, const Material& m) {
+  w.open('{');
+  w.key("ambient").vec(m.ambient);
+  w.key("diffuse").vec(m.diffuse);
+  w.key("specular").vec(m.specular);
+  w.key("emission").vec(m.emission);
+  w.key("shininess").number(m.shininess);
+  w.close('}');
+}
+
+void write_light(Writer& w, const Light& l) {
+  w.open('{');
+  w.key("position").vec(l.position);
+  w.key("ambient").vec(l.ambient);
+  w.key("diffuse").vec(l.diffuse);
+  w.key("specular").vec(l.specular);
+  w.key("spot_direction").vec(l.spot_direction);
+  w.key("spot_exponent").number(l.spot_exponent);
+  w.key("spot_cutoff").number(l.spot_cutoff);
+  w.key("attenuation").open('{');
+  w.key("constant").number(l.attenuation.constant);
+  w.key("linear").number(l.attenuation.linear);
+  w.key("quadratic").number(l.attenuation.quadratic);
+  w.close('}');
+  w.key("space").string(l.space == LightSpace::eye ? "eye" : "world");
+  w.close('}');
+}
+
+template <class T>
+void write_array(Writer& w, const char* name, const std::vector<T>& values, bool b64) {
+  if (b64) {
+    w.key(std::string(name) + "_b64").base64(values);
+  } else {
+    w.key(name).numbers(values);
+  }
+}
+
+void write_mesh(Writer& w, const Mesh& m) {
+  const size_t numbers = m.positions.size() + m.indices.size() + m.normals.size() + m.colors.size();
+  const bool b64 = numbers > kDumpInlineMeshNumbers;
+  w.open('{');
+  write_array(w, "positions", m.positions, b64);
+  // No indices: a triangle list. "indices": [] is the parser's "no triangles" for a vertex count
+  // that is no multiple of 3 (which it refuses without indices), so that one is kept.
+  if (!m.indices.empty() || m.vertex_count() % 3 != 0) write_array(w, "indices", m.indices, b64);
+  if (!m.normals.empty()) write_array(w, "normals", m.normals, b64);
+  if (!m.colors.empty()) write_array(w, "colors", m.colors, b64);  // RGBA: RGB got alpha 1
+  w.close('}');
+}
+
+void write_file(Writer& w, const FileGeometry& f) {
+  w.open('{');
+  w.key("format").string(name_of(f.format, {{FileFormat::obj, "obj"},
+                                            {FileFormat::ply, "ply"},
+                                            {FileFormat::stl, "stl"},
+                                            {FileFormat::gltf, "gltf"},
+                                            {FileFormat::glb, "glb"}}));
+  if (!f.part.empty()) {
+    w.key("part").string(f.part);
+  } else {
+    w.key("data").string(f.data);
+  }
+  w.close('}');
+}
+
+struct PrimitiveWriter {
+  Writer& w;
+  void operator()(const Sphere& s) const {
+    w.key("type").string("sphere");
+    w.key("radius").number(s.radius);
+    w.key("segments").integer(s.segments);
+    w.key("rings").integer(s.rings);
+  }
+  void operator()(const Torus& t) const {
+    w.key("type").string("torus");
+    w.key("major_radius").number(t.major_radius);
+    w.key("minor_radius").number(t.minor_radius);
+    w.key("segments").integer(t.segments);
+    w.key("rings").integer(t.rings);
+  }
+  void round(const char* type, float radius, float height, int segments, bool caps) const {
+    w.key("type").string(type);
+    w.key("radius").number(radius);
+    w.key("height").number(height);
+    w.key("segments").integer(segments);
+    w.key("caps").boolean(caps);
+  }
+  void operator()(const Cylinder& c) const {
+    round("cylinder", c.radius, c.height, c.segments, c.caps);
+  }
+  void operator()(const Cone& c) const { round("cone", c.radius, c.height, c.segments, c.caps); }
+  void operator()(const Plane& p) const {
+    w.key("type").string("plane");
+    w.key("size").vec(p.size);
+    w.key("resolution").ivec2(p.resolution);
+  }
+  void operator()(const Box& b) const {
+    w.key("type").string("box");
+    w.key("size").vec(b.size);
+  }
+  void operator()(const FunctionSurface& f) const {
+    w.key("type").string("function");
+    w.key("z").string(f.z);
+    w.key("x").vec(f.x_range);
+    w.key("y").vec(f.y_range);
+    w.key("resolution").ivec2(f.resolution);
+  }
+};
+
+void write_normals(Writer& w, const NormalsOptions& n) {
+  w.open('{');
+  w.key("mode").string(name_of(n.mode, {{NormalsMode::automatic, "auto"},
+                                        {NormalsMode::given, "given"},
+                                        {NormalsMode::smooth, "smooth"},
+                                        {NormalsMode::faceted, "faceted"},
+                                        {NormalsMode::analytic, "analytic"}}));
+  w.key("weighting")
+      .string(name_of(n.weighting, {{NormalWeighting::uniform, "uniform"},
+                                    {NormalWeighting::area, "area"},
+                                    {NormalWeighting::angle, "angle"}}));
+  w.key("crease_angle");
+  if (n.crease_angle) {
+    w.number(*n.crease_angle);
+  } else {
+    w.null();
+  }
+  w.key("smoothing_groups");
+  if (n.smoothing_groups) {
+    w.numbers(*n.smoothing_groups);
+  } else {
+    w.null();
+  }
+  w.close('}');
+}
+
+void write_object(Writer& w, const Object& o) {
+  w.open('{');
+  w.key("name").string(o.name);
+  if (const auto* mesh = std::get_if<Mesh>(&o.geometry)) {
+    w.key("mesh");
+    write_mesh(w, *mesh);
+  } else if (const auto* file = std::get_if<FileGeometry>(&o.geometry)) {
+    w.key("file");
+    write_file(w, *file);
+  } else {
+    w.key("primitive").open('{');
+    std::visit(PrimitiveWriter{w}, std::get<Primitive>(o.geometry));
+    w.close('}');
+  }
+  w.key("transform").mat4(o.model);
+  w.key("material");
+  write_material(w, o.material);
+  w.key("back_material");
+  write_material(w, o.back_material);
+  w.key("normals");
+  write_normals(w, o.normals);
+  w.key("color_material")
+      .string(
+          name_of(o.color_material, {{ColorMaterial::none, "none"},
+                                     {ColorMaterial::ambient, "ambient"},
+                                     {ColorMaterial::diffuse, "diffuse"},
+                                     {ColorMaterial::ambient_and_diffuse, "ambient_and_diffuse"},
+                                     {ColorMaterial::specular, "specular"},
+                                     {ColorMaterial::emission, "emission"}}));
+  w.key("shading");
+  if (o.shading) {
+    w.string(shading_name(*o.shading));
+  } else {
+    w.null();
+  }
+  w.key("interpolation");
+  if (o.interpolation) {
+    w.string(interpolation_name(*o.interpolation));
+  } else {
+    w.null();
+  }
+  w.key("flat_color").string(o.flat_color == FlatColor::provoking ? "provoking" : "average");
+  w.key("front_face").string(o.front_face == FrontFace::cw ? "cw" : "ccw");
+  w.key("cull").string(
+      name_of(o.cull, {{Cull::none, "none"}, {Cull::back, "back"}, {Cull::front, "front"}}));
+  w.close('}');
+}
+
+void write_scene(Writer& w, const Scene& s) {
+  w.open('{');
+  w.key("camera");
+  write_camera(w, s.camera);
+  w.key("image");
+  write_image(w, s.image);
+  w.key("output").open('{');
+  w.key("format").string(name_of(s.output.format, {{ImageFormat::png, "png"},
+                                                   {ImageFormat::jpeg, "jpeg"},
+                                                   {ImageFormat::tiff, "tiff"},
+                                                   {ImageFormat::exr, "exr"}}));
+  w.key("bit_depth").integer(s.output.bit_depth);
+  w.close('}');
+  w.key("lighting").open('{');
+  w.key("model").string(s.lighting.model == LightingModel::lecture ? "lecture" : "opengl");
+  w.key("ambient").vec(s.lighting.ambient);
+  w.key("local_viewer").boolean(s.lighting.local_viewer);
+  w.key("two_side").boolean(s.lighting.two_side);
+  w.key("separate_specular").boolean(s.lighting.separate_specular);
+  w.close('}');
+  w.key("shading").string(shading_name(s.shading));
+  w.key("interpolation").string(interpolation_name(s.interpolation));
+  w.key("vertex_output").open('{');
+  w.key("encoding").string(s.vertex_encoding == VertexEncoding::base64_f32 ? "base64-f32" : "json");
+  w.close('}');
+  w.key("lights").open('[');
+  for (const Light& l : s.lights) write_light(w, l);
+  w.close(']');
+  w.key("materials").open('{');
+  for (const auto& [name, m] : s.materials) {  // std::map: sorted by name, deterministic
+    w.key(name);
+    write_material(w, m);
+  }
+  w.close('}');
+  w.key("objects").open('[');
+  for (const Object& o : s.objects) write_object(w, o);
+  w.close(']');
+  w.close('}');
+}
+
+size_t reserve_for(const Scene& s) {
+  size_t bytes = 4096 + 1024 * (s.objects.size() + s.lights.size() + s.materials.size());
+  for (const Object& o : s.objects) {
+    if (const auto* m = std::get_if<Mesh>(&o.geometry)) {
+      const size_t n =
+          m->positions.size() + m->indices.size() + m->normals.size() + m->colors.size();
+      bytes += n > kDumpInlineMeshNumbers ? n * 6 : n * 12;
+    } else if (const auto* f = std::get_if<FileGeometry>(&o.geometry)) {
+      bytes += f->data.size() + f->data.size() / 8;
+    }
+    if (o.normals.smoothing_groups) bytes += o.normals.smoothing_groups->size() * 11;
+  }
+  return bytes;
+}
+
+}  // namespace
+
+std::string scene_json(const Scene& scene) {
+  std::string out;
+  out.reserve(reserve_for(scene));
+  Writer w(out);
+  write_scene(w, scene);
+  return out;
+}
+
+std::string scene_stats_json(const Scene& s) {
+  size_t meshes = 0, primitives = 0, files = 0, vertices = 0, triangles = 0;
+  for (const Object& o : s.objects) {
+    if (const auto* m = std::get_if<Mesh>(&o.geometry)) {
+      ++meshes;
+      vertices += m->vertex_count();
+      triangles += m->triangle_count();
+    } else if (const auto* p = std::get_if<Primitive>(&o.geometry)) {
+      ++primitives;
+      triangles += primitive_triangle_count(*p);
+    } else {
+      ++files;
+    }
+  }
+  const auto& im = s.image;
+  const size_t pixels =
+      im.region ? size_t(im.region->x1 - im.region->x0) * size_t(im.region->y1 - im.region->y0)
+                : size_t(im.width) * size_t(im.height);
+  std::string out;
+  Writer w(out);
+  w.open('{');
+  w.key("objects").integer((long long)s.objects.size());
+  w.key("meshes").integer((long long)meshes);
+  w.key("primitives").integer((long long)primitives);
+  w.key("files").integer((long long)files);
+  w.key("lights").integer((long long)s.lights.size());
+  w.key("materials").integer((long long)s.materials.size());
+  w.key("input_vertices").integer((long long)vertices);
+  w.key("triangles").integer((long long)triangles);
+  w.key("pixels").integer((long long)pixels);
+  w.key("samples").integer(im.samples);
+  w.key("rays").integer((long long)(pixels * size_t(im.samples)));
+  w.close('}');
+  return out;
+}
+
+std::string validate_answer_json(const Scene& scene) {
+  std::string out;
+  out.reserve(reserve_for(scene) + 512);
+  Writer w(out);  // the scene straight into the answer: no copy of a large mesh's text
+  w.open('{');
+  w.key("valid").boolean(true);
+  w.key("scene");
+  write_scene(w, scene);
+  w.key("stats").raw(scene_stats_json(scene));
+  w.close('}');
+  return out;
+}
+
+}  // namespace lightcast::api

@@ -1,0 +1,23 @@
+// Test helper for tests/openapi_schema_test.py: runs POST /v1/validate's code path
+// (api::validate_request) on every line of stdin, one scene per line, and writes one line per
+// scene: "<status>\t<answer body>". `--openapi` prints the compiled-in OpenAPI document instead.
+#include <iostream>
+#include <string>
+
+#include "api/openapi.h"
+#include "api/requests.h"
+
+int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--openapi") {
+    std::cout << lightcast::api::openapi_json();
+    return 0;
+  }
+  std::ios::sync_with_stdio(false);
+  const lightcast::Limits limits;
+  std::string line;
+  while (std::getline(std::cin, line)) {
+    const auto answer = lightcast::api::validate_request(line, limits);
+    std::cout << answer.status << '\t' << answer.body << '\n';
+  }
+  return 0;
+}
