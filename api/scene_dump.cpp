@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <variant>
 
@@ -42,6 +43,12 @@ class Writer {
       return;
     }
     char buf[32];
+    // The parser checks the double it reads against the float range, and FLT_MAX's shortest
+    // float text, 3.4028235e+38, is above it as a double: that one is written as its double.
+    if (std::abs(value) == std::numeric_limits<float>::max()) {
+      out_.append(buf, std::to_chars(buf, buf + sizeof buf, double(value)).ptr);
+      return;
+    }
     out_.append(buf, std::to_chars(buf, buf + sizeof buf, value).ptr);
   }
   void integer(long long value) {
