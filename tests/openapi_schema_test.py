@@ -175,13 +175,17 @@ def set_at(doc, pointer, value):
 # The parser
 
 
+class Raw(str):
+    """A body sent as it is (for what a JSON value cannot say, like a duplicate key)."""
+
+
 class Parser:
     def __init__(self, binary):
         self.binary = binary
 
     def run(self, scenes):
-        """[(status, answer)] for each scene (a JSON value, or a str sent as it is)."""
-        lines = [s if isinstance(s, str) else json.dumps(s) for s in scenes]
+        """[(status, answer)] for each scene: a JSON value, or Raw text."""
+        lines = [s if isinstance(s, Raw) else json.dumps(s) for s in scenes]
         assert all("\n" not in line for line in lines)
         out = subprocess.run([self.binary], input="\n".join(lines) + "\n", capture_output=True, text=True, check=True).stdout
         results = []
@@ -452,8 +456,7 @@ class Walk:
                                              "%r of %s" % (key, self.s.names.get(id(other), "?")), schema, parent,
                                              allowed_paths=[pointer + "/" + escape(key)])
         # A wrong type, and a non-integer or integral float for an integer.
-        # (The whole body a JSON string or number is 400 for simdjson; an array is a wrong type.)
-        wrong = [] if pointer == "" else 12345 if isinstance(value, str) else "wrong-type"
+        wrong = 12345 if isinstance(value, str) else "wrong-type"
         self.add_invalid(scene, pointer, wrong, "a wrong type", schema, parent)
         if integer and isinstance(value, int) and not isinstance(value, bool):
             self.add_invalid(scene, pointer, value + 0.5, "not an integer", schema, parent)
@@ -589,7 +592,7 @@ PARSER_ONLY = [  # rules JSON Schema cannot state: the schema accepts, the parse
     ({"objects": [{"primitive": {"type": "function", "z": "sin("}}]}, 422, "/objects/0/primitive/z"),
     ({"objects": [{"primitive": {"type": "function", "x": [3, -3]}}]}, 422, "/objects/0/primitive/x"),
     ({"objects": [{"primitive": {"type": "plane", "resolution": [2, 2]}, "normals": {"smoothing_groups": [1]}}]}, 422, "/objects/0/normals/smoothing_groups"),
-    ('{"objects":[],"objects":[]}', 422, "/objects"),
+    (Raw('{"objects":[],"objects":[]}'), 422, "/objects"),
     ({"image": {"width": 16385}, "objects": []}, 413, "/image/width"),
     ({"image": {"samples": 65}, "objects": []}, 413, "/image/samples"),
     ({"lights": [{}] * 65, "objects": []}, 413, "/lights"),
@@ -689,7 +692,7 @@ def main():
     cases = [(s, False, 422, p) for s, p in CROSS_FIELD] + [(s, True, 200, None) for s in CROSS_FIELD_VALID] + [(s, True, st, p) for s, st, p in PARSER_ONLY]
     results = parser.run([c[0] for c in cases])
     for (scene, schema_expected, status_expected, path_expected), (status, answer) in zip(cases, results):
-        text = scene if isinstance(scene, str) else json.dumps(scene)
+        text = scene if isinstance(scene, Raw) else json.dumps(scene)
         schema_ok = scene_v.is_valid(json.loads(text))
         if schema_ok != schema_expected:
             fail("%s: expected the schema to say %s" % (text[:120], "valid" if schema_expected else "invalid"))
