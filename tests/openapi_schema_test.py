@@ -5,7 +5,8 @@
    every $ref resolves and every schema is a valid JSON Schema 2020-12 schema.
 2. Every scene of examples/*.json and tests/openapi/valid-scenes.json is valid by the schema and
    accepted by the parser; /v1/validate's answer for it matches the ValidateAnswer schema, and its
-   canonical scene, sent again, is accepted and dumps to the same bytes.
+   canonical scene, sent again, is accepted and dumps to the same bytes. Their /v1/vertex-colors
+   answers (both encodings) match VertexColorsAnswer, and every error answer below matches Error.
 3. Schema and parser agree. The schema is walked together with those scenes: at every place a
    schema property occurs, values are derived from the schema (its enum values, const, default,
    examples, each bound and the nearest value just outside it, a wrong type, a non-integer for an
@@ -183,11 +184,11 @@ class Parser:
     def __init__(self, binary):
         self.binary = binary
 
-    def run(self, scenes):
+    def run(self, scenes, *options):
         """[(status, answer)] for each scene: a JSON value, or Raw text."""
         lines = [s if isinstance(s, Raw) else json.dumps(s) for s in scenes]
         assert all("\n" not in line for line in lines)
-        out = subprocess.run([self.binary], input="\n".join(lines) + "\n", capture_output=True, text=True, check=True).stdout
+        out = subprocess.run([self.binary, *options], input="\n".join(lines) + "\n", capture_output=True, text=True, check=True).stdout
         results = []
         for line in out.splitlines():
             status, body = line.split("\t", 1)
@@ -623,6 +624,7 @@ def main():
 
     scene_v = schemas.validator(schemas.named("Scene"))
     answer_v = schemas.validator(schemas.named("ValidateAnswer"))
+    error_v = schemas.validator(schemas.named("Error"))
 
     # 2. The example scenes.
     named_scenes = []
@@ -643,6 +645,20 @@ def main():
             fail("%s: parser answered %d %s" % (name, status, answer))
             continue
         dumps.append((name, answer))
+    # The per-vertex answer of the same scenes, in both encodings, is a VertexColorsAnswer
+    # (not of those with file geometry, which core cannot load yet).
+    colors_v = schemas.validator(schemas.named("VertexColorsAnswer"))
+    variants = []
+    for _, scene in named_scenes:
+        if any("file" in o for o in scene.get("objects", [])):
+            continue
+        for encoding in ("json", "base64-f32"):
+            variants.append(dict(scene, vertex_output={"encoding": encoding}))
+    for scene, (status, answer) in zip(variants, parser.run(variants, "--vertex-colors")):
+        if status != 200:
+            fail("vertex-colors of %s: %d %s" % (json.dumps(scene)[:80], status, answer))
+        for e in sorted(colors_v.iter_errors(answer), key=str)[:3]:
+            fail("vertex-colors answer: not a VertexColorsAnswer at /%s: %s" % ("/".join(map(str, e.absolute_path)), e.message))
 
     # 3. The walk.
     walk = Walk(schemas)
@@ -669,6 +685,8 @@ def main():
             dumps.append((what, answer))
             continue
         checked["rejected"] += 1
+        if not error_v.is_valid(answer):
+            fail("%s: the error answer is not an Error: %s" % (what, answer))
         path = error_path(answer)
         if status != 422:
             fail("%s: expected 422, got %d %s" % (what, status, answer))

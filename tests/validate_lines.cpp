@@ -1,6 +1,7 @@
 // Test helper for tests/openapi_schema_test.py: runs POST /v1/validate's code path
 // (api::validate_request) on every line of stdin, one scene per line, and writes one line per
-// scene: "<status>\t<answer body>". `--openapi` prints the compiled-in OpenAPI document instead.
+// scene: "<status>\t<answer body>". `--vertex-colors` runs api::vertex_colors_request instead;
+// `--openapi` prints the compiled-in OpenAPI document.
 #include <iostream>
 #include <string>
 
@@ -12,11 +13,13 @@ int main(int argc, char** argv) {
     std::cout << lightcast::api::openapi_json();
     return 0;
   }
+  const bool vertex_colors = argc == 2 && std::string(argv[1]) == "--vertex-colors";
   std::ios::sync_with_stdio(false);
   const lightcast::Limits limits;
   std::string line;
   while (std::getline(std::cin, line)) {
-    const auto answer = lightcast::api::validate_request(line, limits);
+    const auto answer = vertex_colors ? lightcast::api::vertex_colors_request(line, limits)
+                                      : lightcast::api::validate_request(line, limits);
     std::cout << answer.status << '\t' << answer.body << '\n';
   }
   return 0;
