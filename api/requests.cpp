@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "api/image_encoder.h"
+#include "api/scene_dump.h"
 #include "api/scene_parser.h"
 #include "api/vertex_colors_answer.h"
 #include "core/error.h"
@@ -98,6 +99,22 @@ Answer vertex_colors_request(RequestBody body, const Limits& limits) {
     auto parsed = parse_request(body, limits);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
     return vertex_colors_scene(std::get<Scene>(parsed));
+  });
+}
+
+Answer validate_scene(const Scene& scene) {
+  return guarded([&] {
+    Answer a;
+    a.body = validate_answer_json(scene);
+    return a;
+  });
+}
+
+Answer validate_request(RequestBody body, const Limits& limits) {
+  return guarded([&] {
+    auto parsed = parse_request(body, limits);
+    if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
+    return validate_scene(std::get<Scene>(parsed));
   });
 }
 

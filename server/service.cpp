@@ -12,6 +12,7 @@
 #include <variant>
 
 #include "api/api_error.h"
+#include "api/openapi.h"
 #include "api/requests.h"
 #include "api/scene_hash.h"
 #include "server/admission.h"
@@ -268,6 +269,10 @@ void Service::install_routes() {
               "text/plain; version=0.0.4; charset=utf-8");
   });
 
+  http.Get("/openapi.json", [this](const httplib::Request&, httplib::Response& res) {
+    send_body(res, std::string(api::openapi_json()), "application/json");
+  });
+
   http.Options(".*", [this](const httplib::Request& req, httplib::Response& res) {
     auto route = known_routes().find(req.path);
     if (route == known_routes().end()) {
@@ -290,6 +295,11 @@ void Service::install_routes() {
   http.Post("/v1/vertex-colors", [this](const httplib::Request& req, httplib::Response& res,
                                         const httplib::ContentReader& reader) {
     compute(Kind::vertex_colors, req, res, reader);
+  });
+
+  http.Post("/v1/validate", [this](const httplib::Request& req, httplib::Response& res,
+                                   const httplib::ContentReader& reader) {
+    compute(Kind::validate, req, res, reader);
   });
 
   // Everything else: 405 on a known path, 404 elsewhere, for every method cpp-httplib routes
@@ -434,6 +444,7 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
         answer = api::vertex_colors_scene(scene);
         break;
       case Kind::validate:
+        answer = api::validate_scene(scene);
         break;
     }
   });

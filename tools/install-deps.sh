@@ -10,6 +10,7 @@ packages=(
   zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev pngcheck
   libosmesa6-dev
   prometheus-cpp-dev libxxhash-dev curl wrk
+  python3-jsonschema
 )
 
 missing=()

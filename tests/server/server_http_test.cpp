@@ -183,6 +183,34 @@ TEST_F(ServerTest, VertexColorsAnswersJsonAndGzipWhenAsked) {
   }
 }
 
+TEST_F(ServerTest, ValidateFillsInTheDefaults) {
+  auto r = client->Post("/v1/validate", R"({"lights":[{}],"objects":[]})", "application/json");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json answer = json::parse(r->body);
+  EXPECT_EQ(answer["valid"], true);
+  // A bare light is GL_LIGHT0: white diffuse and specular, directional along +z.
+  EXPECT_EQ(answer["scene"]["lights"][0]["position"], json({0, 0, 1, 0}));
+  EXPECT_EQ(answer["scene"]["lights"][0]["diffuse"], json({1, 1, 1, 1}));
+  EXPECT_EQ(answer["scene"]["image"]["width"], 640);
+  EXPECT_TRUE(answer.contains("stats"));
+  r = client->Post("/v1/validate", R"({"objects":[],"shading":"toon"})", "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 422);
+  EXPECT_EQ(error_of(r)["path"], "/shading");
+}
+
+TEST_F(ServerTest, OpenApiDocumentDescribesEveryRoute) {
+  auto r = client->Get("/openapi.json");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  const json doc = json::parse(r->body);
+  EXPECT_EQ(doc["openapi"].get<std::string>().substr(0, 2), "3.");
+  for (const char* path : {"/v1/render", "/v1/vertex-colors", "/v1/validate", "/v1/health",
+                           "/v1/ready", "/v1/info", "/metrics", "/openapi.json"})
+    EXPECT_TRUE(doc["paths"].contains(path)) << path;
+}
+
 TEST_F(ServerTest, ETagAndIfNoneMatch) {
   auto first = client->Post("/v1/render", kTiny, "application/json");
   ASSERT_TRUE(first);
