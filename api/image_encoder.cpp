@@ -1,5 +1,7 @@
 #include "api/image_encoder.h"
 
+#include "core/cancellation.h"
+
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <tbb/blocked_range.h>
@@ -52,6 +54,7 @@ std::vector<T> quantised(const Image& image, int channels) {
                             dst[c] = sizeof(T) == 1 ? quantise8(src[c]) : quantise16(src[c]);
                       }
                     });
+  throw_if_cancelled();
   return out;
 }
 

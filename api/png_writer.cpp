@@ -1,5 +1,7 @@
 #include "api/png_writer.h"
 
+#include "core/cancellation.h"
+
 #include <tbb/parallel_for.h>
 #include <zlib.h>
 
@@ -250,6 +252,7 @@ std::string write_png(const Image& image, int bit_depth, const PngOptions& optio
     const int y0 = b * band_rows, y1 = std::min(image.height, y0 + band_rows);
     parts[b] = encode_band(image, bit_depth, options, y0, y1, b == 0, b == bands - 1);
   });
+  throw_if_cancelled();  // bands left unencoded would make a corrupt file
 
   uLong adler = parts[0].adler;
   size_t total = 8 + 25 + 12;

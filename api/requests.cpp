@@ -8,6 +8,7 @@
 #include "api/scene_dump.h"
 #include "api/scene_parser.h"
 #include "api/vertex_colors_answer.h"
+#include "core/cancellation.h"
 #include "core/error.h"
 #include "core/render.h"
 #include "core/vertex_colors.h"
@@ -20,6 +21,8 @@ template <class F>
 Answer guarded(F&& f) {
   try {
     return f();
+  } catch (const Cancelled& e) {
+    return error_answer({504, "deadline_exceeded", e.what(), ""});
   } catch (const SceneError& e) {
     return error_answer({422, "invalid_scene", e.what(), e.field()});
   } catch (const std::bad_alloc&) {

@@ -16,6 +16,8 @@
 // with OpenMP, which would start a second thread pool beside TBB's.
 #include "core/function_surface.h"
 
+#include "core/cancellation.h"
+
 #include <muParser.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -207,6 +209,7 @@ void sample_function_surface(const FunctionSurface& s, float* positions, float* 
           }
       },
       tbb::simple_partitioner());
+  throw_if_cancelled();  // unsampled rows would otherwise pass as a surface
   if (const size_t v = first_failure.load(); v != kNone) {
     const size_t i = v % columns, j = v / columns;
     float position[3], normal[3];

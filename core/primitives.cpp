@@ -3,6 +3,8 @@
 // parser compares with the limits, and tessellate() makes exactly that many triangles.
 #include "core/primitives.h"
 
+#include "core/cancellation.h"
+
 #include <tbb/parallel_invoke.h>
 
 #include <cmath>
@@ -356,6 +358,7 @@ Mesh make(const FunctionSurface& f, Counts c) {
         reserve_huge(mesh.indices, 3 * c.triangles);
         grid_triangles(mesh.indices, f.resolution.x, f.resolution.y, mirrored);
       });
+  throw_if_cancelled();
   return mesh;
 }
 
