@@ -411,7 +411,7 @@ void prepare(const Scene& scene, Prepared& p) {
     ro.lit = &p.lit[i];
     ro.shading = scene.shading;
     ro.interpolation = scene.interpolation;
-    prepare_render_object(ro, projection);
+    prepare_render_object(ro, projection, RenderNeeds{}, frustum_cull_valid(projection));
   }
 }
 
@@ -448,9 +448,10 @@ RTCScene build_bvh(const Prepared& p, const BvhVariant& v) {
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                lit.eye_positions.data(), 0, 3 * sizeof(float),
                                lit.mesh.vertex_count());
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                               lit.mesh.indices.data(), 0, 3 * sizeof(uint32_t),
-                               lit.mesh.triangle_count());
+    const RenderObject& ro = p.objects[id];  // the triangles core keeps (frustum culling)
+    const std::vector<uint32_t>& indices = ro.subset ? ro.kept_indices : lit.mesh.indices;
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices.data(), 0,
+                               3 * sizeof(uint32_t), indices.size() / 3);
     rtcCommitGeometry(geom);
     rtcAttachGeometryByID(scene, geom, static_cast<unsigned>(id));
     rtcReleaseGeometry(geom);
@@ -584,8 +585,9 @@ void embree_section(tbb::task_arena& arena, const Scene& scene, int reps) {
   arena.execute([&] { prepare(scene, p); });
   const double rays = static_cast<double>(kWidth) * kHeight;
   std::printf(
-      "\nEmbree BVH over the %zu-triangle mesh, %d threads; primary rays as core traces "
-      "them (%d reps, medians):\n",
+      "\nEmbree BVH over the %zu triangles (of %zu) left by frustum culling, %d threads; primary "
+      "rays as core traces them (%d reps, medians):\n",
+      p.objects[0].subset ? p.objects[0].prim_to_triangle.size() : p.lit[0].mesh.triangle_count(),
       p.lit[0].mesh.triangle_count(), kThreads, reps);
   std::printf("  %-26s %9s %9s | %-5s %9s %9s %11s %11s %15s\n", "quality (scene + geometry)",
               "build ms", "build CPU", "rtcN", "trace ms", "sum ms", "Mrays/s/thr", "Mrays/s 2thr",
@@ -717,8 +719,12 @@ int run(int argc, char** argv) {
     const Scene& s = only == "phong" ? phong : gouraud;
     lightcast_frame(arena, s);  // warm-up
     for (int r = 0; r < reps; ++r) record_lightcast("x", lightcast_frame(arena, s));
-    std::printf("%s x%d: total %.1f ms (median), render %.1f, png %.1f\n", only.c_str(), reps,
-                median("x.total"), median("x.render"), median("x.png"));
+    std::printf(
+        "%s x%d medians: total %.1f ms, render %.1f (vertex %.1f, setup %.1f, build %.1f, tiles "
+        "%.1f; trace %.1f + shade %.1f summed over threads), png %.1f; CPU %.1f\n",
+        only.c_str(), reps, median("x.total"), median("x.render"), median("x.vertex"),
+        median("x.setup"), median("x.build"), median("x.tiles"), median("x.trace"),
+        median("x.shade"), median("x.png"), median("x.cpu"));
     return 0;
   }
 

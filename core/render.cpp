@@ -17,6 +17,7 @@
 #include "core/lighting_batch.h"
 #include "core/prefault.h"
 #include "core/render_objects.h"
+#include "core/render_phong.h"
 #include "core/sample_pattern.h"
 
 namespace lightcast {
@@ -35,14 +36,6 @@ struct Hit {
   uint32_t object;  // RTC_INVALID_GEOMETRY_ID: background
   uint32_t triangle;
   float u, v;  // hit point = (1-u-v) v0 + u v1 + v v2
-};
-
-// A Phong sample waiting for the batched lighting of its (object, side) group.
-struct PhongSample {
-  uint32_t key;   // object * 2 + back
-  uint32_t slot;  // index into the tile's sample colours
-  glm::vec3 p, n;
-  Color vertex_color;  // interpolated mesh colour, for color_material
 };
 
 // The camera: a window position (GL window coordinates of the full frame, y up) to an eye-space
@@ -176,8 +169,7 @@ class Renderer {
   struct TileBuffers {
     std::vector<Hit> hits;
     std::vector<Color> colors;
-    std::vector<PhongSample> phong;
-    std::vector<uint32_t> order;
+    PhongSamples phong;
   };
 
   // Tile (tx, ty) of the output image: trace every sample, shade, resolve.
@@ -238,7 +230,7 @@ class Renderer {
   void shade_tile(Image& image, int x0, int y0, int w, int h, TileBuffers& buf) {
     const int samples = static_cast<int>(offsets_.size());
     buf.colors.assign(buf.hits.size(), scene_.image.background);
-    buf.phong.clear();
+    buf.phong.reset(buf.hits.size());
     for (int ly = 0; ly < h; ++ly)
       for (int lx = 0; lx < w; ++lx)
         for (int s = 0; s < samples; ++s) {
@@ -247,7 +239,7 @@ class Renderer {
           if (hit.object == RTC_INVALID_GEOMETRY_ID) continue;
           shade_sample(hit, slot, region_.x0 + x0 + lx, region_.y0 + y0 + ly, offsets_[s], buf);
         }
-    shade_phong(buf);
+    buf.phong.shade(ctx_, objects_, buf.colors.data());
     // Resolve: box filter, alpha coverage-weighted, written unassociated.
     const float inv = 1.0f / samples;
     for (int ly = 0; ly < h; ++ly)
@@ -279,7 +271,7 @@ class Renderer {
     const ObjectVertexColors& lit = *ro.lit;
     const uint32_t* v = &lit.mesh.indices[3 * hit.triangle];
     // Which colour set: GL lights back faces with the back material only under two-sided lighting.
-    const bool back = scene_.lighting.two_side && !ro.front[hit.triangle];
+    const bool back = scene_.lighting.two_side && !ro.is_front(hit.triangle);
     glm::vec3 bary(1.0f - hit.u - hit.v, hit.u, hit.v);
     if (ro.interpolation == Interpolation::screen && ro.shading != Shading::flat) {
       const float wx = image_x + off.x, wy = scene_.image.height - image_y - 1 + (1.0f - off.y);
@@ -311,71 +303,23 @@ class Renderer {
         }
         break;
       case Shading::phong: {
-        PhongSample ps;
-        ps.key = hit.object * 2 + (back ? 1 : 0);
-        ps.slot = slot;
-        ps.p = lerp3(vec3_at(lit.eye_positions, v[0]), vec3_at(lit.eye_positions, v[1]),
-                     vec3_at(lit.eye_positions, v[2]), bary);
+        const glm::vec3 p =
+            lerp3(vec3_at(lit.eye_positions, v[0]), vec3_at(lit.eye_positions, v[1]),
+                  vec3_at(lit.eye_positions, v[2]), bary);
         glm::vec3 n = lerp3(vec3_at(lit.eye_normals, v[0]), vec3_at(lit.eye_normals, v[1]),
                             vec3_at(lit.eye_normals, v[2]), bary);
         const float len2 = glm::dot(n, n);
         n = len2 > 0.0f ? n / std::sqrt(len2) : glm::vec3(0.0f);
-        ps.n = n;  // the back side's -n is applied by the batch (normal_sign)
+        // The back side's -n is applied by the batch (normal_sign). The mesh colour only matters
+        // where color_material tracks it.
         const auto& mc = lit.mesh.colors;
-        ps.vertex_color =
-            mc.empty() ? Color(1.0f)
-                       : lerp3(color_at(mc, v[0]), color_at(mc, v[1]), color_at(mc, v[2]), bary);
-        buf.phong.push_back(ps);
+        const Color vertex_color =
+            mc.empty() || ro.object->color_material == ColorMaterial::none
+                ? Color(1.0f)
+                : lerp3(color_at(mc, v[0]), color_at(mc, v[1]), color_at(mc, v[2]), bary);
+        buf.phong.add(hit.object * 2 + (back ? 1 : 0), slot, p, n, vertex_color);
         break;
       }
-    }
-  }
-
-  // Phong samples of one (object, side) share material and shininess: light them in blocks with
-  // the same vectorised kernel as the vertices.
-  void shade_phong(TileBuffers& buf) {
-    if (buf.phong.empty()) return;
-    buf.order.resize(buf.phong.size());
-    std::iota(buf.order.begin(), buf.order.end(), 0u);
-    const auto by_key = [&](uint32_t a, uint32_t b) { return buf.phong[a].key < buf.phong[b].key; };
-    // Most tiles hold one object seen from one side: already in order.
-    if (!std::is_sorted(buf.order.begin(), buf.order.end(), by_key))
-      std::stable_sort(buf.order.begin(), buf.order.end(), by_key);
-    alignas(64) float px[kLightBlock], py[kLightBlock], pz[kLightBlock], nx[kLightBlock],
-        ny[kLightBlock], nz[kLightBlock];
-    LightSumsBlock sums;
-    size_t i = 0;
-    while (i < buf.order.size()) {
-      const uint32_t key = buf.phong[buf.order[i]].key;
-      const RenderObject& ro = objects_[key / 2];
-      const bool back = key & 1;
-      const Material& material = back ? ro.object->back_material : ro.object->material;
-      size_t count = 0;
-      while (i + count < buf.order.size() && count < kLightBlock &&
-             buf.phong[buf.order[i + count]].key == key) {
-        const PhongSample& s = buf.phong[buf.order[i + count]];
-        px[count] = s.p.x, py[count] = s.p.y, pz[count] = s.p.z;
-        nx[count] = s.n.x, ny[count] = s.n.y, nz[count] = s.n.z;
-        ++count;
-      }
-      for (size_t j = count; j < padded_to_lanes(count); ++j)
-        px[j] = py[j] = pz[j] = nx[j] = ny[j] = nz[j] = 0.0f;
-      light_sums_block(ctx_, material.shininess, {px, py, pz, nx, ny, nz, count},
-                       back ? -1.0f : 1.0f, sums);
-      const bool tracked = ro.object->color_material != ColorMaterial::none;
-      for (size_t j = 0; j < count; ++j) {
-        const PhongSample& s = buf.phong[buf.order[i + j]];
-        const LightSums ls{{sums.ar[j], sums.ag[j], sums.ab[j]},
-                           {sums.dr[j], sums.dg[j], sums.db[j]},
-                           {sums.sr[j], sums.sg[j], sums.sb[j]}};
-        buf.colors[s.slot] =
-            tracked
-                ? combine(ctx_.model,
-                          apply_color_material(material, ro.object->color_material, s.vertex_color),
-                          ls)
-                : combine(ctx_.model, material, ls);
-      }
-      i += count;
     }
   }
 
@@ -403,6 +347,7 @@ Image render(const Scene& scene, RenderStats* stats) {
   t = Clock::now();
   const glm::mat4 projection =
       projection_matrix(scene.camera, static_cast<float>(scene.image.width) / scene.image.height);
+  const bool frustum_cull = frustum_cull_valid(projection);
   std::vector<RenderObject> objects(scene.objects.size());
   for (size_t i = 0; i < objects.size(); ++i) {
     RenderObject& ro = objects[i];
@@ -410,7 +355,10 @@ Image render(const Scene& scene, RenderStats* stats) {
     ro.lit = &lit[i];
     ro.shading = ro.object->shading.value_or(scene.shading);
     ro.interpolation = ro.object->interpolation.value_or(scene.interpolation);
-    prepare_render_object(ro, projection);
+    RenderNeeds needs;
+    needs.facing = scene.lighting.two_side;  // which colour set a hit takes
+    needs.clip = ro.interpolation == Interpolation::screen && ro.shading != Shading::flat;
+    prepare_render_object(ro, projection, needs, frustum_cull);
   }
   st.setup_ms = ms_since(t);
 

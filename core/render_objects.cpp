@@ -1,49 +1,137 @@
 #include "core/render_objects.h"
 
-#include <stdexcept>
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <stdexcept>
+
+#include "core/prefault.h"
+
 namespace lightcast {
 
-void prepare_render_object(RenderObject& ro, const glm::mat4& projection) {
+namespace {
+
+// How far outside a frustum plane (in NDC units) a vertex must be to count as outside it. Camera
+// rays lie inside the frame by at least 1/16 pixel (sample_pattern.h) and Embree's rounding is
+// ~1e-7 relative, so a triangle this far out cannot be hit by any ray; the margin only keeps a
+// thin sliver of triangles that could have been dropped.
+constexpr float kFrustumMargin = 1.0f / 1024.0f;
+
+// One bit per half-space beyond a (widened) frustum plane: x > w', x < -w', y.., z.., with
+// w' = (1 + margin) w. Each is a linear half-space in clip space, so a triangle whose three
+// vertices share a bit lies entirely in it.
+uint8_t outcode(const glm::vec4& c) {
+  const float m = (1.0f + kFrustumMargin) * c.w;
+  return static_cast<uint8_t>((c.x > m) | (c.x < -m) << 1 | (c.y > m) << 2 | (c.y < -m) << 3 |
+                              (c.z > m) << 4 | (c.z < -m) << 5);
+}
+
+// Triangles per chunk of the parallel compaction (the kept subset keeps the mesh's order).
+constexpr size_t kChunk = 16384;
+
+}  // namespace
+
+bool frustum_cull_valid(const glm::mat4& projection) {
+  // A ray runs from unproject(x, y, -1) to unproject(x, y, 1). Its clip coordinates are
+  // (x, y, -1, 1) / a.w and (x, y, 1, 1) / b.w at its ends (a, b: the unprojected homogeneous
+  // points) and linear in between, so with a.w, b.w > 0 every point of it has |x|, |y|, |z| <= w.
+  // a.w and b.w are affine in (x, y): positive at the frame's corners means positive on it.
+  const glm::mat4 inv = glm::inverse(projection);
+  for (float z : {-1.0f, 1.0f})
+    for (float y : {-1.0f, 1.0f})
+      for (float x : {-1.0f, 1.0f}) {
+        const float w = (inv * glm::vec4(x, y, z, 1.0f)).w;
+        if (!(w > 0.0f)) return false;
+      }
+  return true;
+}
+
+void prepare_render_object(RenderObject& ro, const glm::mat4& projection, RenderNeeds needs,
+                           bool frustum_cull) {
   const ShadedMesh& mesh = ro.lit->mesh;
   const size_t n = mesh.vertex_count();
   const size_t t = mesh.triangle_count();
+  const Cull cull = ro.object->cull;
+  needs.facing = needs.facing || cull != Cull::none;
+  needs.clip = needs.clip || needs.facing;
   const float* eye = ro.lit->eye_positions.data();
-  ro.clip_xyw.resize(n);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 8192), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      const glm::vec4 c = projection * glm::vec4(eye[3 * i], eye[3 * i + 1], eye[3 * i + 2], 1.0f);
-      ro.clip_xyw[i] = glm::vec3(c.x, c.y, c.w);
-    }
-  });
+
+  ro.clip_xyw.clear();
+  if (needs.clip) ro.clip_xyw.resize(n);
+  std::vector<uint8_t> outside;  // per vertex: outcode()
+  if (frustum_cull) outside.resize(n);
+  if (needs.clip || frustum_cull) {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n, 8192), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t i = r.begin(); i != r.end(); ++i) {
+            const glm::vec4 c =
+                projection * glm::vec4(eye[3 * i], eye[3 * i + 1], eye[3 * i + 2], 1.0f);
+            if (needs.clip) ro.clip_xyw[i] = glm::vec3(c.x, c.y, c.w);
+            if (frustum_cull) outside[i] = outcode(c);
+          }
+        });
+  }
+
   // The sign of det[x y w] of the three clip-space vertices is the triangle's winding in window
   // space (homogeneous rasterisation, Olano & Greer 1997), defined even for triangles that cross
   // the eye plane and before clipping.
   const bool ccw_is_front = ro.object->front_face == FrontFace::ccw;
-  ro.front.resize(t);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, t, 8192), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      const uint32_t* v = &mesh.indices[3 * i];
-      const float det = glm::determinant(glm::mat3(ro.clip_xyw[v[0]], ro.clip_xyw[v[1]],
-                                                   ro.clip_xyw[v[2]]));
-      ro.front[i] = (det > 0.0f) == ccw_is_front ? 1 : 0;
-    }
-  });
-  const Cull cull = ro.object->cull;
+  ro.front.clear();
+  if (needs.facing) ro.front.resize(t);
+  const bool culling = cull != Cull::none || frustum_cull;
+  std::vector<uint8_t> keep;
+  if (culling) keep.resize(t);
+  const size_t chunks = (t + kChunk - 1) / kChunk;
+  std::vector<size_t> kept_in(chunks + 1, 0);  // kept triangles per chunk, then offsets
+  if (needs.facing || culling) {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t chunk = r.begin(); chunk != r.end(); ++chunk) {
+            size_t kept = 0;
+            for (size_t i = chunk * kChunk, end = std::min(t, i + kChunk); i < end; ++i) {
+              const uint32_t* v = &mesh.indices[3 * i];
+              bool k = true;
+              if (needs.facing) {
+                const float det = glm::determinant(
+                    glm::mat3(ro.clip_xyw[v[0]], ro.clip_xyw[v[1]], ro.clip_xyw[v[2]]));
+                const bool front = (det > 0.0f) == ccw_is_front;
+                ro.front[i] = front ? 1 : 0;
+                // Culled faces are invisible to camera rays: they are left out of the BVH.
+                if (cull == Cull::back) k = front;
+                if (cull == Cull::front) k = !front;
+              }
+              if (frustum_cull) k = k && (outside[v[0]] & outside[v[1]] & outside[v[2]]) == 0;
+              if (culling) keep[i] = k ? 1 : 0;
+              kept += k;
+            }
+            kept_in[chunk + 1] = kept;
+          }
+        });
+  }
+  for (size_t c = 0; c < chunks; ++c) kept_in[c + 1] += kept_in[c];
+  const size_t total = culling ? kept_in[chunks] : t;
+
   ro.prim_to_triangle.clear();
   ro.kept_indices.clear();
-  if (cull != Cull::none) {
-    // Culled faces are invisible to camera rays: they are left out of the BVH.
-    for (size_t i = 0; i < t; ++i) {
-      const bool culled = cull == Cull::back ? !ro.front[i] : ro.front[i];
-      if (culled) continue;
-      ro.prim_to_triangle.push_back(static_cast<uint32_t>(i));
-      ro.kept_indices.insert(ro.kept_indices.end(), &mesh.indices[3 * i], &mesh.indices[3 * i + 3]);
-    }
-  }
+  ro.subset = total != t;
+  if (!ro.subset) return;
+  reserve_prefaulted(ro.prim_to_triangle, total);
+  reserve_prefaulted(ro.kept_indices, 3 * total);
+  ro.prim_to_triangle.resize(total);
+  ro.kept_indices.resize(3 * total);
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t chunk = r.begin(); chunk != r.end(); ++chunk) {
+          size_t out = kept_in[chunk];
+          for (size_t i = chunk * kChunk, end = std::min(t, i + kChunk); i < end; ++i) {
+            if (!keep[i]) continue;
+            ro.prim_to_triangle[out] = static_cast<uint32_t>(i);
+            for (int k = 0; k < 3; ++k) ro.kept_indices[3 * out + k] = mesh.indices[3 * i + k];
+            ++out;
+          }
+        }
+      });
 }
 
 RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& objects) {
@@ -57,8 +145,7 @@ RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& o
   for (size_t id = 0; id < objects.size(); ++id) {
     const RenderObject& ro = objects[id];
     const ShadedMesh& mesh = ro.lit->mesh;
-    const bool culled = ro.object->cull != Cull::none;
-    const std::vector<uint32_t>& indices = culled ? ro.kept_indices : mesh.indices;
+    const std::vector<uint32_t>& indices = ro.subset ? ro.kept_indices : mesh.indices;
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // One BVH per request, traced once: the cheapest build wins. Measured on a 1M-triangle mesh
     // (bench/render_bench): scene LOW alone builds in ~155 ms, with the geometry LOW too in ~42 ms,
