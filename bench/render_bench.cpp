@@ -21,7 +21,9 @@
 // CPU (process CPU time of all threads, llvmpipe's included). RenderStats::trace_ms and shade_ms
 // are summed over threads, so they are shown as such ("sum") and rays / trace time is per thread.
 //
-//   render_bench [--reps=N] [--mesa=0] [--embree=0] [--only=gouraud|phong] [--write=DIR]
+//   render_bench [--reps=N] [--mesa=0] [--embree=0|2] [--only=gouraud|phong] [--write=DIR]
+//
+// --embree=2 runs only core's BVH against the same triangles not paired into quads.
 //
 // --only runs just that lightcast frame (N times, no Mesa, no Embree section): for perf record.
 #include <stdlib.h>  // setenv
@@ -397,6 +399,7 @@ void mesa_frame(tbb::task_arena& arena, Mesa& mesa, bool warm_up, std::string* p
 struct Prepared {
   std::vector<ObjectVertexColors> lit;
   std::vector<RenderObject> objects;
+  std::vector<RenderObject> as_triangles;  // the same kept triangles, not paired into quads
 };
 
 // What render() makes before it builds the BVH (vertex lighting, clip coordinates).
@@ -412,6 +415,15 @@ void prepare(const Scene& scene, Prepared& p) {
     ro.shading = scene.shading;
     ro.interpolation = scene.interpolation;
     prepare_render_object(ro, projection, RenderNeeds{}, frustum_cull_valid(projection));
+    RenderObject tri = ro;
+    tri.quads = false;
+    if (tri.subset) {
+      tri.kept_indices.clear();
+      for (uint32_t t : tri.prim_to_triangle)
+        tri.kept_indices.insert(tri.kept_indices.end(), &p.lit[i].mesh.indices[3 * t],
+                                &p.lit[i].mesh.indices[3 * t + 3]);
+    }
+    p.as_triangles.push_back(std::move(tri));
   }
 }
 
@@ -424,7 +436,8 @@ struct BvhVariant {
   RTCBuildQuality scene;
   std::optional<RTCBuildQuality> geometry;  // nullopt: Embree's default (MEDIUM)
   bool robust;
-  bool core;  // what build_embree_scene() does now
+  bool core;               // what build_embree_scene() does now
+  bool triangles = false;  // the kept triangles as triangles even where core pairs them into quads
 };
 constexpr BvhVariant kVariants[] = {
     {"LOW + geometry LOW (core)", RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, true, true},
@@ -433,7 +446,10 @@ constexpr BvhVariant kVariants[] = {
     {"HIGH", RTC_BUILD_QUALITY_HIGH, std::nullopt, true, false},
     // Only to show what RTC_SCENE_FLAG_ROBUST costs; core needs it (no cracks along edges).
     {"LOW + geom LOW, no ROBUST", RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, false, false},
-    {"MEDIUM, no ROBUST", RTC_BUILD_QUALITY_MEDIUM, std::nullopt, false, false}};
+    {"MEDIUM, no ROBUST", RTC_BUILD_QUALITY_MEDIUM, std::nullopt, false, false},
+    // What pairing triangles into quads gains (core pairs them where at least half pair up).
+    {"LOW + geom LOW, triangles", RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, true, false, true},
+    {"MEDIUM, triangles", RTC_BUILD_QUALITY_MEDIUM, std::nullopt, true, false, true}};
 
 // build_embree_scene() (render_objects.cpp) with the qualities and the robust flag as parameters.
 RTCScene build_bvh(const Prepared& p, const BvhVariant& v) {
@@ -442,16 +458,10 @@ RTCScene build_bvh(const Prepared& p, const BvhVariant& v) {
   rtcSetSceneBuildQuality(scene, v.scene);
   rtcSetSceneFlags(scene, v.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
   for (size_t id = 0; id < p.objects.size(); ++id) {
-    const ObjectVertexColors& lit = p.lit[id];
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // core's geometry: the triangles left by frustum culling, as quads where they pair up.
+    RTCGeometry geom =
+        new_embree_geometry(device, v.triangles ? p.as_triangles[id] : p.objects[id]);
     if (v.geometry) rtcSetGeometryBuildQuality(geom, *v.geometry);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                               lit.eye_positions.data(), 0, 3 * sizeof(float),
-                               lit.mesh.vertex_count());
-    const RenderObject& ro = p.objects[id];  // the triangles core keeps (frustum culling)
-    const std::vector<uint32_t>& indices = ro.subset ? ro.kept_indices : lit.mesh.indices;
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices.data(), 0,
-                               3 * sizeof(uint32_t), indices.size() / 3);
     rtcCommitGeometry(geom);
     rtcAttachGeometryByID(scene, geom, static_cast<unsigned>(id));
     rtcReleaseGeometry(geom);
@@ -580,22 +590,29 @@ TraceResult trace_with(int n, RTCScene bvh, const Scene& scene) {
 
 constexpr int kWidths[] = {16, 8, 4, 1};
 
-void embree_section(tbb::task_arena& arena, const Scene& scene, int reps) {
+void embree_section(tbb::task_arena& arena, const Scene& scene, int reps, bool quick) {
   Prepared p;
   arena.execute([&] { prepare(scene, p); });
   const double rays = static_cast<double>(kWidth) * kHeight;
   std::printf(
-      "\nEmbree BVH over the %zu triangles (of %zu) left by frustum culling, %d threads; primary "
-      "rays as core traces them (%d reps, medians):\n",
+      "\nEmbree BVH over the %zu triangles (of %zu) left by frustum culling, given to Embree as "
+      "%zu %s; %d threads; primary rays as core traces them (%d reps, medians):\n",
       p.objects[0].subset ? p.objects[0].prim_to_triangle.size() : p.lit[0].mesh.triangle_count(),
-      p.lit[0].mesh.triangle_count(), kThreads, reps);
+      p.lit[0].mesh.triangle_count(),
+      p.objects[0].quads ? p.objects[0].quad_pairs.size()
+                         : (p.objects[0].subset ? p.objects[0].prim_to_triangle.size()
+                                                : p.lit[0].mesh.triangle_count()),
+      p.objects[0].quads ? "quads" : "triangles", kThreads, reps);
   std::printf("  %-26s %9s %9s | %-5s %9s %9s %11s %11s %15s\n", "quality (scene + geometry)",
               "build ms", "build CPU", "rtcN", "trace ms", "sum ms", "Mrays/s/thr", "Mrays/s 2thr",
               "build+trace ms");
   size_t hits = 0;
   double core_total = 0;
   for (const BvhVariant& v : kVariants) {
-    const bool all_widths = v.robust;  // the non-robust rows: the robust flag's cost only
+    // --embree=2: core's build against the same triangles unpaired, native packets only.
+    if (quick && !v.core && std::strcmp(v.name, "LOW + geom LOW, triangles") != 0) continue;
+    // The non-robust and triangle rows: the robust flag's and the quads' effect only.
+    const bool all_widths = v.robust && !v.triangles && !quick;
     std::vector<double> build, build_cpu;
     std::map<int, std::vector<TraceResult>> traces;
     for (int r = 0; r < reps; ++r) {
@@ -798,7 +815,7 @@ int run(int argc, char** argv) {
     if (mesa) write_file(dir + "/render_bench_mesa.png", mesa_png);
     std::printf("images written to %s/render_bench_{gouraud,phong,mesa}.png\n", dir.c_str());
   }
-  if (with_embree) embree_section(arena, gouraud, reps);
+  if (with_embree) embree_section(arena, gouraud, reps, arg_int(argc, argv, "--embree", 1) == 2);
   return 0;
 }
 

@@ -31,11 +31,11 @@ double ms_since(Clock::time_point t0) {
 
 constexpr int kTile = 16;
 
-// One camera sample's hit: object, triangle of its shaded mesh, Embree barycentrics.
+// One camera sample's hit: object, triangle of its shaded mesh, barycentric weights.
 struct Hit {
   uint32_t object;  // RTC_INVALID_GEOMETRY_ID: background
   uint32_t triangle;
-  float u, v;  // hit point = (1-u-v) v0 + u v1 + v v2
+  glm::vec3 weights;  // hit point = weights.x v0 + weights.y v1 + weights.z v2
 };
 
 // The camera: a window position (GL window coordinates of the full frame, y up) to an eye-space
@@ -181,7 +181,7 @@ class Renderer {
     const int w = std::min(kTile, image.width - x0), h = std::min(kTile, image.height - y0);
     const int samples = static_cast<int>(offsets_.size());
     buf.hits.assign(static_cast<size_t>(kTile) * kTile * samples,
-                    Hit{RTC_INVALID_GEOMETRY_ID, 0, 0, 0});
+                    Hit{RTC_INVALID_GEOMETRY_ID, 0, glm::vec3(0.0f)});
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -216,8 +216,9 @@ class Renderer {
             if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
             const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
             const uint32_t g = rh.hit.geomID[lane];
+            const MeshHit m = objects_[g].hit(rh.hit.primID[lane], rh.hit.u[lane], rh.hit.v[lane]);
             buf.hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s] =
-                Hit{g, objects_[g].triangle(rh.hit.primID[lane]), rh.hit.u[lane], rh.hit.v[lane]};
+                Hit{g, m.triangle, m.weights};
           }
         }
     }
@@ -272,7 +273,7 @@ class Renderer {
     const uint32_t* v = &lit.mesh.indices[3 * hit.triangle];
     // Which colour set: GL lights back faces with the back material only under two-sided lighting.
     const bool back = scene_.lighting.two_side && !ro.is_front(hit.triangle);
-    glm::vec3 bary(1.0f - hit.u - hit.v, hit.u, hit.v);
+    glm::vec3 bary = hit.weights;
     if (ro.interpolation == Interpolation::screen && ro.shading != Shading::flat) {
       const float wx = image_x + off.x, wy = scene_.image.height - image_y - 1 + (1.0f - off.y);
       const glm::vec2 q(2.0f * wx / scene_.image.width - 1.0f,

@@ -30,6 +30,78 @@ uint8_t outcode(const glm::vec4& c) {
 // Triangles per chunk of the parallel compaction (the kept subset keeps the mesh's order).
 constexpr size_t kChunk = 16384;
 
+// The rotations (r1, r2) that make triangles a, b the quad (v0, v1, v2, v3) of QuadPair: a's
+// edge from its vertex r1+1 to r1+2 is b's edge from r2+2 to r2+1 (the shared edge, run the other
+// way, as in a consistently wound mesh), and their third vertices differ. False if there is none.
+bool pair_rotations(const uint32_t* a, const uint32_t* b, uint8_t& r1, uint8_t& r2) {
+  for (int r = 0; r < 3; ++r)
+    for (int q = 0; q < 3; ++q)
+      if (b[(q + 1) % 3] == a[(r + 2) % 3] && b[(q + 2) % 3] == a[(r + 1) % 3] && b[q] != a[r]) {
+        r1 = static_cast<uint8_t>(r), r2 = static_cast<uint8_t>(q);
+        return true;
+      }
+  return false;
+}
+
+// Pairs the triangles `kept` (in order; null: all of them) into quads: each triangle with the next
+// one when they share an edge, greedily within chunks of kChunk so that the result does not depend
+// on threads. Returns false (and leaves `ro` alone) when under half the triangles pair up: a lone
+// triangle costs Embree a quad's intersection, so for such meshes triangles trace faster.
+bool make_quads(RenderObject& ro, const uint32_t* kept, size_t count) {
+  if (count == 0) return false;
+  const auto kept_at = [kept](size_t j) { return kept ? kept[j] : static_cast<uint32_t>(j); };
+  const std::vector<uint32_t>& idx = ro.lit->mesh.indices;
+  const size_t chunks = (count + kChunk - 1) / kChunk;
+  std::vector<size_t> quads_in(chunks + 1, 0);
+  const auto walk = [&](size_t chunk, auto&& emit) {
+    const size_t end = std::min(count, (chunk + 1) * kChunk);
+    for (size_t j = chunk * kChunk; j < end;) {
+      const uint32_t t1 = kept_at(j);
+      uint8_t r1 = 0, r2 = 0;
+      if (j + 1 < end && pair_rotations(&idx[3 * t1], &idx[3 * kept_at(j + 1)], r1, r2)) {
+        emit(QuadPair{t1, kept_at(j + 1), r1, r2});
+        j += 2;
+      } else {
+        emit(QuadPair{t1, kNoTriangle, 0, 0});
+        j += 1;
+      }
+    }
+  };
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, chunks, 1),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t c = r.begin(); c != r.end(); ++c) {
+                        size_t n = 0;
+                        walk(c, [&](const QuadPair&) { ++n; });
+                        quads_in[c + 1] = n;
+                      }
+                    });
+  for (size_t c = 0; c < chunks; ++c) quads_in[c + 1] += quads_in[c];
+  const size_t quads = quads_in[chunks];
+  // count = 2 * paired quads + lone triangles, quads = paired quads + lone triangles.
+  if (4 * (count - quads) < count) return false;
+  ro.quads = true;
+  reserve_prefaulted(ro.quad_pairs, quads);
+  reserve_prefaulted(ro.quad_indices, 4 * quads);
+  ro.quad_pairs.resize(quads);
+  ro.quad_indices.resize(4 * quads);
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t c = r.begin(); c != r.end(); ++c) {
+          size_t out = quads_in[c];
+          walk(c, [&](const QuadPair& q) {
+            const uint32_t* a = &idx[3 * q.first];
+            uint32_t* v = &ro.quad_indices[4 * out];
+            v[0] = a[q.first_rotation];
+            v[1] = a[(q.first_rotation + 1) % 3];
+            v[3] = a[(q.first_rotation + 2) % 3];
+            v[2] = q.second == kNoTriangle ? v[3] : idx[3 * q.second + q.second_rotation];
+            ro.quad_pairs[out++] = q;
+          });
+        }
+      });
+  return true;
+}
+
 }  // namespace
 
 bool frustum_cull_valid(const glm::mat4& projection) {
@@ -114,24 +186,58 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
 
   ro.prim_to_triangle.clear();
   ro.kept_indices.clear();
+  ro.quad_pairs.clear();
+  ro.quad_indices.clear();
+  ro.quads = false;
   ro.subset = total != t;
-  if (!ro.subset) return;
-  reserve_prefaulted(ro.prim_to_triangle, total);
-  reserve_prefaulted(ro.kept_indices, 3 * total);
-  ro.prim_to_triangle.resize(total);
-  ro.kept_indices.resize(3 * total);
-  tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t chunk = r.begin(); chunk != r.end(); ++chunk) {
-          size_t out = kept_in[chunk];
-          for (size_t i = chunk * kChunk, end = std::min(t, i + kChunk); i < end; ++i) {
-            if (!keep[i]) continue;
-            ro.prim_to_triangle[out] = static_cast<uint32_t>(i);
-            for (int k = 0; k < 3; ++k) ro.kept_indices[3 * out + k] = mesh.indices[3 * i + k];
-            ++out;
+  if (ro.subset) {
+    reserve_prefaulted(ro.prim_to_triangle, total);
+    ro.prim_to_triangle.resize(total);
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t chunk = r.begin(); chunk != r.end(); ++chunk) {
+            size_t out = kept_in[chunk];
+            for (size_t i = chunk * kChunk, end = std::min(t, i + kChunk); i < end; ++i)
+              if (keep[i]) ro.prim_to_triangle[out++] = static_cast<uint32_t>(i);
           }
-        }
-      });
+        });
+  }
+  if (make_quads(ro, ro.subset ? ro.prim_to_triangle.data() : nullptr, total)) return;
+  if (!ro.subset) return;  // Embree reads the mesh's indices
+  reserve_prefaulted(ro.kept_indices, 3 * total);
+  ro.kept_indices.resize(3 * total);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, total, 16384),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t p = r.begin(); p != r.end(); ++p)
+                        for (int k = 0; k < 3; ++k)
+                          ro.kept_indices[3 * p + k] = mesh.indices[3 * ro.prim_to_triangle[p] + k];
+                    });
+}
+
+RTCGeometry new_embree_geometry(RTCDevice device, const RenderObject& ro) {
+  const ShadedMesh& mesh = ro.lit->mesh;
+  const size_t vertices = mesh.vertex_count();
+  // Empty geometry still takes its id, so that geometry id = object index.
+  static const float kNoVertex[4] = {0, 0, 0, 0};
+  static const uint32_t kNoIndex[3] = {0, 0, 0};
+  RTCGeometry geom =
+      rtcNewGeometry(device, ro.quads ? RTC_GEOMETRY_TYPE_QUAD : RTC_GEOMETRY_TYPE_TRIANGLE);
+  if (!geom) throw std::runtime_error("cannot create an Embree geometry");
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                             vertices ? ro.lit->eye_positions.data() : kNoVertex, 0,
+                             3 * sizeof(float), vertices);
+  if (ro.quads) {
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4,
+                               ro.quad_indices.data(), 0, 4 * sizeof(uint32_t),
+                               ro.quad_pairs.size());
+  } else {
+    const std::vector<uint32_t>& indices = ro.subset ? ro.kept_indices : mesh.indices;
+    const size_t triangles = indices.size() / 3;
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                               triangles ? indices.data() : kNoIndex, 0, 3 * sizeof(uint32_t),
+                               triangles);
+  }
+  return geom;
 }
 
 RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& objects) {
@@ -143,25 +249,11 @@ RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& o
   // that run through pixel centres (tests: Render.NoCracksAlongSharedEdges).
   rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
   for (size_t id = 0; id < objects.size(); ++id) {
-    const RenderObject& ro = objects[id];
-    const ShadedMesh& mesh = ro.lit->mesh;
-    const std::vector<uint32_t>& indices = ro.subset ? ro.kept_indices : mesh.indices;
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    RTCGeometry geom = new_embree_geometry(device, objects[id]);
     // One BVH per request, traced once: the cheapest build wins. Measured on a 1M-triangle mesh
     // (bench/render_bench): scene LOW alone builds in ~155 ms, with the geometry LOW too in ~42 ms,
     // for a trace ~10% slower.
     rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
-    // Empty geometry still takes its id, so that geometry id = object index.
-    static const float kNoVertex[4] = {0, 0, 0, 0};
-    static const uint32_t kNoIndex[3] = {0, 0, 0};
-    const size_t vertices = mesh.vertex_count();
-    const size_t triangles = indices.size() / 3;
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                               vertices ? ro.lit->eye_positions.data() : kNoVertex, 0,
-                               3 * sizeof(float), vertices);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                               triangles ? indices.data() : kNoIndex, 0, 3 * sizeof(uint32_t),
-                               triangles);
     rtcCommitGeometry(geom);
     rtcAttachGeometryByID(scene, geom, static_cast<unsigned>(id));
     rtcReleaseGeometry(geom);
