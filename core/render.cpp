@@ -41,16 +41,38 @@ struct Hit {
 // The camera: a window position (GL window coordinates of the full frame, y up) to an eye-space
 // ray from the near plane to the far plane, which is how GL's near/far clipping sees it.
 struct RayMaker {
-  glm::mat4 inverse_projection;
-  float width, height;
-
-  void make(float wx, float wy, glm::vec3& org, glm::vec3& dir) const {
-    const float x = 2.0f * wx / width - 1.0f, y = 2.0f * wy / height - 1.0f;
-    const glm::vec4 a = inverse_projection * glm::vec4(x, y, -1.0f, 1.0f);
-    const glm::vec4 b = inverse_projection * glm::vec4(x, y, 1.0f, 1.0f);
-    org = glm::vec3(a) / a.w;
-    dir = glm::vec3(b) / b.w - org;
+  RayMaker(const glm::mat4& inverse, float w, float h) : inv(inverse), width(w), height(h) {
+    // glm's mat4 * vec4 is (m0 x + m1 y) + (m2 z + m3 w): the second half is constant on the
+    // near (z = -1) and far (z = 1) planes.
+    for (int k = 0; k < 4; ++k) {
+      near_zw[k] = inv[2][k] * -1.0f + inv[3][k] * 1.0f;
+      far_zw[k] = inv[2][k] * 1.0f + inv[3][k] * 1.0f;
+    }
   }
+
+  // The rays of N samples at window positions (wx, wy) into the packet. The same operations in
+  // the same order as org = unproject(x, y, -1), dir = unproject(x, y, 1) - org with glm, lane by
+  // lane in plain arrays so that the compiler vectorises it: the same rays, several at a time.
+  template <int N, class Ray>
+  void make(const float* wx, const float* wy, Ray& ray) const {
+    for (int l = 0; l < N; ++l) {
+      const float x = 2.0f * wx[l] / width - 1.0f, y = 2.0f * wy[l] / height - 1.0f;
+      float a[4], b[4];
+      for (int k = 0; k < 4; ++k) {
+        const float xy = inv[0][k] * x + inv[1][k] * y;
+        a[k] = xy + near_zw[k];
+        b[k] = xy + far_zw[k];
+      }
+      const float ox = a[0] / a[3], oy = a[1] / a[3], oz = a[2] / a[3];
+      ray.org_x[l] = ox, ray.org_y[l] = oy, ray.org_z[l] = oz;
+      ray.dir_x[l] = b[0] / b[3] - ox, ray.dir_y[l] = b[1] / b[3] - oy,
+      ray.dir_z[l] = b[2] / b[3] - oz;
+    }
+  }
+
+  glm::mat4 inv;
+  float width, height;
+  float near_zw[4], far_zw[4];
 };
 
 // Barycentrics of the window position q (NDC) in the triangle's window-space projection: the
@@ -114,12 +136,13 @@ class Renderer {
  public:
   Renderer(const Scene& scene, const std::vector<RenderObject>& objects, RTCScene bvh,
            const LightingContext& ctx)
-      : scene_(scene), objects_(objects), bvh_(bvh), ctx_(ctx) {
-    const glm::mat4 projection =
-        projection_matrix(scene.camera, static_cast<float>(scene.image.width) / scene.image.height);
-    rays_.inverse_projection = glm::inverse(projection);
-    rays_.width = static_cast<float>(scene.image.width);
-    rays_.height = static_cast<float>(scene.image.height);
+      : scene_(scene),
+        objects_(objects),
+        bvh_(bvh),
+        ctx_(ctx),
+        rays_(glm::inverse(projection_matrix(
+                  scene.camera, static_cast<float>(scene.image.width) / scene.image.height)),
+              static_cast<float>(scene.image.width), static_cast<float>(scene.image.height)) {
     offsets_ = sample_offsets(scene.image.samples);
     region_ = scene.image.region.value_or(Region{0, 0, scene.image.width, scene.image.height});
   }
@@ -187,6 +210,15 @@ class Renderer {
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) typename Shape::RayHit rh;
     alignas(64) int valid[N];
+    alignas(64) float wx[N], wy[N];
+    // What Embree does not write back stays as set here for the whole tile.
+    for (int lane = 0; lane < N; ++lane) {
+      rh.ray.tnear[lane] = 0.0f;
+      rh.ray.time[lane] = 0.0f;
+      rh.ray.mask[lane] = 0xFFFFFFFFu;
+      rh.ray.id[lane] = 0;
+      rh.ray.flags[lane] = 0;
+    }
     for (int s = 0; s < samples; ++s) {
       const glm::vec2 off = offsets_[s];
       for (int py = 0; py < h; py += Shape::h)
@@ -195,22 +227,14 @@ class Renderer {
             const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
             valid[lane] = lx < w && ly < h ? -1 : 0;
             // Full-frame GL window coordinates of the sample (y up from the bottom row).
-            const float wx = static_cast<float>(region_.x0 + x0 + lx) + off.x;
-            const float wy = static_cast<float>(scene_.image.height - (region_.y0 + y0 + ly) - 1) +
-                             (1.0f - off.y);
-            glm::vec3 org, dir;
-            rays_.make(wx, wy, org, dir);
-            rh.ray.org_x[lane] = org.x, rh.ray.org_y[lane] = org.y, rh.ray.org_z[lane] = org.z;
-            rh.ray.dir_x[lane] = dir.x, rh.ray.dir_y[lane] = dir.y, rh.ray.dir_z[lane] = dir.z;
-            rh.ray.tnear[lane] = 0.0f;
+            wx[lane] = static_cast<float>(region_.x0 + x0 + lx) + off.x;
+            wy[lane] = static_cast<float>(scene_.image.height - (region_.y0 + y0 + ly) - 1) +
+                       (1.0f - off.y);
             rh.ray.tfar[lane] = 1.0f;
-            rh.ray.time[lane] = 0.0f;
-            rh.ray.mask[lane] = 0xFFFFFFFFu;
-            rh.ray.id[lane] = 0;
-            rh.ray.flags[lane] = 0;
             rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
           }
+          rays_.make<N>(wx, wy, rh.ray);
           Shape::intersect(valid, bvh_, &context, &rh);
           for (int lane = 0; lane < N; ++lane) {
             if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
