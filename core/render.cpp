@@ -2,6 +2,8 @@
 // tiles in parallel: camera rays in packets, and each hit shaded flat, Gouraud or Phong.
 #include "core/render.h"
 
+#include "core/cancellation.h"
+
 #include <tbb/blocked_range2d.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -180,6 +182,7 @@ class Renderer {
             }
         },
         tbb::simple_partitioner());
+    throw_if_cancelled();
     if (stats) {
       stats->trace_ms = trace_ns_.load() * 1e-6;
       stats->shade_ms = shade_ns_.load() * 1e-6;

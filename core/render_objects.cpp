@@ -1,5 +1,7 @@
 #include "core/render_objects.h"
 
+#include "core/cancellation.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -75,6 +77,7 @@ bool make_quads(RenderObject& ro, const uint32_t* kept, size_t count) {
                         quads_in[c + 1] = n;
                       }
                     });
+  throw_if_cancelled();
   for (size_t c = 0; c < chunks; ++c) quads_in[c + 1] += quads_in[c];
   const size_t quads = quads_in[chunks];
   // count = 2 * paired quads + lone triangles, quads = paired quads + lone triangles.
@@ -99,6 +102,7 @@ bool make_quads(RenderObject& ro, const uint32_t* kept, size_t count) {
           });
         }
       });
+  throw_if_cancelled();
   return true;
 }
 
@@ -143,6 +147,7 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
             if (frustum_cull) outside[i] = outcode(c);
           }
         });
+    throw_if_cancelled();
   }
 
   // The sign of det[x y w] of the three clip-space vertices is the triangle's winding in window
@@ -180,6 +185,7 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
             kept_in[chunk + 1] = kept;
           }
         });
+    throw_if_cancelled();
   }
   for (size_t c = 0; c < chunks; ++c) kept_in[c + 1] += kept_in[c];
   const size_t total = culling ? kept_in[chunks] : t;
@@ -201,6 +207,7 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
               if (keep[i]) ro.prim_to_triangle[out++] = static_cast<uint32_t>(i);
           }
         });
+    throw_if_cancelled();
   }
   if (make_quads(ro, ro.subset ? ro.prim_to_triangle.data() : nullptr, total)) return;
   if (!ro.subset) return;  // Embree reads the mesh's indices
@@ -212,6 +219,7 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
                         for (int k = 0; k < 3; ++k)
                           ro.kept_indices[3 * p + k] = mesh.indices[3 * ro.prim_to_triangle[p] + k];
                     });
+  throw_if_cancelled();
 }
 
 RTCGeometry new_embree_geometry(RTCDevice device, const RenderObject& ro) {
@@ -259,6 +267,11 @@ RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& o
     rtcReleaseGeometry(geom);
   }
   rtcCommitScene(scene);
+  // Embree's builder runs on TBB too; cancelled, it leaves the scene unusable.
+  if (tbb::is_current_task_group_canceling()) {
+    rtcReleaseScene(scene);
+    throw Cancelled();
+  }
   return scene;
 }
 

@@ -1,5 +1,7 @@
 #include "core/vertex_colors.h"
 
+#include "core/cancellation.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -62,6 +64,7 @@ EyeSpaceVertices to_eye_space(const ShadedMesh& mesh, const glm::mat4& model_vie
                         eye.nx[i] = m.x, eye.ny[i] = m.y, eye.nz[i] = m.z;
                       }
                     });
+  throw_if_cancelled();
   return eye;
 }
 
@@ -173,6 +176,7 @@ void light_object(const LightingContext& ctx, const Object& object, const glm::m
           }
         }
       });
+  throw_if_cancelled();
 }
 
 }  // namespace

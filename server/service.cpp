@@ -9,6 +9,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <thread>
 #include <variant>
 
 #include "api/api_error.h"
@@ -476,7 +477,10 @@ int Service::bind() {
   return http_->bind_to_port(config_.host, config_.port) ? config_.port : -1;
 }
 
-bool Service::listen() { return http_->listen_after_bind(); }
+bool Service::listen() {
+  if (stopping_) return true;  // stopped before it started
+  return http_->listen_after_bind();
+}
 
 void Service::stop() {
   if (stopping_.exchange(true)) return;
@@ -485,6 +489,10 @@ void Service::stop() {
              {{"in_flight", log_number(static_cast<long long>(admission_->running()))},
               {"queued", log_number(static_cast<long long>(admission_->waiting()))},
               {"drain_timeout_ms", log_number(static_cast<long long>(config_.drain_timeout.count()))}});
+  // cpp-httplib's stop() does nothing until listen() runs: a signal right after start must wait
+  // for it (or for listen() to see stopping_ and return at once).
+  for (int i = 0; i < 5000 && !http_->is_running(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   http_->stop();  // closes the listening socket; listen() returns once connections are done
   if (!admission_->wait_idle(config_.drain_timeout)) {
     log_.write(LogLevel::warn, "drain_timeout",

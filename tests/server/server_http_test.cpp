@@ -304,7 +304,9 @@ TEST_F(ServerTest, ChunkedBodyOverTheLimitIs413) {
       "/v1/render",
       [&](size_t, httplib::DataSink& sink) {
         std::string chunk(64 * 1024, ' ');
-        if (sent > (4u << 20)) {
+        // 1.5 MiB against a 1 MiB limit: the server reads and drops the rest up to twice the
+        // limit so that the client gets to read the 413.
+        if (sent >= (3u << 19)) {
           sink.done();
           return true;
         }
