@@ -116,6 +116,18 @@ void over_http(benchmark::State& state, const std::string& body, const char* pat
   state.counters["answer_bytes"] = double(bytes);
 }
 
+// The floor: one keep-alive round trip on loopback with the smallest answer.
+void BM_Health_Http(benchmark::State& state) {
+  httplib::Client client("127.0.0.1", local_server().port);
+  client.set_keep_alive(true);
+  client.set_tcp_nodelay(true);
+  for (auto _ : state) {
+    auto r = client.Get("/v1/health");
+    if (!r || r->status != 200) state.SkipWithError("request failed");
+  }
+}
+BENCHMARK(BM_Health_Http)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
 void BM_Render256_InProcess(benchmark::State& s) { in_process(s, kSphere256, true); }
 void BM_Render256_Http(benchmark::State& s) { over_http(s, kSphere256, "/v1/render"); }
 void BM_VertexColors10k_InProcess(benchmark::State& s) { in_process(s, vertices10k(), false); }
