@@ -22,11 +22,15 @@ find_package(muparser REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Model files: OBJ (+MTL, smoothing groups) and glTF 2.0; PLY and STL are read by io/ itself.
+find_package(tinyobjloader REQUIRED)
+find_package(TinyGLTF REQUIRED)
 
 # -Wno-psabi: the 64-byte vectors of core/simd_math.h are always inlined, never passed across an ABI.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-psabi)
 
 add_subdirectory(core)
+add_subdirectory(io)
 add_subdirectory(api)
 add_subdirectory(server)
 add_subdirectory(cli)

@@ -194,13 +194,14 @@ Mesh read_mesh(const JsonValue& value, GeometryBudget& budget) {
 }
 
 FileGeometry read_file_geometry(const JsonValue& value) {
-  JsonObject o = value.object({"format", "data", "part"});
+  JsonObject o = value.object({"format", "data", "part", "mtl", "mtl_part"});
   FileGeometry file;
-  file.format = o.require("format").enumeration<FileFormat>({{"obj", FileFormat::obj},
-                                                             {"ply", FileFormat::ply},
-                                                             {"stl", FileFormat::stl},
-                                                             {"gltf", FileFormat::gltf},
-                                                             {"glb", FileFormat::glb}});
+  const JsonValue format = o.require("format");
+  file.format = format.enumeration<FileFormat>({{"obj", FileFormat::obj},
+                                                {"ply", FileFormat::ply},
+                                                {"stl", FileFormat::stl},
+                                                {"gltf", FileFormat::gltf},
+                                                {"glb", FileFormat::glb}});
   auto data = o.take("data");
   auto part = o.take("part");
   if (data && part) part->fail("give data or part, not both");
@@ -212,6 +213,23 @@ FileGeometry read_file_geometry(const JsonValue& value) {
     file.part = std::string(part->string());
     if (file.part.empty()) part->fail("part must name a multipart part, got an empty string");
   }
+  // OBJ's material library: inline text, or another part.
+  auto mtl = o.take("mtl");
+  auto mtl_part = o.take("mtl_part");
+  for (const auto* v : {&mtl, &mtl_part}) {
+    if (*v && file.format != FileFormat::obj) {
+      (*v)->fail((*v)->label() + " is only for OBJ files (the MTL of their mtllib), not " +
+                 JsonValue::quote(format.string()));
+    }
+  }
+  if (mtl && mtl_part) mtl_part->fail("give mtl or mtl_part, not both");
+  if (mtl) file.mtl = std::string(mtl->string());
+  if (mtl_part) {
+    file.mtl_part = std::string(mtl_part->string());
+    if (file.mtl_part.empty())
+      mtl_part->fail("mtl_part must name a multipart part, got an empty string");
+  }
+  file.mtl_given = mtl || mtl_part;
   o.finish();
   return file;
 }

@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "api/image_encoder.h"
+#include "api/load_files.h"
 #include "api/scene_parser.h"
 #include "api/vertex_colors_answer.h"
 #include "core/error.h"
@@ -38,10 +39,25 @@ Answer guarded(F&& f) {
 
 }  // namespace
 
+std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FileParts& parts,
+                                            const Limits& limits) {
+  auto parsed = parse_scene(body, limits);
+  if (auto* scene = std::get_if<Scene>(&parsed)) {
+    if (auto error = attach_parts(*scene, parts)) return std::move(*error);
+    if (auto error = load_files(*scene, limits)) return std::move(*error);
+  }
+  return parsed;
+}
+
 Answer render_request(std::string_view body, const Limits& limits,
                       std::optional<ImageFormat> default_format, RenderStats* stats) {
+  return render_request(body, FileParts{}, limits, default_format, stats);
+}
+
+Answer render_request(std::string_view body, const FileParts& parts, const Limits& limits,
+                      std::optional<ImageFormat> default_format, RenderStats* stats) {
   return guarded([&] {
-    auto parsed = parse_scene(body, limits);
+    auto parsed = prepare_scene(body, parts, limits);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
     Scene& scene = std::get<Scene>(parsed);
     if (!scene.output.format_given && default_format) {
@@ -60,8 +76,12 @@ Answer render_request(std::string_view body, const Limits& limits,
 }
 
 Answer vertex_colors_request(std::string_view body, const Limits& limits) {
+  return vertex_colors_request(body, FileParts{}, limits);
+}
+
+Answer vertex_colors_request(std::string_view body, const FileParts& parts, const Limits& limits) {
   return guarded([&] {
-    auto parsed = parse_scene(body, limits);
+    auto parsed = prepare_scene(body, parts, limits);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
     const Scene& scene = std::get<Scene>(parsed);
     const auto shaded = shade_vertices(scene);

@@ -10,7 +10,9 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <variant>
+#include <vector>
 
 #include "api/image_encoder.h"
 #include "api/requests.h"
@@ -32,6 +34,8 @@ constexpr const char* kUsage =
     "  -o, --output FILE                        where the answer goes\n"
     "  --threads N                              worker threads (default: all cores)\n"
     "  --stats                                  print where the time went (render) on stderr\n"
+    "  --part NAME=FILE                         a model file for the scene's \"part\": NAME, as a\n"
+    "                                           multipart part (repeatable; the server's path)\n"
     "  --help                                   this text\n"
     "  --version                                the version\n"
     "\n"
@@ -79,6 +83,8 @@ int main(int argc, char** argv) {
   std::string input, output;
   int threads = 0;
   bool print_stats = false;
+  lightcast::api::FileParts parts;  // --part NAME=FILE, read below
+  std::vector<std::pair<std::string, std::string>> part_files;
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
     if ((arg == "-o" || arg == "--output") && i + 1 < argc) {
@@ -93,6 +99,14 @@ int main(int argc, char** argv) {
       threads = static_cast<int>(n);
     } else if (arg == "--stats") {
       print_stats = true;
+    } else if (arg == "--part" && i + 1 < argc) {
+      const std::string spec = argv[++i];
+      const size_t eq = spec.find('=');
+      if (eq == 0 || eq == std::string::npos || eq + 1 == spec.size()) {
+        std::cerr << "lightcast: --part needs NAME=FILE, got '" << spec << "'\n";
+        return 2;
+      }
+      part_files.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
     } else if (input.empty() && (arg == "-" || arg.empty() || arg[0] != '-')) {
       input = arg;
     } else {
@@ -117,13 +131,26 @@ int main(int argc, char** argv) {
     std::cerr << "lightcast: " << error << "\n";
     return 1;
   }
+  for (const auto& [name, path] : part_files) {
+    std::string bytes;
+    if (!read_input(path, bytes, error)) {
+      std::cerr << "lightcast: --part " << name << ": " << error << "\n";
+      return 1;
+    }
+    if (!parts.emplace(name, std::move(bytes)).second) {
+      std::cerr << "lightcast: --part " << name << " is given twice\n";
+      return 2;
+    }
+  }
   lightcast::RenderStats stats;
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   lightcast::api::Answer result;
   arena.execute([&] {
-    result = command == "render" ? lightcast::api::render_request(body, lightcast::Limits{},
-                                                                  extension_format, &stats)
-                                 : lightcast::api::vertex_colors_request(body, lightcast::Limits{});
+    // The parts go through attach_parts exactly as the server's multipart parts do.
+    result = command == "render"
+                 ? lightcast::api::render_request(body, parts, lightcast::Limits{},
+                                                  extension_format, &stats)
+                 : lightcast::api::vertex_colors_request(body, parts, lightcast::Limits{});
   });
   if (!result.ok()) {
     const auto& e = result.error;

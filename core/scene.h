@@ -3,13 +3,12 @@
 #pragma once
 
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <map>
 #include <optional>
 #include <string>
 #include <variant>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 namespace lightcast {
 
@@ -100,13 +99,15 @@ enum class VertexEncoding { json, base64_f32 };
 
 // Triangles, counter-clockwise front faces. Flat arrays, as they arrive on the wire.
 struct Mesh {
-  std::vector<float> positions;  // xyz per vertex
+  std::vector<float> positions;   // xyz per vertex
   std::vector<uint32_t> indices;  // 3 per triangle; empty: positions are a triangle list
   std::vector<float> normals;     // xyz per vertex, or empty
   std::vector<float> colors;      // RGBA per vertex (RGB input gets alpha 1), or empty
 
   size_t vertex_count() const { return positions.size() / 3; }
-  size_t triangle_count() const { return indices.empty() ? vertex_count() / 3 : indices.size() / 3; }
+  size_t triangle_count() const {
+    return indices.empty() ? vertex_count() / 3 : indices.size() / 3;
+  }
 };
 
 // Primitives are tessellated in object space with z as the axis, as GLU's quadrics are.
@@ -149,22 +150,41 @@ struct FunctionSurface {
 };
 using Primitive = std::variant<Sphere, Torus, Cylinder, Cone, Plane, Box, FunctionSurface>;
 
+enum class NormalsMode { automatic, given, smooth, faceted, analytic };
+
+// What loading (api/load_files.h) made of a model file for one object: triangles ready for
+// build_normals, and how they map back to the file.
+struct LoadedFileMesh {
+  Mesh mesh;
+  std::vector<uint32_t> file_vertex;  // per mesh vertex: the file's vertex index (source_vertex)
+  // The file's own smoothing (OBJ `s`), one mask per triangle, used in smooth mode when the
+  // object gives no smoothing_groups; empty: none.
+  std::vector<uint32_t> smoothing_groups;
+  NormalsMode automatic = NormalsMode::smooth;  // what "auto" is for this file (given when it has
+                                                // normals, faceted for STL, else smooth)
+};
+
 enum class FileFormat { obj, ply, stl, gltf, glb };
 struct FileGeometry {
   FileFormat format = FileFormat::obj;
-  std::string data;  // text, or decoded base64
-  std::string part;  // multipart part name, when the data comes from one
+  // Inline: as given (the file's text, or base64 of its bytes). From a part: the part's bytes,
+  // filled in by api::attach_parts.
+  std::string data;
+  std::string part;        // multipart part name, when the data comes from one
+  std::string mtl;         // OBJ: the MTL library's text (inline, or the bytes of mtl_part)
+  std::string mtl_part;    // OBJ: multipart part holding the MTL
+  bool mtl_given = false;  // an MTL was given (mtl or mtl_part), even an empty one
+  std::optional<LoadedFileMesh> loaded;  // set by loading; shade_geometry needs it
 };
 
 using Geometry = std::variant<Mesh, Primitive, FileGeometry>;
 
-enum class NormalsMode { automatic, given, smooth, faceted, analytic };
 enum class NormalWeighting { uniform, area, angle };
 
 struct NormalsOptions {
   NormalsMode mode = NormalsMode::automatic;
   NormalWeighting weighting = NormalWeighting::uniform;
-  std::optional<float> crease_angle;               // degrees
+  std::optional<float> crease_angle;                      // degrees
   std::optional<std::vector<uint32_t>> smoothing_groups;  // one bit mask per triangle
 };
 

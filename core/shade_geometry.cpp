@@ -59,6 +59,29 @@ ShadedMesh shade_primitive(const Primitive& primitive, const NormalsOptions& opt
   return out;
 }
 
+// A loaded model file: the same normals path as an inline mesh, then every shaded vertex mapped
+// back through the loader's vertex map to the file's own vertex.
+ShadedMesh shade_file(const FileGeometry& file, const NormalsOptions& options) {
+  if (!file.loaded) {
+    // The request path loads every file (api/load_files.h) before shading; reaching this is a
+    // caller that skipped that stage.
+    throw SceneError(
+        std::string("the ") + format_name(file.format) + " file was not loaded before shading",
+        file.part.empty() ? "file/data" : "file/part");
+  }
+  const LoadedFileMesh& loaded = *file.loaded;
+  NormalsOptions resolved = options;
+  if (resolved.mode == NormalsMode::automatic) resolved.mode = loaded.automatic;
+  if (resolved.mode == NormalsMode::smooth && !resolved.smoothing_groups &&
+      !loaded.smoothing_groups.empty()) {
+    resolved.smoothing_groups = loaded.smoothing_groups;
+  }
+  ShadedMesh out = build_normals(loaded.mesh, resolved);
+  for (uint32_t& s : out.source_vertex) s = loaded.file_vertex[s];
+  out.vertex_set_changed = true;  // the file's vertices are never the mesh the client sent
+  return out;
+}
+
 }  // namespace
 
 ShadedMesh shade_geometry(const Object& object) {
@@ -68,10 +91,7 @@ ShadedMesh shade_geometry(const Object& object) {
   if (const Primitive* primitive = std::get_if<Primitive>(&object.geometry)) {
     return shade_primitive(*primitive, object.normals);
   }
-  const FileGeometry& file = std::get<FileGeometry>(object.geometry);
-  throw SceneError(
-      std::string("file geometry (format ") + format_name(file.format) + ") is not supported yet",
-      "file");
+  return shade_file(std::get<FileGeometry>(object.geometry), object.normals);
 }
 
 }  // namespace lightcast

@@ -9,6 +9,7 @@ packages=(
   nlohmann-json3-dev libsimdjson-dev libcpp-httplib-dev libmuparser-dev libhwy-dev
   zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev pngcheck
   libosmesa6-dev
+  libtinyobjloader-dev libtinygltf-dev glmark2-data
 )
 
 missing=()

@@ -1,0 +1,212 @@
+#include "api/load_files.h"
+
+#include <bit>
+#include <new>
+#include <string>
+#include <variant>
+
+#include "api/base64.h"
+#include "core/primitives.h"
+#include "io/model.h"
+
+namespace lightcast::api {
+namespace {
+
+static_assert(std::endian::native == std::endian::little,
+              "binary STL and GLB are read as little-endian in place");
+
+// Inline data is base64 when it is made only of the base64 alphabet ('=' padding, no line
+// breaks); anything else is the file's text. A text model file always has spaces or line ends,
+// which base64 never has, so the two cannot be confused.
+bool looks_like_base64(std::string_view s) {
+  if (s.empty() || s.size() % 4 != 0) return false;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    const bool alphabet = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') ||
+                          (c >= '0' && c <= '9') || c == '+' || c == '/';
+    if (!alphabet && !(c == '=' && i + 2 >= s.size())) return false;
+  }
+  return true;
+}
+
+std::string source_name(const FileGeometry& f) {
+  return f.part.empty() ? std::string("inline data") : "part \"" + f.part + "\"";
+}
+
+io::Model load(const FileGeometry& f, std::string_view bytes, const io::LoadOptions& options) {
+  switch (f.format) {
+    case FileFormat::obj:
+      return io::load_obj(bytes, options);
+    case FileFormat::ply:
+      return io::load_ply(bytes, options);
+    case FileFormat::stl:
+      return io::load_stl(bytes, options);
+    case FileFormat::gltf:
+      return io::load_gltf(bytes, false, options);
+    case FileFormat::glb:
+      return io::load_gltf(bytes, true, options);
+  }
+  return {};
+}
+
+// A light of the file, from the file's root space into world space by the object's transform,
+// as glLight would carry it with the object's ModelView.
+Light to_world(Light l, const glm::mat4& model) {
+  l.position = model * l.position;
+  const glm::vec3 d = glm::mat3(model) * l.spot_direction;
+  const float length = glm::length(d);
+  l.spot_direction = length > 0.0f ? d / length : l.spot_direction;
+  return l;
+}
+
+struct Budget {
+  size_t vertices = 0, triangles = 0;
+};
+
+// What the objects that are not files use of the limits (the parser counted them the same way).
+Budget inline_budget(const Scene& scene) {
+  Budget b;
+  for (const Object& o : scene.objects) {
+    if (const Mesh* m = std::get_if<Mesh>(&o.geometry)) {
+      b.vertices += m->vertex_count();
+      b.triangles += m->triangle_count();
+    } else if (const Primitive* p = std::get_if<Primitive>(&o.geometry)) {
+      b.triangles += primitive_triangle_count(*p);
+    } else if (const auto* f = std::get_if<FileGeometry>(&o.geometry); f && f->loaded) {
+      b.vertices += f->loaded->mesh.vertex_count();
+      b.triangles += f->loaded->mesh.triangle_count();
+    }
+  }
+  return b;
+}
+
+size_t left(size_t limit, size_t used) {
+  return used >= limit ? 0 : limit - used;
+}
+
+}  // namespace
+
+std::optional<ApiError> load_files(Scene& scene, const Limits& limits) {
+  bool any = false;
+  for (const Object& o : scene.objects) {
+    const auto* f = std::get_if<FileGeometry>(&o.geometry);
+    any = any || (f && !f->loaded);
+  }
+  if (!any) return std::nullopt;
+
+  Budget used = inline_budget(scene);
+  std::vector<Object> objects;
+  objects.reserve(scene.objects.size());
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    Object& object = scene.objects[i];
+    auto* file = std::get_if<FileGeometry>(&object.geometry);
+    if (!file || file->loaded) {
+      objects.push_back(std::move(object));
+      continue;
+    }
+    const std::string at = "/objects/" + std::to_string(i);
+    const std::string data_path = at + (file->part.empty() ? "/file/data" : "/file/part");
+    const std::string source = source_name(*file);
+
+    // Inline base64 is decoded here; a part's bytes are the file's bytes.
+    std::vector<uint8_t> decoded;
+    std::string_view bytes = file->data;
+    if (file->part.empty() && looks_like_base64(bytes)) {
+      if (auto error = base64_decode(bytes, decoded)) {
+        return invalid_scene(data_path, "inline data: base64 at character " +
+                                            std::to_string(error->offset) + ": " + error->message);
+      }
+      bytes = std::string_view(reinterpret_cast<const char*>(decoded.data()), decoded.size());
+    }
+    if (bytes.empty()) return invalid_scene(data_path, source + ": the file is empty");
+
+    io::LoadOptions options;
+    options.mode = object.normals.mode;
+    options.object_smoothing_groups = object.normals.smoothing_groups.has_value();
+    options.max_vertices = left(limits.max_vertices, used.vertices);
+    options.max_triangles = left(limits.max_triangles, used.triangles);
+    if (file->mtl_given) options.mtl = std::string_view(file->mtl);
+
+    io::Model model;
+    try {
+      model = load(*file, bytes, options);
+    } catch (const io::FileError& e) {
+      const std::string message = source + ": " + e.what() + e.where();
+      if (e.too_large()) return too_large(data_path, message);
+      return invalid_scene(data_path, message);
+    } catch (const std::bad_alloc&) {
+      return too_large(data_path, source + ": the file needs more memory than this server has");
+    } catch (const std::exception& e) {
+      return invalid_scene(data_path, source + ": " + e.what());
+    }
+    used.vertices += model.vertices;
+    used.triangles += model.triangles;
+
+    if (object.normals.mode == NormalsMode::given) {
+      for (const auto& piece : model.pieces) {
+        if (piece.mesh.mesh.normals.empty() && piece.mesh.mesh.vertex_count() > 0) {
+          return invalid_scene(at + "/normals/mode",
+                               "mode 'given' needs the file's normals, and " + source +
+                                   " has none" +
+                                   (model.pieces.size() > 1 ? " in " + piece.label : ""));
+        }
+      }
+    }
+    if (object.normals.smoothing_groups &&
+        object.normals.smoothing_groups->size() != model.triangles) {
+      return invalid_scene(at + "/normals/smoothing_groups",
+                           "smoothing_groups has " +
+                               std::to_string(object.normals.smoothing_groups->size()) +
+                               " entries; the file has " + std::to_string(model.triangles) +
+                               " triangles (in file order) and needs one per triangle");
+    }
+    if (scene.lights.size() + model.lights.size() > limits.max_lights) {
+      return too_large(data_path, source + ": its " + std::to_string(model.lights.size()) +
+                                      " lights bring the scene over the limit of " +
+                                      std::to_string(limits.max_lights) + " lights");
+    }
+    for (const Light& l : model.lights) scene.lights.push_back(to_world(l, object.model));
+
+    // One object per piece, in the file object's place.
+    const size_t pieces = model.pieces.size();
+    if (objects.size() + pieces + (scene.objects.size() - i - 1) > limits.max_objects) {
+      return too_large(data_path, source + ": its " + std::to_string(pieces) +
+                                      " pieces bring the scene over the limit of " +
+                                      std::to_string(limits.max_objects) + " objects");
+    }
+    for (io::ModelPiece& piece : model.pieces) {
+      Object o;
+      o.name = pieces == 1 ? object.name
+                           : object.name + "/" + (piece.label.empty() ? "default" : piece.label);
+      FileGeometry g;
+      g.format = file->format;
+      g.part = file->part;
+      g.loaded = std::move(piece.mesh);
+      o.model = object.model * piece.transform;
+      o.material = piece.material.value_or(object.material);
+      o.back_material = piece.material.value_or(object.back_material);
+      o.normals = object.normals;
+      if (object.normals.smoothing_groups) {
+        // The object's masks are in the file's triangle order: each piece takes its own.
+        const auto& all = *object.normals.smoothing_groups;
+        const size_t n = g.loaded->mesh.triangle_count();
+        std::vector<uint32_t> mine(n);
+        for (size_t t = 0; t < n; ++t)
+          mine[t] = all[piece.file_triangle.empty() ? t : piece.file_triangle[t]];
+        o.normals.smoothing_groups = std::move(mine);
+      }
+      o.color_material = object.color_material;
+      o.shading = object.shading;
+      o.interpolation = object.interpolation;
+      o.flat_color = object.flat_color;
+      o.front_face = object.front_face;
+      o.cull = object.cull;
+      o.geometry = std::move(g);
+      objects.push_back(std::move(o));
+    }
+  }
+  scene.objects = std::move(objects);
+  return std::nullopt;
+}
+
+}  // namespace lightcast::api

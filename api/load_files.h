@@ -1,0 +1,25 @@
+// The stage between parsing and shading that turns every `file` geometry into meshes.
+#pragma once
+
+#include <optional>
+
+#include "api/api_error.h"
+#include "core/limits.h"
+#include "core/scene.h"
+
+namespace lightcast::api {
+
+// Loads every file object (after attach_parts) with the loader of its format (io/model.h) and
+// puts the result into the scene:
+// - each piece of the file (an OBJ material's faces, a glTF node's primitive) becomes an object
+//   in the file object's place, named "<name>/<piece>" when there are several (docs/API.md);
+//   its FileGeometry::loaded holds the mesh, its material is the file's where the file has one;
+// - glTF lights are appended to scene.lights, in world space (node and object transforms);
+// - the loaded vertex and triangle counts, with the inline ones, are checked against `limits`
+//   (413 too_large), as are the objects and lights made.
+// A file that cannot be loaded is 422 invalid_scene at /objects/<i>/file/data (or /part), the
+// message naming the part (or "inline data") and, where known, the line or byte offset.
+// Objects already loaded are left alone. Never throws for any input.
+std::optional<ApiError> load_files(Scene& scene, const Limits& limits);
+
+}  // namespace lightcast::api

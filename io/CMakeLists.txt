@@ -1,0 +1,5 @@
+# io: model file loaders (OBJ, PLY, STL, glTF) -> core meshes. No JSON types in the headers.
+file(GLOB LIGHTCAST_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(lightcast_io STATIC ${LIGHTCAST_IO_SOURCES})
+target_link_libraries(lightcast_io PUBLIC lightcast_core
+                      PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)

@@ -1,0 +1,436 @@
+// glTF 2.0 (.gltf with embedded buffers, .glb) through tinygltf: the default scene's node tree,
+// each (node, primitive) a piece with the node's world transform, PBR base colour as the GL
+// material, KHR_lights_punctual lights as GL lights. tinygltf parses the JSON and buffers; the
+// accessors are read here, each checked against its buffer view and buffer before use.
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <numbers>
+#include <string>
+
+#include "io/model.h"
+
+namespace lightcast::io {
+namespace {
+
+// No file system: a request names no files on the server. External buffers fail to load;
+// external images are skipped (images are not used).
+bool no_file_exists(const std::string&, void*) {
+  return false;
+}
+std::string no_expand(const std::string& path, void*) {
+  return path;
+}
+bool no_read(std::vector<unsigned char>*, std::string* err, const std::string& path, void*) {
+  if (err) *err += "external file \"" + path + "\" is not read: embed buffers as data: URIs\n";
+  return false;
+}
+bool no_write(std::string*, const std::string&, const std::vector<unsigned char>&, void*) {
+  return false;
+}
+bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                const unsigned char*, int, void*) {
+  return true;  // textures play no part in fixed-function lighting; never decoded
+}
+
+size_t component_size(int type) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return 2;
+    case TINYGLTF_COMPONENT_TYPE_INT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return 4;
+    default:
+      return 0;
+  }
+}
+
+// One accessor's bytes, every bound checked: `element` bytes at data + i * stride, i < count.
+struct View {
+  const unsigned char* data = nullptr;
+  size_t stride = 0, count = 0;
+  int component = 0, components = 0;
+  bool normalized = false;
+};
+
+View view_of(const tinygltf::Model& m, int index, const std::string& what,
+             std::initializer_list<int> components, const LoadOptions& options) {
+  if (index < 0 || size_t(index) >= m.accessors.size())
+    throw FileError(what + ": accessor " + std::to_string(index) + " does not exist");
+  const tinygltf::Accessor& a = m.accessors[size_t(index)];
+  const std::string name = what + " (accessor " + std::to_string(index) + ")";
+  if (a.sparse.isSparse) throw FileError(name + ": sparse accessors are not supported");
+  View v;
+  v.components = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+  if (std::find(components.begin(), components.end(), v.components) == components.end())
+    throw FileError(name + " has the wrong type (" + std::to_string(v.components) + " components)");
+  v.component = a.componentType;
+  const size_t csize = component_size(a.componentType);
+  if (csize == 0) throw FileError(name + " has an unknown component type");
+  v.normalized = a.normalized;
+  v.count = a.count;
+  if (a.bufferView < 0 || size_t(a.bufferView) >= m.bufferViews.size())
+    throw FileError(name + " has no buffer view (accessors without one are not supported)");
+  const tinygltf::BufferView& bv = m.bufferViews[size_t(a.bufferView)];
+  if (bv.buffer < 0 || size_t(bv.buffer) >= m.buffers.size())
+    throw FileError(name + ": buffer view " + std::to_string(a.bufferView) + " has no buffer");
+  const std::vector<unsigned char>& buffer = m.buffers[size_t(bv.buffer)].data;
+  if (bv.byteOffset > buffer.size() || bv.byteLength > buffer.size() - bv.byteOffset) {
+    throw FileError("buffer view " + std::to_string(a.bufferView) + " (bytes " +
+                    std::to_string(bv.byteOffset) + " + " + std::to_string(bv.byteLength) +
+                    ") runs past its buffer of " + std::to_string(buffer.size()) + " bytes");
+  }
+  const size_t element = csize * size_t(v.components);
+  v.stride = bv.byteStride ? bv.byteStride : element;
+  if (v.stride < element) throw FileError(name + ": byteStride is smaller than an element");
+  if (v.count > 0) {
+    const size_t length = bv.byteLength;
+    // byteOffset + stride * (count - 1) + element <= byteLength, without overflow.
+    const bool fits = a.byteOffset <= length && element <= length - a.byteOffset &&
+                      v.count - 1 <= (length - a.byteOffset - element) / v.stride;
+    if (!fits) {
+      throw FileError(name + " (" + std::to_string(v.count) + " elements of " +
+                      std::to_string(element) + " bytes from byte " + std::to_string(a.byteOffset) +
+                      ", stride " + std::to_string(v.stride) + ") runs past its buffer view of " +
+                      std::to_string(length) + " bytes");
+    }
+  }
+  v.data = buffer.data() + bv.byteOffset + a.byteOffset;
+  return v;
+}
+
+// Component c of element i as a float: normalized integers scaled to [0,1] / [-1,1].
+float component(const View& v, size_t i, int c) {
+  const unsigned char* p = v.data + i * v.stride + size_t(c) * component_size(v.component);
+  switch (v.component) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return v.normalized ? *p / 255.0f : float(*p);
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+      return v.normalized ? std::max(int8_t(*p) / 127.0f, -1.0f) : float(int8_t(*p));
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t s;
+      std::memcpy(&s, p, 2);
+      return v.normalized ? s / 65535.0f : float(s);
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t s;
+      std::memcpy(&s, p, 2);
+      return v.normalized ? std::max(s / 32767.0f, -1.0f) : float(s);
+    }
+    default: {
+      uint32_t u;
+      std::memcpy(&u, p, 4);
+      return float(u);
+    }
+  }
+}
+
+std::vector<float> read_floats(const View& v, int out_components, const std::string& what) {
+  std::vector<float> out(v.count * size_t(out_components), 1.0f);  // RGB colours get alpha 1
+  for (size_t i = 0; i < v.count; ++i) {
+    for (int c = 0; c < v.components; ++c) {
+      const float x = component(v, i, c);
+      if (!std::isfinite(x))
+        throw FileError(what + ": element " + std::to_string(i) + " is not finite");
+      out[i * size_t(out_components) + size_t(c)] = x;
+    }
+  }
+  return out;
+}
+
+uint32_t index_at(const View& v, size_t i) {
+  const unsigned char* p = v.data + i * v.stride;
+  switch (v.component) {
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return *p;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t s;
+      std::memcpy(&s, p, 2);
+      return s;
+    }
+    default: {
+      uint32_t u;
+      std::memcpy(&u, p, 4);
+      return u;
+    }
+  }
+}
+
+glm::mat4 local_matrix(const tinygltf::Node& n) {
+  if (n.matrix.size() == 16) {
+    glm::dmat4 m;
+    std::memcpy(glm::value_ptr(m), n.matrix.data(), sizeof(m));  // column-major, as glTF
+    return glm::mat4(m);
+  }
+  glm::dmat4 t(1.0), r(1.0), s(1.0);
+  if (n.translation.size() == 3)
+    t = glm::translate(glm::dmat4(1.0),
+                       glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+  if (n.rotation.size() == 4)  // glTF stores x, y, z, w
+    r = glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+  if (n.scale.size() == 3)
+    s = glm::scale(glm::dmat4(1.0), glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
+  return glm::mat4(t * r * s);
+}
+
+// PBR metallic-roughness has no fixed-function equivalent but its base colour: that is GL's
+// ambient and diffuse (as glColorMaterial(GL_AMBIENT_AND_DIFFUSE) would set them), alpha from
+// the base colour's; the emissive factor is the emission. Metallic and roughness are not mapped:
+// specular stays GL's black, shininess 0.
+Material to_material(const tinygltf::Material& g) {
+  Material out;
+  const auto& base = g.pbrMetallicRoughness.baseColorFactor;
+  const Color c = base.size() == 4 ? Color(base[0], base[1], base[2], base[3]) : Color(1.0f);
+  out.ambient = Color(c.r, c.g, c.b, 1.0f);
+  out.diffuse = c;
+  out.specular = Color(0.0f, 0.0f, 0.0f, 1.0f);
+  if (g.emissiveFactor.size() == 3)
+    out.emission = Color(g.emissiveFactor[0], g.emissiveFactor[1], g.emissiveFactor[2], 1.0f);
+  out.shininess = 0.0f;
+  return out;
+}
+
+// KHR_lights_punctual -> glLight, in the file's root space (see docs/API.md "files").
+Light to_light(const tinygltf::Light& g, const glm::mat4& world, int index) {
+  Light l;
+  const glm::vec3 colour =
+      g.color.size() == 3 ? glm::vec3(g.color[0], g.color[1], g.color[2]) : glm::vec3(1.0f);
+  const glm::vec3 c = colour * float(g.intensity);
+  l.ambient = Color(0.0f, 0.0f, 0.0f, 1.0f);
+  l.diffuse = l.specular = Color(c, 1.0f);
+  const glm::vec3 position = glm::vec3(world * glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+  glm::vec3 direction = glm::vec3(world * glm::vec4(0.0f, 0.0f, -1.0f, 0.0f));  // local -z
+  const float length = glm::length(direction);
+  direction = length > 0.0f ? direction / length : glm::vec3(0.0f, 0.0f, -1.0f);
+  l.space = LightSpace::world;
+  if (g.type == "directional") {
+    l.position = glm::vec4(-direction, 0.0f);
+    return l;
+  }
+  if (g.type != "point" && g.type != "spot")
+    throw FileError("light " + std::to_string(index) + " has unknown type \"" + g.type + "\"");
+  l.position = glm::vec4(position, 1.0f);
+  // glTF point and spot lights fall off with the inverse square of the distance (intensity in
+  // candela gives illuminance I/d^2). `range` cannot be expressed by GL's attenuation and is
+  // not used.
+  l.attenuation = Attenuation{0.0f, 0.0f, 1.0f};
+  if (g.type == "spot") {
+    const double outer = std::clamp(g.spot.outerConeAngle, 0.0, std::numbers::pi / 2);
+    const double inner = std::clamp(g.spot.innerConeAngle, 0.0, outer);
+    l.spot_direction = direction;
+    l.spot_cutoff = float(outer * 180.0 / std::numbers::pi);
+    // glTF fades linearly in cos from the inner to the outer cone; GL's factor is cos^e. e is
+    // chosen so that both are 1/2 half way (in cos) between the cones.
+    const double mid = 0.5 * (std::cos(inner) + std::cos(outer));
+    l.spot_exponent = mid < 1.0 && mid > 0.0 && inner < outer
+                          ? float(std::clamp(std::log(0.5) / std::log(mid), 0.0, 128.0))
+                          : 0.0f;
+  }
+  return l;
+}
+
+struct Loader {
+  const tinygltf::Model& m;
+  const LoadOptions& options;
+  Model out;
+  uint32_t file_triangle = 0;
+
+  void primitive(const tinygltf::Node& node, int node_index, const tinygltf::Mesh& mesh, size_t p,
+                 const glm::mat4& world) {
+    const tinygltf::Primitive& prim = mesh.primitives[p];
+    const std::string what = "mesh \"" + mesh.name + "\" primitive " + std::to_string(p);
+    const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+        mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+      throw FileError(what + " has mode " + std::to_string(mode) +
+                      ": only triangles (4, 5, 6) can be lit");
+    }
+    const auto pos = prim.attributes.find("POSITION");
+    if (pos == prim.attributes.end()) throw FileError(what + " has no POSITION");
+    const View positions = view_of(m, pos->second, what + " POSITION", {3}, options);
+    if (positions.component != TINYGLTF_COMPONENT_TYPE_FLOAT)
+      throw FileError(what + " POSITION must be float");
+    const size_t n = positions.count;
+    check_vertex_budget(out.vertices + n, options);
+    ModelPiece piece;
+    LoadedFileMesh& lm = piece.mesh;
+    lm.mesh.positions = read_floats(positions, 3, what + " POSITION");
+    const auto nrm = prim.attributes.find("NORMAL");
+    const bool use_normals =
+        nrm != prim.attributes.end() &&
+        (options.mode == NormalsMode::automatic || options.mode == NormalsMode::given);
+    if (use_normals) {
+      const View normals = view_of(m, nrm->second, what + " NORMAL", {3}, options);
+      if (normals.count != n) throw FileError(what + " NORMAL and POSITION differ in count");
+      lm.mesh.normals = read_floats(normals, 3, what + " NORMAL");
+    }
+    const auto col = prim.attributes.find("COLOR_0");
+    if (col != prim.attributes.end()) {
+      const View colours = view_of(m, col->second, what + " COLOR_0", {3, 4}, options);
+      if (colours.count != n) throw FileError(what + " COLOR_0 and POSITION differ in count");
+      lm.mesh.colors = read_floats(colours, 4, what + " COLOR_0");
+    }
+    std::vector<uint32_t> order;  // the vertex order the mode's triangles are made from
+    if (prim.indices >= 0) {
+      const View indices = view_of(m, prim.indices, what + " indices", {1}, options);
+      if (indices.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+          indices.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+          indices.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        throw FileError(what + " indices must be unsigned integers");
+      check_triangle_budget(out.triangles + indices.count / 3, options);
+      order.resize(indices.count);
+      for (size_t i = 0; i < indices.count; ++i) {
+        order[i] = index_at(indices, i);
+        if (order[i] >= n) {
+          throw FileError(what + " index " + std::to_string(i) + " is " + std::to_string(order[i]) +
+                          ", but POSITION has " + std::to_string(n) + " vertices");
+        }
+      }
+    } else {
+      order.resize(n);
+      for (size_t i = 0; i < n; ++i) order[i] = uint32_t(i);
+    }
+    std::vector<uint32_t>& tri = lm.mesh.indices;
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+      if (order.size() % 3 != 0)
+        throw FileError(what + " has " + std::to_string(order.size()) +
+                        " vertices (indices), not a multiple of 3");
+      tri = std::move(order);
+    } else {
+      for (size_t i = 0; i + 2 < order.size(); ++i) {
+        if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {  // every other triangle turned back to ccw
+          if (i % 2 == 0) {
+            tri.insert(tri.end(), {order[i], order[i + 1], order[i + 2]});
+          } else {
+            tri.insert(tri.end(), {order[i + 1], order[i], order[i + 2]});
+          }
+        } else {
+          tri.insert(tri.end(), {order[i + 1], order[i + 2], order[0]});
+        }
+      }
+    }
+    const size_t triangles = tri.size() / 3;
+    check_triangle_budget(out.triangles + triangles, options);
+    out.vertices += n;
+    out.triangles += triangles;
+    lm.file_vertex.resize(n);
+    for (size_t i = 0; i < n; ++i) lm.file_vertex[i] = uint32_t(i);
+    // The glTF specification: without normals, flat normals.
+    lm.automatic = use_normals ? NormalsMode::given : NormalsMode::faceted;
+    piece.file_triangle.resize(triangles);
+    for (size_t t = 0; t < triangles; ++t) piece.file_triangle[t] = file_triangle++;
+    if (prim.material >= 0) {
+      if (size_t(prim.material) >= m.materials.size())
+        throw FileError(what + " uses material " + std::to_string(prim.material) +
+                        ", which does not exist");
+      piece.material = to_material(m.materials[size_t(prim.material)]);
+    }
+    piece.label = node.name.empty() ? "node" + std::to_string(node_index) : node.name;
+    if (mesh.primitives.size() > 1) piece.label += "#" + std::to_string(p);
+    piece.transform = world;
+    out.pieces.push_back(std::move(piece));
+  }
+
+  void nodes(const std::vector<int>& roots) {
+    std::vector<bool> seen(m.nodes.size(), false);
+    struct Pending {
+      int node;
+      glm::mat4 parent;
+    };
+    std::vector<Pending> stack;
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it)
+      stack.push_back({*it, glm::mat4(1.0f)});
+    while (!stack.empty()) {
+      const Pending p = stack.back();
+      stack.pop_back();
+      if (p.node < 0 || size_t(p.node) >= m.nodes.size())
+        throw FileError("node " + std::to_string(p.node) + " does not exist");
+      if (seen[size_t(p.node)]) {
+        throw FileError("node " + std::to_string(p.node) +
+                        " is reached twice (a cycle, or a node with two parents)");
+      }
+      seen[size_t(p.node)] = true;
+      const tinygltf::Node& node = m.nodes[size_t(p.node)];
+      const glm::mat4 world = p.parent * local_matrix(node);
+      if (node.mesh >= 0) {
+        if (size_t(node.mesh) >= m.meshes.size())
+          throw FileError("node " + std::to_string(p.node) + " uses a mesh that does not exist");
+        const tinygltf::Mesh& mesh = m.meshes[size_t(node.mesh)];
+        for (size_t k = 0; k < mesh.primitives.size(); ++k) primitive(node, p.node, mesh, k, world);
+      }
+      const auto ext = node.extensions.find("KHR_lights_punctual");
+      if (ext != node.extensions.end() && ext->second.Has("light")) {
+        const int light = ext->second.Get("light").GetNumberAsInt();
+        if (light < 0 || size_t(light) >= m.lights.size())
+          throw FileError("node " + std::to_string(p.node) + " uses light " +
+                          std::to_string(light) + ", which does not exist");
+        out.lights.push_back(to_light(m.lights[size_t(light)], world, light));
+      }
+      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
+        stack.push_back({*it, world});
+    }
+  }
+};
+
+}  // namespace
+
+Model load_gltf(std::string_view bytes, bool binary, const LoadOptions& options) {
+  tinygltf::TinyGLTF gltf;
+  gltf.SetImageLoader(skip_image, nullptr);
+  gltf.SetFsCallbacks({no_file_exists, no_expand, no_read, no_write, nullptr});
+  tinygltf::Model m;
+  std::string err, warn;
+  bool ok;
+  try {
+    ok = binary
+             ? gltf.LoadBinaryFromMemory(&m, &err, &warn,
+                                         reinterpret_cast<const unsigned char*>(bytes.data()),
+                                         unsigned(std::min<size_t>(bytes.size(), UINT32_MAX)))
+             : gltf.LoadASCIIFromString(&m, &err, &warn, bytes.data(),
+                                        unsigned(std::min<size_t>(bytes.size(), UINT32_MAX)), "");
+  } catch (const std::exception& e) {
+    throw FileError(std::string("tinygltf: ") + e.what());
+  }
+  if (!ok) {
+    while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+    throw FileError(err.empty() ? std::string("tinygltf could not read the file") : err);
+  }
+  Loader loader{m, options, {}};
+  std::vector<int> roots;
+  if (m.defaultScene >= 0 || !m.scenes.empty()) {
+    const int s = m.defaultScene >= 0 ? m.defaultScene : 0;
+    if (size_t(s) >= m.scenes.size()) throw FileError("the default scene does not exist");
+    roots = m.scenes[size_t(s)].nodes;
+  } else {
+    // No scenes: every node that is no other node's child is a root.
+    std::vector<bool> child(m.nodes.size(), false);
+    for (const auto& n : m.nodes)
+      for (int c : n.children)
+        if (c >= 0 && size_t(c) < child.size()) child[size_t(c)] = true;
+    for (size_t i = 0; i < m.nodes.size(); ++i)
+      if (!child[i]) roots.push_back(int(i));
+  }
+  loader.nodes(roots);
+  if (loader.out.pieces.empty()) {  // nothing to draw: one empty object keeps the answer's place
+    ModelPiece piece;
+    loader.out.pieces.push_back(std::move(piece));
+  }
+  return std::move(loader.out);
+}
+
+}  // namespace lightcast::io

@@ -1,0 +1,443 @@
+// PLY (ASCII, binary little- and big-endian): vertices with optional normals and colours, faces
+// of any size. Written here rather than taken from assimp: assimp re-indexes vertices per face
+// (the file's vertex numbers, which source_vertex reports, are lost) and sizes its buffers from
+// the header's counts; this reader checks every count against the bytes there are first.
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "io/fan.h"
+#include "io/model.h"
+
+namespace lightcast::io {
+namespace {
+
+enum class Type { i8, u8, i16, u16, i32, u32, f32, f64 };
+enum class Format { ascii, little, big };
+
+struct Property {
+  std::string name;
+  Type type = Type::f32;
+  bool list = false;
+  Type count_type = Type::u8;
+};
+
+struct Element {
+  std::string name;
+  uint64_t count = 0;
+  std::vector<Property> properties;
+};
+
+size_t type_size(Type t) {
+  switch (t) {
+    case Type::i8:
+    case Type::u8:
+      return 1;
+    case Type::i16:
+    case Type::u16:
+      return 2;
+    case Type::i32:
+    case Type::u32:
+    case Type::f32:
+      return 4;
+    case Type::f64:
+      return 8;
+  }
+  return 4;
+}
+
+// 1 for floats; else the largest value, which scales integer colours to [0,1].
+double colour_scale(Type t) {
+  switch (t) {
+    case Type::i8:
+    case Type::u8:
+      return 255.0;
+    case Type::i16:
+    case Type::u16:
+      return 65535.0;
+    case Type::i32:
+    case Type::u32:
+      return 4294967295.0;
+    default:
+      return 1.0;
+  }
+}
+
+bool parse_type(std::string_view s, Type& t) {
+  static const std::pair<std::string_view, Type> names[] = {
+      {"char", Type::i8},   {"int8", Type::i8},     {"uchar", Type::u8},   {"uint8", Type::u8},
+      {"short", Type::i16}, {"int16", Type::i16},   {"ushort", Type::u16}, {"uint16", Type::u16},
+      {"int", Type::i32},   {"int32", Type::i32},   {"uint", Type::u32},   {"uint32", Type::u32},
+      {"float", Type::f32}, {"float32", Type::f32}, {"double", Type::f64}, {"float64", Type::f64}};
+  for (const auto& [name, type] : names) {
+    if (s == name) {
+      t = type;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<std::string_view> words(std::string_view line) {
+  std::vector<std::string_view> out;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    size_t j = i;
+    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
+    if (j > i) out.push_back(line.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+struct Header {
+  Format format = Format::ascii;
+  std::vector<Element> elements;
+  size_t body = 0;  // byte offset of the first byte after end_header's line
+  size_t body_line = 0;
+};
+
+Header read_header(std::string_view bytes) {
+  if (!(bytes.starts_with("ply\n") || bytes.starts_with("ply\r\n"))) {
+    throw FileError("not a PLY file: it must begin with the line \"ply\"", at_byte(0));
+  }
+  Header h;
+  size_t pos = 0, line = 0;
+  bool format_seen = false;
+  while (true) {
+    if (pos >= bytes.size()) throw FileError("the header has no end_header line", at_line(line));
+    const size_t end = bytes.find('\n', pos);
+    if (end == std::string_view::npos)
+      throw FileError("the header has no end_header line", at_line(line + 1));
+    const std::string_view text = bytes.substr(pos, end - pos);
+    pos = end + 1;
+    ++line;
+    const auto w = words(text);
+    const std::string where = at_line(line);
+    if (line == 1 || w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
+    if (w[0] == "end_header") break;
+    if (w[0] == "format") {
+      if (w.size() != 3 || w[2] != "1.0") throw FileError("expected \"format <kind> 1.0\"", where);
+      if (w[1] == "ascii") {
+        h.format = Format::ascii;
+      } else if (w[1] == "binary_little_endian") {
+        h.format = Format::little;
+      } else if (w[1] == "binary_big_endian") {
+        h.format = Format::big;
+      } else {
+        throw FileError("unknown PLY format \"" + std::string(w[1]) + "\"", where);
+      }
+      format_seen = true;
+    } else if (w[0] == "element") {
+      if (w.size() != 3) throw FileError("expected \"element <name> <count>\"", where);
+      Element e;
+      e.name = std::string(w[1]);
+      const auto r = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
+      if (r.ec != std::errc() || r.ptr != w[2].data() + w[2].size())
+        throw FileError("element count \"" + std::string(w[2]) + "\" is not a count", where);
+      h.elements.push_back(std::move(e));
+    } else if (w[0] == "property") {
+      if (h.elements.empty()) throw FileError("a property before any element", where);
+      Property p;
+      bool ok;
+      if (w.size() == 5 && w[1] == "list") {
+        p.list = true;
+        ok = parse_type(w[2], p.count_type) && parse_type(w[3], p.type);
+        if (ok && (p.count_type == Type::f32 || p.count_type == Type::f64))
+          throw FileError("a list's count must have an integer type", where);
+        p.name = std::string(w[4]);
+      } else if (w.size() == 3) {
+        ok = parse_type(w[1], p.type);
+        p.name = std::string(w[2]);
+      } else {
+        throw FileError("expected \"property <type> <name>\" or a list property", where);
+      }
+      if (!ok) throw FileError("unknown property type", where);
+      h.elements.back().properties.push_back(std::move(p));
+    } else {
+      throw FileError("unknown header line \"" + std::string(w[0]) + "\"", where);
+    }
+  }
+  if (!format_seen) throw FileError("the header has no format line", at_line(1));
+  h.body = pos;
+  h.body_line = line + 1;
+  return h;
+}
+
+// Reads values from the body: binary (bounds-checked, byte-swapped as needed) or ASCII tokens.
+class Body {
+ public:
+  Body(std::string_view bytes, const Header& h)
+      : bytes_(bytes), pos_(h.body), format_(h.format), line_(h.body_line) {}
+
+  double value(Type t) {
+    if (format_ == Format::ascii) return token();
+    const size_t n = type_size(t);
+    if (bytes_.size() - pos_ < n) {
+      throw FileError("the file ends in the middle of its data (truncated?)", at_byte(pos_));
+    }
+    unsigned char b[8];
+    std::memcpy(b, bytes_.data() + pos_, n);
+    if ((format_ == Format::big) == (std::endian::native == std::endian::little))
+      std::reverse(b, b + n);
+    pos_ += n;
+    switch (t) {
+      case Type::i8:
+        return double(int8_t(b[0]));
+      case Type::u8:
+        return double(b[0]);
+      case Type::i16: {
+        int16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case Type::u16: {
+        uint16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case Type::i32: {
+        int32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case Type::u32: {
+        uint32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case Type::f32: {
+        float v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case Type::f64: {
+        double v;
+        std::memcpy(&v, b, 8);
+        return v;
+      }
+    }
+    return 0.0;
+  }
+
+  // A list count or index: an integer >= 0 (ASCII or binary).
+  uint64_t count(Type t, const char* what) {
+    const Mark at = mark();
+    const double v = value(t);
+    if (!(v >= 0.0) || v != std::floor(v) || v > 4294967295.0)
+      throw FileError(std::string(what) + " must be a whole number >= 0", where(at));
+    return uint64_t(v);
+  }
+
+  // Where a value starts, kept cheaply; made into words only for an error.
+  struct Mark {
+    size_t byte, line;
+  };
+  Mark mark() const { return {pos_, line_}; }
+  std::string where() const { return where(mark()); }
+  std::string where(Mark m) const {
+    return format_ == Format::ascii ? at_line(m.line) : at_byte(m.byte);
+  }
+  size_t remaining() const { return bytes_.size() - pos_; }
+
+ private:
+  double token() {
+    while (pos_ < bytes_.size()) {
+      const char c = bytes_[pos_];
+      if (c == '\n') {
+        ++line_;
+      } else if (c != ' ' && c != '\t' && c != '\r') {
+        break;
+      }
+      ++pos_;
+    }
+    if (pos_ >= bytes_.size())
+      throw FileError("the file ends before all its elements were read (truncated?)", where());
+    const char* first = bytes_.data() + pos_;
+    const char* last = bytes_.data() + bytes_.size();
+    double v;
+    const auto r = std::from_chars(first, last, v);
+    if (r.ec != std::errc() ||
+        (r.ptr != last && *r.ptr != ' ' && *r.ptr != '\t' && *r.ptr != '\r' && *r.ptr != '\n')) {
+      throw FileError("expected a number", where());
+    }
+    pos_ += size_t(r.ptr - first);
+    return v;
+  }
+
+  std::string_view bytes_;
+  size_t pos_;
+  Format format_;
+  size_t line_;
+};
+
+// Fewest bytes one row of the element can take: refuses counts the data cannot hold before
+// anything is allocated for them.
+size_t min_row_bytes(const Element& e, Format f) {
+  size_t n = 0;
+  for (const Property& p : e.properties) {
+    if (f == Format::ascii) {
+      n += 2;  // a digit and a separator
+    } else {
+      n += p.list ? type_size(p.count_type) : type_size(p.type);
+    }
+  }
+  return n;
+}
+
+int find(const Element& e, std::string_view name) {
+  for (size_t i = 0; i < e.properties.size(); ++i)
+    if (!e.properties[i].list && e.properties[i].name == name) return int(i);
+  return -1;
+}
+
+}  // namespace
+
+Model load_ply(std::string_view bytes, const LoadOptions& options) {
+  const Header h = read_header(bytes);
+  // Every count against the bytes there are, then against the limits.
+  size_t rest = bytes.size() - h.body;
+  const Element* vertex = nullptr;
+  const Element* face = nullptr;
+  for (const Element& e : h.elements) {
+    const size_t row = min_row_bytes(e, h.format);
+    if (row > 0 && e.count > rest / row) {
+      throw FileError("element " + e.name + " claims " + std::to_string(e.count) +
+                          " rows, but the " + std::to_string(rest) +
+                          " bytes after the header can hold at most " + std::to_string(rest / row),
+                      at_byte(h.body));
+    }
+    rest -= size_t(e.count) * row;
+    if (e.name == "vertex") vertex = &e;
+    if (e.name == "face") face = &e;
+  }
+  if (!vertex) throw FileError("the file has no vertex element", {});
+  const int px = find(*vertex, "x"), py = find(*vertex, "y"), pz = find(*vertex, "z");
+  if (px < 0 || py < 0 || pz < 0)
+    throw FileError("the vertex element needs properties x, y and z", {});
+  const int nx = find(*vertex, "nx"), ny = find(*vertex, "ny"), nz = find(*vertex, "nz");
+  const int cr = find(*vertex, "red"), cg = find(*vertex, "green"), cb = find(*vertex, "blue");
+  const int ca = find(*vertex, "alpha");
+  const bool file_normals = nx >= 0 && ny >= 0 && nz >= 0;
+  const bool use_normals = file_normals && (options.mode == NormalsMode::automatic ||
+                                            options.mode == NormalsMode::given);
+  const bool colours = cr >= 0 && cg >= 0 && cb >= 0;
+  int face_list = -1;
+  if (face) {
+    for (size_t i = 0; i < face->properties.size(); ++i) {
+      const Property& p = face->properties[i];
+      if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index")) face_list = int(i);
+    }
+    if (face_list < 0) throw FileError("the face element has no vertex_indices list", {});
+  }
+  const size_t vertices = size_t(vertex->count);
+  check_vertex_budget(vertices, options);
+  if (face) check_triangle_budget(size_t(face->count), options);  // a face is >= 1 triangle
+
+  Model model;
+  model.vertices = vertices;
+  ModelPiece piece;
+  Mesh& mesh = piece.mesh.mesh;
+  mesh.positions.resize(3 * vertices);
+  if (use_normals) mesh.normals.resize(3 * vertices);
+  if (colours) mesh.colors.resize(4 * vertices);
+  std::vector<uint32_t> corners;    // every face's vertex indices, one after the other
+  std::vector<uint32_t> face_size;  // corners per face
+  Body body(bytes, h);
+  for (const Element& e : h.elements) {
+    const bool is_vertex = &e == vertex, is_face = &e == face;
+    if (is_face) {
+      face_size.reserve(size_t(e.count));
+      corners.reserve(3 * size_t(e.count));
+    }
+    std::vector<double> row(e.properties.size());
+    for (uint64_t r = 0; r < e.count; ++r) {
+      for (size_t k = 0; k < e.properties.size(); ++k) {
+        const Property& p = e.properties[k];
+        if (!p.list) {
+          const Body::Mark at = body.mark();
+          row[k] = body.value(p.type);
+          if (is_vertex && !std::isfinite(row[k])) {
+            throw FileError("vertex " + std::to_string(r) + " has a non-finite " + p.name,
+                            body.where(at));
+          }
+          continue;
+        }
+        const Body::Mark list_at = body.mark();
+        const uint64_t n = body.count(p.count_type, "a list's count");
+        if (is_face && int(k) == face_list) {
+          if (n < 3) {
+            throw FileError("face " + std::to_string(r) + " has " + std::to_string(n) +
+                                " vertices; a face needs at least 3",
+                            body.where(list_at));
+          }
+          // Each index takes at least one byte (ASCII) or its size: a count the data cannot
+          // hold is refused before the corners are stored.
+          const size_t each = h.format == Format::ascii ? 2 : type_size(p.type);
+          if (n > body.remaining() / each)
+            throw FileError("face " + std::to_string(r) + " claims " + std::to_string(n) +
+                                " vertices, more than the rest of the file holds",
+                            body.where(list_at));
+          for (uint64_t j = 0; j < n; ++j) {
+            const Body::Mark at = body.mark();
+            const uint64_t index = body.count(p.type, "a vertex index");
+            if (index >= vertices) {
+              throw FileError("face " + std::to_string(r) + " uses vertex " +
+                                  std::to_string(index) + ", but the file has " +
+                                  std::to_string(vertices) + " vertices",
+                              body.where(at));
+            }
+            corners.push_back(uint32_t(index));
+          }
+          face_size.push_back(uint32_t(n));
+          if (corners.size() - 2 * face_size.size() > options.max_triangles)
+            check_triangle_budget(corners.size() - 2 * face_size.size(), options);
+        } else {
+          for (uint64_t j = 0; j < n; ++j) body.value(p.type);  // a list we do not use
+        }
+      }
+      if (is_vertex) {
+        float* pos = &mesh.positions[3 * r];
+        pos[0] = float(row[px]), pos[1] = float(row[py]), pos[2] = float(row[pz]);
+        if (use_normals) {
+          float* nrm = &mesh.normals[3 * r];
+          nrm[0] = float(row[nx]), nrm[1] = float(row[ny]), nrm[2] = float(row[nz]);
+        }
+        if (colours) {
+          float* c = &mesh.colors[4 * r];
+          c[0] = float(row[cr] / colour_scale(e.properties[cr].type));
+          c[1] = float(row[cg] / colour_scale(e.properties[cg].type));
+          c[2] = float(row[cb] / colour_scale(e.properties[cb].type));
+          c[3] = ca >= 0 ? float(row[ca] / colour_scale(e.properties[ca].type)) : 1.0f;
+        }
+      }
+    }
+  }
+  // Faces may come before the vertices in the file: triangulated once every position is known.
+  mesh.indices.reserve(corners.size() - 2 * face_size.size());
+  std::vector<uint32_t> local;
+  size_t first = 0;
+  for (uint32_t n : face_size) {
+    const uint32_t* c = &corners[first];
+    if (n == 3) {
+      mesh.indices.insert(mesh.indices.end(), c, c + 3);
+    } else {
+      local.clear();
+      triangulate_polygon(mesh.positions.data(), c, n, local);
+      for (uint32_t k : local) mesh.indices.push_back(c[k]);
+    }
+    first += n;
+  }
+  model.triangles = mesh.indices.size() / 3;
+  piece.mesh.file_vertex.resize(vertices);
+  for (size_t v = 0; v < vertices; ++v) piece.mesh.file_vertex[v] = uint32_t(v);
+  piece.mesh.automatic = use_normals ? NormalsMode::given : NormalsMode::smooth;
+  model.pieces.push_back(std::move(piece));
+  return model;
+}
+
+}  // namespace lightcast::io

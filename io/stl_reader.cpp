@@ -1,0 +1,233 @@
+// STL, ASCII and binary. Written here (see ply_reader.cpp for why not assimp): an STL is a list
+// of facets with their own corners, so the file's vertex k is corner k % 3 of facet k / 3.
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <unordered_map>
+
+#include "core/shaded_mesh.h"
+#include "io/model.h"
+
+namespace lightcast::io {
+namespace {
+
+constexpr size_t kHeader = 84, kFacet = 50;
+
+// Binary unless it starts with "solid" and is not exactly the size its facet count says (a
+// binary header may itself begin with "solid", as some exporters write it).
+bool is_binary(std::string_view bytes) {
+  size_t i = 0;
+  while (i < bytes.size() &&
+         (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\r' || bytes[i] == '\n'))
+    ++i;
+  if (bytes.substr(i, 5) != "solid") return true;
+  if (bytes.size() < kHeader) return false;
+  uint32_t n;
+  std::memcpy(&n, bytes.data() + 80, 4);
+  return bytes.size() == kHeader + kFacet * size_t(n);
+}
+
+struct Facets {
+  std::vector<float> corners;  // 9 floats per facet
+  std::vector<float> normals;  // 3 per facet
+};
+
+Facets read_binary(std::string_view bytes, const LoadOptions& options) {
+  if (bytes.size() < kHeader) {
+    throw FileError("a binary STL starts with an 84-byte header, and the file has only " +
+                        std::to_string(bytes.size()) + " bytes",
+                    at_byte(bytes.size()));
+  }
+  uint32_t n;
+  std::memcpy(&n, bytes.data() + 80, 4);
+  const size_t expected = kHeader + kFacet * size_t(n);
+  if (bytes.size() != expected) {
+    throw FileError("the header claims " + std::to_string(n) + " facets, which take " +
+                        std::to_string(expected) + " bytes, but the file has " +
+                        std::to_string(bytes.size()) +
+                        (bytes.size() < expected ? " (truncated?)" : ""),
+                    at_byte(80));
+  }
+  check_triangle_budget(n, options);
+  check_vertex_budget(3 * size_t(n), options);
+  Facets f;
+  f.corners.resize(9 * size_t(n));
+  f.normals.resize(3 * size_t(n));
+  for (size_t t = 0; t < n; ++t) {
+    const char* p = bytes.data() + kHeader + kFacet * t;
+    std::memcpy(&f.normals[3 * t], p, 12);  // little-endian, as the host (checked in load_files)
+    std::memcpy(&f.corners[9 * t], p + 12, 36);
+    for (size_t k = 0; k < 12; ++k) {
+      const float v = k < 3 ? f.normals[3 * t + k] : f.corners[9 * t + k - 3];
+      if (!std::isfinite(v)) {
+        throw FileError("facet " + std::to_string(t) + " holds a non-finite number",
+                        at_byte(kHeader + kFacet * t + 4 * k));
+      }
+    }
+  }
+  return f;
+}
+
+// A tokenizer of the ASCII form that counts lines.
+class Words {
+ public:
+  explicit Words(std::string_view text) : text_(text) {}
+  std::string_view next() {
+    while (pos_ < text_.size()) {
+      const char c = text_[pos_];
+      if (c == '\n') {
+        ++line_;
+      } else if (c != ' ' && c != '\t' && c != '\r') {
+        break;
+      }
+      ++pos_;
+    }
+    const size_t start = pos_;
+    while (pos_ < text_.size() && text_[pos_] != ' ' && text_[pos_] != '\t' &&
+           text_[pos_] != '\r' && text_[pos_] != '\n')
+      ++pos_;
+    return text_.substr(start, pos_ - start);
+  }
+  // The rest of the current line (a solid's name).
+  void skip_line() {
+    while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+  }
+  void expect(std::string_view word) {
+    const std::string_view w = next();
+    if (w != word) {
+      throw FileError(
+          "expected \"" + std::string(word) + "\", found " +
+              (w.empty() ? "the end of the file (truncated?)" : "\"" + std::string(w) + "\""),
+          where());
+    }
+  }
+  float number() {
+    const std::string_view w = next();
+    float v;
+    const auto r = std::from_chars(w.data(), w.data() + w.size(), v);
+    if (w.empty() || r.ec != std::errc() || r.ptr != w.data() + w.size() || !std::isfinite(v)) {
+      throw FileError(
+          "expected a finite number, found " +
+              (w.empty() ? "the end of the file (truncated?)" : "\"" + std::string(w) + "\""),
+          where());
+    }
+    return v;
+  }
+  std::string where() const { return at_line(line_); }
+  size_t remaining() const { return text_.size() - pos_; }
+
+ private:
+  std::string_view text_;
+  size_t pos_ = 0;
+  size_t line_ = 1;
+};
+
+Facets read_ascii(std::string_view text, const LoadOptions& options) {
+  Facets f;
+  Words w(text);
+  bool any_solid = false;
+  while (true) {
+    const std::string_view word = w.next();
+    if (word.empty()) break;
+    if (word != "solid") {
+      throw FileError("expected \"solid\", found \"" + std::string(word) + "\"", w.where());
+    }
+    any_solid = true;
+    w.skip_line();
+    while (true) {
+      const std::string_view k = w.next();
+      if (k == "endsolid") {
+        w.skip_line();
+        break;
+      }
+      if (k != "facet") {
+        throw FileError(
+            "expected \"facet\" or \"endsolid\", found " +
+                (k.empty() ? "the end of the file (truncated?)" : "\"" + std::string(k) + "\""),
+            w.where());
+      }
+      const size_t facets = f.normals.size() / 3 + 1;
+      if (facets > options.max_triangles || 3 * facets > options.max_vertices) {
+        check_triangle_budget(facets, options);
+        check_vertex_budget(3 * facets, options);
+      }
+      w.expect("normal");
+      for (int i = 0; i < 3; ++i) f.normals.push_back(w.number());
+      w.expect("outer");
+      w.expect("loop");
+      for (int c = 0; c < 3; ++c) {
+        w.expect("vertex");
+        for (int i = 0; i < 3; ++i) f.corners.push_back(w.number());
+      }
+      w.expect("endloop");
+      w.expect("endfacet");
+    }
+  }
+  if (!any_solid) throw FileError("an ASCII STL begins with \"solid\"", at_line(1));
+  return f;
+}
+
+}  // namespace
+
+Model load_stl(std::string_view bytes, const LoadOptions& options) {
+  const Facets f = is_binary(bytes) ? read_binary(bytes, options) : read_ascii(bytes, options);
+  const size_t n = f.normals.size() / 3;
+  Model model;
+  model.vertices = 3 * n;
+  model.triangles = n;
+  ModelPiece piece;
+  Mesh& mesh = piece.mesh.mesh;
+  std::vector<uint32_t>& file_vertex = piece.mesh.file_vertex;
+  if (options.mode == NormalsMode::smooth) {
+    // Smooth normals need shared vertices, which STL does not have: corners with bit-identical
+    // positions are welded into one (the file's vertex is the first such corner).
+    std::unordered_map<uint64_t, std::vector<uint32_t>> buckets;  // position hash -> vertices
+    buckets.reserve(3 * n);
+    mesh.indices.resize(3 * n);
+    for (size_t c = 0; c < 3 * n; ++c) {
+      const float* p = &f.corners[3 * c];
+      uint32_t b[3];
+      std::memcpy(b, p, 12);
+      for (uint32_t& x : b)
+        if (x == 0x80000000u) x = 0;  // -0 and +0 are the same point
+      const uint64_t h = (uint64_t(b[0]) * 0x9E3779B97F4A7C15ull) ^
+                         (uint64_t(b[1]) * 0xC2B2AE3D27D4EB4Full) ^ (uint64_t(b[2]) << 1);
+      auto& bucket = buckets[h];
+      uint32_t found = kNoSourceVertex;
+      for (uint32_t v : bucket) {
+        const float* q = &mesh.positions[3 * v];
+        if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2]) {
+          found = v;
+          break;
+        }
+      }
+      if (found == kNoSourceVertex) {
+        found = uint32_t(mesh.positions.size() / 3);
+        mesh.positions.insert(mesh.positions.end(), p, p + 3);
+        file_vertex.push_back(uint32_t(c));
+        bucket.push_back(found);
+      }
+      mesh.indices[c] = found;
+    }
+  } else {
+    mesh.positions = f.corners;
+    file_vertex.resize(3 * n);
+    for (size_t c = 0; c < 3 * n; ++c) file_vertex[c] = uint32_t(c);
+    mesh.indices = file_vertex;
+    if (options.mode == NormalsMode::given) {
+      // The facet normal at each of its corners.
+      mesh.normals.resize(9 * n);
+      for (size_t t = 0; t < n; ++t)
+        for (int c = 0; c < 3; ++c)
+          std::memcpy(&mesh.normals[9 * t + 3 * c], &f.normals[3 * t], 12);
+    }
+  }
+  // STL is faceted by nature: its facets share no vertices. "auto" is faceted (normals from the
+  // corners' winding; the stored facet normals are often zero or stale, so only "given" uses them).
+  piece.mesh.automatic = NormalsMode::faceted;
+  model.pieces.push_back(std::move(piece));
+  return model;
+}
+
+}  // namespace lightcast::io
