@@ -380,7 +380,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
           const size_t each = h.format == Format::ascii ? 2 : type_size(p.type);
           if (n > body.remaining() / each)
             throw FileError("face " + std::to_string(r) + " claims " + std::to_string(n) +
-                                " vertices, more than the rest of the file holds",
+                                " vertices, more than the rest of the file holds (truncated?)",
                             body.where(list_at));
           for (uint64_t j = 0; j < n; ++j) {
             const Body::Mark at = body.mark();

@@ -543,16 +543,41 @@ TEST(ShadeGeometry, MeshGoesThroughBuildNormals) {
   EXPECT_EQ(s.source_vertex.size(), 24u);
 }
 
-TEST(ShadeGeometry, FileGeometryIsNotSupportedYet) {
+// Files are loaded by the request path (api/load_files.h) before shading; a FileGeometry that
+// skipped that stage is an error naming where its data was, not a crash. The loaded files' own
+// path is in tests/model_files_test.cpp.
+TEST(ShadeGeometry, FileGeometryNotLoadedIsAnError) {
   Object object;
-  object.geometry = FileGeometry{FileFormat::stl, "solid x\nendsolid x\n", ""};
+  FileGeometry file;
+  file.format = FileFormat::stl;
+  file.data = "solid x\nendsolid x\n";
+  object.geometry = file;
   try {
     shade_geometry(object);
     ADD_FAILURE() << "no SceneError";
   } catch (const SceneError& e) {
-    EXPECT_STREQ(e.what(), "file geometry (format stl) is not supported yet");
-    EXPECT_EQ(e.field(), "file");
+    EXPECT_STREQ(e.what(), "the stl file was not loaded before shading");
+    EXPECT_EQ(e.field(), "file/data");
   }
+}
+
+TEST(ShadeGeometry, LoadedFileMapsSourceVertexToTheFile) {
+  // Two triangles over file vertices 7, 3, 5, 9 (the loader's map), smooth: the shaded vertices
+  // are the mesh's, and source_vertex names the file's.
+  LoadedFileMesh loaded;
+  loaded.mesh.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
+  loaded.mesh.indices = {0, 1, 2, 1, 3, 2};
+  loaded.file_vertex = {7, 3, 5, 9};
+  FileGeometry file;
+  file.loaded = loaded;
+  Object object;
+  object.geometry = file;
+  const ShadedMesh s = shade_geometry(object);
+  EXPECT_EQ(s.source_vertex, (std::vector<uint32_t>{7, 3, 5, 9}));
+  EXPECT_TRUE(s.vertex_set_changed);
+  object.normals.mode = NormalsMode::faceted;
+  const ShadedMesh f = shade_geometry(object);
+  EXPECT_EQ(f.source_vertex, (std::vector<uint32_t>{7, 3, 5, 3, 9, 5}));
 }
 
 Object box_object(NormalsMode mode) {
