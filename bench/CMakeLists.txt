@@ -5,7 +5,7 @@ list(FILTER LIGHTCAST_BENCH_SOURCES EXCLUDE REGEX "/(mesa_lighting|render)_bench
 foreach(src ${LIGHTCAST_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE lightcast_api lightcast_core benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE lightcast_api lightcast_io lightcast_core benchmark::benchmark)
 endforeach()
 if(LIGHTCAST_MESA_TESTS)
   # libOSMesa carries the GL entry points; do not link glvnd's libGL too (see tests/mesa).

@@ -1,14 +1,21 @@
-// Wavefront OBJ (+ MTL) through tinyobjloader, which keeps each face's smoothing group id and
-// material. Faces are read untriangulated (tinyobjloader's own triangulation skips faces with
-// bad indices silently) and triangulated here after every index is checked.
+// Wavefront OBJ (+ MTL) through tinyobjloader: its callback parser reads the numbers and faces,
+// its LoadMtl the materials; one scan here adds what the callbacks do not carry (each face's
+// smoothing group, statement lines for errors). tinyobjloader's LoadObj keeps smoothing group
+// ids too, but costs 65 ms on the bunny (per-face vectors copied as they grow) and silently
+// skips faces with bad indices when triangulating; here every index is checked first, and
+// faces are triangulated by ear clipping (io/fan.h).
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <istream>
 #include <sstream>
+#include <streambuf>
 #include <string>
 #include <unordered_map>
 
+#include "core/prefault.h"
 #include "core/shaded_mesh.h"
 #include "io/fan.h"
 #include "io/model.h"
@@ -16,11 +23,15 @@
 namespace lightcast::io {
 namespace {
 
-// What tinyobjloader does not say about the text: where its statements are.
+// What tinyobjloader's callback parser does not say: where statements are, and each face's
+// smoothing group (the `s` in force at its `f` line).
 struct Statements {
   std::vector<std::pair<std::string, size_t>> mtllib;  // file name, line
   std::vector<std::pair<std::string, size_t>> usemtl;  // material name, line
+  std::vector<uint32_t> face_line;                     // per `f` statement with corners
+  std::vector<uint32_t> face_group;                    // its smoothing group, 0 = off
   bool smoothing = false;                              // any `s` statement
+  size_t v = 0, vn = 0;                                // `v` and `vn` statements
 };
 
 std::string_view trim(std::string_view s) {
@@ -30,65 +41,59 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-// Calls f(line_number, line) for every line (without its end).
-template <class F>
-void for_each_line(std::string_view text, F&& f) {
-  size_t pos = 0, line = 0;
-  while (pos < text.size()) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    ++line;
-    if (!f(line, trim(text.substr(pos, end - pos)))) return;
-    pos = end + 1;
-  }
-}
-
 bool starts_with_word(std::string_view line, std::string_view word) {
   return line.size() > word.size() && line.starts_with(word) &&
          (line[word.size()] == ' ' || line[word.size()] == '\t');
 }
 
+// One pass over the lines, as tinyobjloader splits them (at '\n', a trailing '\r' dropped).
 Statements scan(std::string_view text) {
   Statements s;
-  for_each_line(text, [&](size_t line, std::string_view l) {
-    if (l.empty()) return true;
-    const char c = l[0];
-    if (c == 'm' && starts_with_word(l, "mtllib")) {
-      s.mtllib.emplace_back(std::string(trim(l.substr(6))), line);
-    } else if (c == 'u' && starts_with_word(l, "usemtl")) {
-      s.usemtl.emplace_back(std::string(trim(l.substr(6))), line);
-    } else if (c == 's' && starts_with_word(l, "s")) {
-      s.smoothing = true;
+  uint32_t group = 0;
+  size_t pos = 0, line = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    ++line;
+    const std::string_view l = trim(text.substr(pos, end - pos));
+    pos = end + 1;
+    if (l.size() < 2) continue;
+    switch (l[0]) {
+      case 'v':
+        if (l[1] == ' ' || l[1] == '\t') {
+          ++s.v;
+        } else if (starts_with_word(l, "vn")) {
+          ++s.vn;
+        }
+        break;
+      case 'f':
+        if (starts_with_word(l, "f")) {
+          s.face_line.push_back(uint32_t(line));
+          s.face_group.push_back(group);
+        }
+        break;
+      case 's':
+        if (starts_with_word(l, "s")) {
+          s.smoothing = true;
+          const std::string_view v = trim(l.substr(1));
+          uint32_t id = 0;  // "off", "0", or anything that is not a group number: off
+          const auto r = std::from_chars(v.data(), v.data() + v.size(), id);
+          group = r.ec == std::errc() ? id : 0;
+        }
+        break;
+      case 'm':
+        if (starts_with_word(l, "mtllib"))
+          s.mtllib.emplace_back(std::string(trim(l.substr(6))), line);
+        break;
+      case 'u':
+        if (starts_with_word(l, "usemtl"))
+          s.usemtl.emplace_back(std::string(trim(l.substr(6))), line);
+        break;
+      default:
+        break;
     }
-    return true;
-  });
-  return s;
-}
-
-size_t word_count(std::string_view l) {
-  size_t n = 0;
-  for (size_t i = 0; i < l.size();) {
-    while (i < l.size() && (l[i] == ' ' || l[i] == '\t')) ++i;
-    if (i < l.size()) ++n;
-    while (i < l.size() && l[i] != ' ' && l[i] != '\t') ++i;
   }
-  return n;
-}
-
-// The line of the face-th `f` statement (0-based), or of the first `f` with a corner count that
-// `bad` picks; only looked for when there is an error to report.
-template <class Bad>
-std::string face_line(std::string_view text, size_t face, Bad bad) {
-  size_t seen = 0, found = 0;
-  for_each_line(text, [&](size_t line, std::string_view l) {
-    if (!starts_with_word(l, "f")) return true;
-    if (seen++ == face || bad(word_count(l) - 1)) {
-      found = line;
-      return false;
-    }
-    return true;
-  });
-  return found ? at_line(found) : std::string();
+  return s;
 }
 
 // The given MTL, for whichever library the OBJ's mtllib names (loaded once).
@@ -110,6 +115,57 @@ class GivenMtl : public tinyobj::MaterialReader {
   bool loaded_ = false;
 };
 
+// What tinyobjloader's callbacks hand over, kept as flat arrays. Corners are resolved to 0-based
+// indices as they come (relative ones need the count read so far): kMissing where an OBJ number
+// is 0 (absent, or a word atoi read as 0), kBefore where a relative one points before the start.
+constexpr uint32_t kMissing = 0xFFFFFFFFu, kBefore = 0xFFFFFFFEu;
+
+struct Parsed {
+  std::vector<float> positions, normals;
+  std::vector<uint32_t> corner_v, corner_vn;
+  std::vector<uint32_t> face_first;  // first corner of each face, plus the end
+  std::vector<int32_t> face_material;
+  std::vector<tinyobj::material_t> materials;
+  int32_t material = -1;
+
+  static uint32_t resolve(int32_t raw, size_t seen) {
+    if (raw > 0) return uint32_t(raw - 1);
+    if (raw == 0) return kMissing;
+    return int64_t(seen) + raw >= 0 ? uint32_t(int64_t(seen) + raw) : kBefore;
+  }
+  static void vertex(void* p, float x, float y, float z, float) {
+    auto& d = *static_cast<Parsed*>(p);
+    d.positions.insert(d.positions.end(), {x, y, z});
+  }
+  static void normal(void* p, float x, float y, float z) {
+    auto& d = *static_cast<Parsed*>(p);
+    d.normals.insert(d.normals.end(), {x, y, z});
+  }
+  static void face(void* p, tinyobj::index_t* idx, int n) {
+    auto& d = *static_cast<Parsed*>(p);
+    const size_t v = d.positions.size() / 3, vn = d.normals.size() / 3;
+    for (int k = 0; k < n; ++k) {
+      d.corner_v.push_back(resolve(idx[k].vertex_index, v));
+      d.corner_vn.push_back(resolve(idx[k].normal_index, vn));
+    }
+    d.face_first.push_back(uint32_t(d.corner_v.size()));
+    d.face_material.push_back(d.material);
+  }
+  static void usemtl(void* p, const char*, int id) { static_cast<Parsed*>(p)->material = id; }
+  static void mtllib(void* p, const tinyobj::material_t* m, int n) {
+    static_cast<Parsed*>(p)->materials.assign(m, m + n);
+  }
+};
+
+// The text as an input stream, without a copy (tinyobjloader reads std::istream).
+class MemoryBuf : public std::streambuf {
+ public:
+  explicit MemoryBuf(std::string_view text) {
+    char* p = const_cast<char*>(text.data());  // only read: get area, no put area
+    setg(p, p, p + text.size());
+  }
+};
+
 Material to_material(const tinyobj::material_t& m) {
   Material out;
   out.ambient = Color(m.ambient[0], m.ambient[1], m.ambient[2], 1.0f);
@@ -120,15 +176,6 @@ Material to_material(const tinyobj::material_t& m) {
   // Ns is the same Phong exponent as GL's shininess, whose range stops at 128.
   out.shininess = std::clamp(float(m.shininess), 0.0f, 128.0f);
   return out;
-}
-
-void check_finite(const std::vector<float>& values, const char* what) {
-  for (size_t i = 0; i < values.size(); ++i) {
-    if (!std::isfinite(values[i])) {
-      throw FileError(std::string(what) + " " + std::to_string(i / 3 + 1) +
-                      " holds a non-finite number");
-    }
-  }
 }
 
 // Mesh vertices of one piece, keyed by (file vertex, second) where second is the normal index
@@ -171,69 +218,83 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
                         "mtllib line",
                     at_line(statements.mtllib[0].second));
   }
-  tinyobj::attrib_t attrib;
-  std::vector<tinyobj::shape_t> shapes;
-  std::vector<tinyobj::material_t> materials;
-  std::string warn, err;
+  // tinyobjloader's callback parser: the same number and MTL parsing as its LoadObj, without
+  // LoadObj's per-face vectors (which made the bunny take 65 ms instead of its parse time).
+  // Buffers sized by the scan and faulted in at once (page faults are dear on our VMs).
+  Parsed d;
+  const size_t faces = statements.face_line.size();
+  reserve_prefaulted(d.positions, 3 * statements.v);
+  reserve_prefaulted(d.normals, 3 * statements.vn);
+  reserve_prefaulted(d.corner_v, 3 * faces);
+  reserve_prefaulted(d.corner_vn, 3 * faces);
+  reserve_prefaulted(d.face_first, faces + 1);
+  reserve_prefaulted(d.face_material, faces);
+  d.face_first.push_back(0);
+  tinyobj::callback_t cb;
+  cb.vertex_cb = Parsed::vertex;
+  cb.normal_cb = Parsed::normal;
+  cb.index_cb = Parsed::face;
+  cb.usemtl_cb = Parsed::usemtl;
+  cb.mtllib_cb = Parsed::mtllib;
   GivenMtl reader(options.mtl);
-  std::istringstream in{std::string(text)};
-  if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, &reader,
-                        /*triangulate=*/false, /*default_vcols_fallback=*/false)) {
+  std::string warn, err;
+  MemoryBuf buf(text);
+  std::istream in(&buf);
+  if (!tinyobj::LoadObjWithCallback(in, cb, &d, &reader, &warn, &err) || !err.empty()) {
     throw FileError(err.empty() ? std::string("tinyobjloader could not read the OBJ")
                                 : std::string(trim(err)));
   }
-  if (!err.empty()) throw FileError(std::string(trim(err)));
   for (const auto& [name, line] : statements.usemtl) {
     bool known = false;
-    for (const auto& m : materials) known = known || m.name == name;
+    for (const auto& m : d.materials) known = known || m.name == name;
     if (!known) {
       throw FileError("usemtl \"" + name + "\": the MTL defines no material of that name",
                       at_line(line));
     }
   }
-  if (warn.find("Degenerated face") != std::string::npos) {
-    throw FileError("a face has fewer than 3 vertices",
-                    face_line(text, SIZE_MAX, [](size_t n) { return n < 3; }));
+  if (d.face_material.size() != faces) {
+    throw FileError("tinyobjloader read " + std::to_string(d.face_material.size()) +
+                    " faces where there are " + std::to_string(faces) + " f statements");
   }
-  check_finite(attrib.vertices, "vertex");
-  check_finite(attrib.normals, "normal");
-
-  const size_t file_vertices = attrib.vertices.size() / 3;
-  const size_t file_normals = attrib.normals.size() / 3;
+  for (const std::vector<float>* values : {&d.positions, &d.normals}) {
+    for (size_t i = 0; i < values->size(); ++i) {
+      if (!std::isfinite((*values)[i])) {
+        throw FileError(std::string(values == &d.positions ? "vertex " : "normal ") +
+                        std::to_string(i / 3 + 1) + " holds a non-finite number");
+      }
+    }
+  }
+  const size_t file_vertices = d.positions.size() / 3;
+  const size_t file_normals = d.normals.size() / 3;
   check_vertex_budget(file_vertices, options);
 
-  // Check every face, count corners and triangles, and see whether all corners have normals.
-  size_t faces = 0, triangles = 0;
+  // Check every corner; count the triangles; see whether all corners have normals.
+  size_t triangles = 0;
   bool all_normals = true;
-  for (const auto& shape : shapes) {
-    const auto& m = shape.mesh;
-    size_t corner = 0;
-    for (size_t f = 0; f < m.num_face_vertices.size(); ++f, ++faces) {
-      const size_t n = m.num_face_vertices[f];
-      for (size_t k = 0; k < n && corner + k < m.indices.size(); ++k) {
-        const tinyobj::index_t& i = m.indices[corner + k];
-        if (i.vertex_index < 0 || size_t(i.vertex_index) >= file_vertices) {
-          throw FileError("face " + std::to_string(faces + 1) + " uses vertex " +
-                              std::to_string(i.vertex_index + 1) + ", but the file has " +
-                              std::to_string(file_vertices) + " (v) vertices",
-                          face_line(text, faces, [](size_t) { return false; }));
-        }
-        if (i.normal_index >= 0 && size_t(i.normal_index) >= file_normals) {
-          throw FileError("face " + std::to_string(faces + 1) + " uses normal " +
-                              std::to_string(i.normal_index + 1) + ", but the file has " +
-                              std::to_string(file_normals) + " (vn) normals",
-                          face_line(text, faces, [](size_t) { return false; }));
-        }
-        all_normals = all_normals && i.normal_index >= 0;
+  const auto number = [](uint32_t i) {
+    return i == kMissing ? std::string("0 (or a word that is not a number)")
+                         : (i == kBefore ? std::string("before the first") : std::to_string(i + 1));
+  };
+  for (size_t f = 0; f < faces; ++f) {
+    const uint32_t first = d.face_first[f], last = d.face_first[f + 1];
+    if (last - first < 3) {
+      throw FileError("a face has fewer than 3 vertices", at_line(statements.face_line[f]));
+    }
+    for (uint32_t c = first; c < last; ++c) {
+      if (d.corner_v[c] >= file_vertices) {
+        throw FileError("face " + std::to_string(f + 1) + " uses vertex " + number(d.corner_v[c]) +
+                            ", but the file has " + std::to_string(file_vertices) + " (v) vertices",
+                        at_line(statements.face_line[f]));
       }
-      corner += n;
-      triangles += n - 2;
+      const uint32_t vn = d.corner_vn[c];
+      if (vn != kMissing && vn >= file_normals) {
+        throw FileError("face " + std::to_string(f + 1) + " uses normal " + number(vn) +
+                            ", but the file has " + std::to_string(file_normals) + " (vn) normals",
+                        at_line(statements.face_line[f]));
+      }
+      all_normals = all_normals && vn != kMissing;
     }
-    // tinyobjloader stores a face's corner count in a byte: more than 255 corners wrap.
-    if (corner != m.indices.size()) {
-      throw FileError("a face has more than 255 vertices",
-                      face_line(text, SIZE_MAX, [](size_t n) { return n > 255; }));
-    }
+    triangles += last - first - 2;
   }
   check_triangle_budget(triangles, options);
 
@@ -241,7 +302,8 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
       file_normals > 0 && all_normals &&
       (options.mode == NormalsMode::automatic || options.mode == NormalsMode::given);
   // The file's smoothing groups split vertices: a corner is (v, group), and a face smooths with
-  // the faces of its own group only (mask 1), or with none (s off / 0: mask 0, faceted).
+  // the faces of its own group only (mask 1), or with none (s off / 0: mask 0, faceted). A file
+  // with no `s` statement at all is smooth throughout, as OBJ readers take it.
   const bool use_groups =
       !use_normals && statements.smoothing && !options.object_smoothing_groups &&
       (options.mode == NormalsMode::automatic || options.mode == NormalsMode::smooth);
@@ -249,50 +311,52 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
   Model model;
   model.vertices = file_vertices;
   model.triangles = triangles;
-  std::vector<int> piece_of_material;  // material id + 1 -> piece, -1 while none
-  piece_of_material.assign(materials.size() + 1, -1);
+  std::vector<int> piece_of_material(d.materials.size() + 1, -1);  // material id + 1 -> piece
   std::vector<VertexKeys> keys;
-  std::vector<uint32_t> local;
-  const float* positions = attrib.vertices.data();
-  const float* normals = use_normals ? attrib.normals.data() : nullptr;
+  std::vector<uint32_t> local, made;
+  const float* positions = d.positions.data();
+  const float* normals = use_normals ? d.normals.data() : nullptr;
   uint32_t file_triangle = 0;
-  for (const auto& shape : shapes) {
-    const auto& m = shape.mesh;
-    size_t corner = 0;
-    for (size_t f = 0; f < m.num_face_vertices.size(); ++f) {
-      const size_t n = m.num_face_vertices[f];
-      const int material = m.material_ids[f];
-      const size_t slot = size_t(material + 1);
-      if (piece_of_material[slot] < 0) {
-        piece_of_material[slot] = int(model.pieces.size());
-        ModelPiece piece;
-        if (material >= 0) {
-          piece.label = materials[size_t(material)].name;
-          piece.material = to_material(materials[size_t(material)]);
-        }
-        piece.mesh.automatic = use_normals ? NormalsMode::given : NormalsMode::smooth;
-        model.pieces.push_back(std::move(piece));
-        keys.emplace_back(file_vertices);
+  for (size_t f = 0; f < faces; ++f) {
+    const uint32_t first = d.face_first[f], n = d.face_first[f + 1] - first;
+    const int material = d.face_material[f];
+    const size_t slot = size_t(material + 1);
+    if (piece_of_material[slot] < 0) {
+      piece_of_material[slot] = int(model.pieces.size());
+      ModelPiece piece;
+      if (material >= 0) {
+        piece.label = d.materials[size_t(material)].name;
+        piece.material = to_material(d.materials[size_t(material)]);
       }
-      ModelPiece& piece = model.pieces[size_t(piece_of_material[slot])];
-      VertexKeys& key = keys[size_t(piece_of_material[slot])];
-      const uint32_t group = m.smoothing_group_ids[f];
-      uint32_t made[256];
-      uint32_t file_corner[256];
-      for (size_t k = 0; k < n; ++k) {
-        const tinyobj::index_t& i = m.indices[corner + k];
-        const uint32_t second = use_normals ? uint32_t(i.normal_index) : (use_groups ? group : 0);
-        file_corner[k] = uint32_t(i.vertex_index);
-        made[k] = key.get(uint32_t(i.vertex_index), second, positions, normals, piece.mesh);
+      piece.mesh.automatic = use_normals ? NormalsMode::given : NormalsMode::smooth;
+      if (d.materials.empty()) {  // one piece: its sizes are known
+        reserve_prefaulted(piece.mesh.mesh.indices, 3 * triangles);
+        reserve_prefaulted(piece.mesh.mesh.positions, 3 * file_vertices);
+        reserve_prefaulted(piece.mesh.file_vertex, file_vertices);
       }
+      model.pieces.push_back(std::move(piece));
+      keys.emplace_back(file_vertices);
+    }
+    ModelPiece& piece = model.pieces[size_t(piece_of_material[slot])];
+    VertexKeys& key = keys[size_t(piece_of_material[slot])];
+    const uint32_t group = statements.face_group[f];
+    made.resize(n);
+    for (uint32_t k = 0; k < n; ++k) {
+      const uint32_t c = first + k;
+      const uint32_t second = use_normals ? d.corner_vn[c] : (use_groups ? group : 0);
+      made[k] = key.get(d.corner_v[c], second, positions, normals, piece.mesh);
+    }
+    if (n == 3) {
+      piece.mesh.mesh.indices.insert(piece.mesh.mesh.indices.end(), made.begin(), made.end());
+    } else {
       local.clear();
-      triangulate_polygon(positions, file_corner, n, local);
+      triangulate_polygon(positions, &d.corner_v[first], n, local);
       for (uint32_t k : local) piece.mesh.mesh.indices.push_back(made[k]);
-      for (size_t t = 0; t < local.size() / 3; ++t) {
-        piece.file_triangle.push_back(file_triangle++);
-        if (use_groups) piece.mesh.smoothing_groups.push_back(group != 0 ? 1u : 0u);
-      }
-      corner += n;
+    }
+    for (size_t t = 0; t < n - 2; ++t) {
+      // The file's triangle order, kept only for the object's own smoothing_groups.
+      if (options.object_smoothing_groups) piece.file_triangle.push_back(file_triangle++);
+      if (use_groups) piece.mesh.smoothing_groups.push_back(group != 0 ? 1u : 0u);
     }
   }
   if (model.pieces.empty()) {  // no faces: one empty object, so the answer still has it

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <string>
 
+#include "core/prefault.h"
 #include "io/fan.h"
 #include "io/model.h"
 
@@ -243,6 +244,14 @@ class Body {
     return format_ == Format::ascii ? at_line(m.line) : at_byte(m.byte);
   }
   size_t remaining() const { return bytes_.size() - pos_; }
+  // Binary fast paths: the bytes at the read position, and a move past them.
+  const unsigned char* here() const {
+    return reinterpret_cast<const unsigned char*>(bytes_.data()) + pos_;
+  }
+  void advance(size_t n) { pos_ += n; }
+  bool swapped() const {
+    return (format_ == Format::big) == (std::endian::native == std::endian::little);
+  }
 
  private:
   double token() {
@@ -274,6 +283,51 @@ class Body {
   Format format_;
   size_t line_;
 };
+
+// A binary value at p (host order, or byte-swapped).
+double load(Type t, const unsigned char* p, bool swap) {
+  unsigned char b[8];
+  const size_t n = type_size(t);
+  std::memcpy(b, p, n);
+  if (swap) std::reverse(b, b + n);
+  switch (t) {
+    case Type::i8:
+      return double(int8_t(b[0]));
+    case Type::u8:
+      return double(b[0]);
+    case Type::i16: {
+      int16_t v;
+      std::memcpy(&v, b, 2);
+      return v;
+    }
+    case Type::u16: {
+      uint16_t v;
+      std::memcpy(&v, b, 2);
+      return v;
+    }
+    case Type::i32: {
+      int32_t v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case Type::u32: {
+      uint32_t v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case Type::f32: {
+      float v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case Type::f64: {
+      double v;
+      std::memcpy(&v, b, 8);
+      return v;
+    }
+  }
+  return 0.0;
+}
 
 // Fewest bytes one row of the element can take: refuses counts the data cannot hold before
 // anything is allocated for them.
@@ -342,17 +396,124 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
   model.vertices = vertices;
   ModelPiece piece;
   Mesh& mesh = piece.mesh.mesh;
+  // Written in full: faulted in at once (page faults are dear on our VMs; core/prefault.h).
+  reserve_prefaulted(mesh.positions, 3 * vertices);
   mesh.positions.resize(3 * vertices);
-  if (use_normals) mesh.normals.resize(3 * vertices);
-  if (colours) mesh.colors.resize(4 * vertices);
+  if (use_normals)
+    reserve_prefaulted(mesh.normals, 3 * vertices), mesh.normals.resize(3 * vertices);
+  if (colours) reserve_prefaulted(mesh.colors, 4 * vertices), mesh.colors.resize(4 * vertices);
   std::vector<uint32_t> corners;    // every face's vertex indices, one after the other
   std::vector<uint32_t> face_size;  // corners per face
   Body body(bytes, h);
   for (const Element& e : h.elements) {
     const bool is_vertex = &e == vertex, is_face = &e == face;
     if (is_face) {
-      face_size.reserve(size_t(e.count));
-      corners.reserve(3 * size_t(e.count));
+      reserve_prefaulted(face_size, size_t(e.count));
+      reserve_prefaulted(corners, 3 * size_t(e.count));
+    }
+    const bool binary = h.format != Format::ascii;
+    const bool fixed_row = std::none_of(e.properties.begin(), e.properties.end(),
+                                        [](const Property& p) { return p.list; });
+    if (binary && is_vertex && fixed_row) {
+      // Fixed-size rows: the header check above saw that all of them are in the data.
+      const size_t row_bytes = min_row_bytes(e, h.format);
+      std::vector<size_t> offset(e.properties.size());
+      for (size_t k = 1; k < offset.size(); ++k)
+        offset[k] = offset[k - 1] + type_size(e.properties[k - 1].type);
+      const unsigned char* base = body.here();
+      const bool swap = body.swapped();
+      const auto get = [&](size_t r, int k) {
+        const double v =
+            load(e.properties[size_t(k)].type, base + r * row_bytes + offset[size_t(k)], swap);
+        if (!std::isfinite(v)) {
+          throw FileError(
+              "vertex " + std::to_string(r) + " has a non-finite " + e.properties[size_t(k)].name,
+              at_byte(size_t(base - reinterpret_cast<const unsigned char*>(bytes.data())) +
+                      r * row_bytes + offset[size_t(k)]));
+        }
+        return float(v);
+      };
+      for (size_t r = 0; r < vertices; ++r) {
+        float* pos = &mesh.positions[3 * r];
+        pos[0] = get(r, px), pos[1] = get(r, py), pos[2] = get(r, pz);
+        if (use_normals) {
+          float* nrm = &mesh.normals[3 * r];
+          nrm[0] = get(r, nx), nrm[1] = get(r, ny), nrm[2] = get(r, nz);
+        }
+        if (colours) {
+          float* c = &mesh.colors[4 * r];
+          c[0] = float(get(r, cr) / colour_scale(e.properties[cr].type));
+          c[1] = float(get(r, cg) / colour_scale(e.properties[cg].type));
+          c[2] = float(get(r, cb) / colour_scale(e.properties[cb].type));
+          c[3] = ca >= 0 ? float(get(r, ca) / colour_scale(e.properties[ca].type)) : 1.0f;
+        }
+      }
+      body.advance(vertices * row_bytes);
+      continue;
+    }
+    if (binary && is_face && e.properties.size() == 1) {
+      // Only the index list: counts and indices straight into the corner array; the range of
+      // every index checked in one pass at the end.
+      const Property& p = e.properties[0];
+      const size_t csize = type_size(p.count_type), isize = type_size(p.type);
+      const bool swap = body.swapped();
+      const bool raw = !swap && (p.type == Type::i32 || p.type == Type::u32);
+      for (uint64_t r = 0; r < e.count; ++r) {
+        if (body.remaining() < csize)
+          throw FileError("the file ends in the middle of its data (truncated?)", body.where());
+        const double count = load(p.count_type, body.here(), swap);
+        const Body::Mark list_at = body.mark();
+        if (!(count >= 3.0) || count > 4294967295.0) {
+          throw FileError("face " + std::to_string(r) + " has " + std::to_string(int64_t(count)) +
+                              " vertices; a face needs at least 3",
+                          body.where(list_at));
+        }
+        const size_t n = size_t(count);
+        body.advance(csize);
+        if (n > body.remaining() / isize) {
+          throw FileError("face " + std::to_string(r) + " claims " + std::to_string(n) +
+                              " vertices, more than the rest of the file holds (truncated?)",
+                          body.where(list_at));
+        }
+        const size_t at = corners.size();
+        corners.resize(at + n);
+        if (raw) {
+          std::memcpy(&corners[at], body.here(), 4 * n);
+        } else {
+          for (size_t j = 0; j < n; ++j) {
+            const double v = load(p.type, body.here() + j * isize, swap);
+            corners[at + j] = v >= 0.0 && v < 4294967296.0 ? uint32_t(v) : UINT32_MAX;
+          }
+        }
+        body.advance(n * isize);
+        face_size.push_back(uint32_t(n));
+        if (corners.size() - 2 * face_size.size() > options.max_triangles)
+          check_triangle_budget(corners.size() - 2 * face_size.size(), options);
+      }
+      uint32_t largest = 0;
+      for (uint32_t c : corners) largest = std::max(largest, c);
+      if (!corners.empty() && largest >= vertices) {
+        size_t first = 0;  // the face and byte of the first bad index, for the message
+        size_t byte = size_t(body.here() - reinterpret_cast<const unsigned char*>(bytes.data()));
+        for (size_t f = 0; f < face_size.size(); ++f) byte -= csize + isize * face_size[f];
+        for (size_t f = 0; f < face_size.size(); ++f) {
+          for (size_t j = 0; j < face_size[f]; ++j) {
+            if (corners[first + j] >= vertices) {
+              const double v = load(
+                  p.type,
+                  reinterpret_cast<const unsigned char*>(bytes.data()) + byte + csize + j * isize,
+                  swap);
+              throw FileError("face " + std::to_string(f) + " uses vertex " +
+                                  std::to_string(int64_t(v)) + ", but the file has " +
+                                  std::to_string(vertices) + " vertices",
+                              at_byte(byte + csize + j * isize));
+            }
+          }
+          first += face_size[f];
+          byte += csize + isize * face_size[f];
+        }
+      }
+      continue;
     }
     std::vector<double> row(e.properties.size());
     for (uint64_t r = 0; r < e.count; ++r) {
@@ -418,10 +579,13 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
     }
   }
   // Faces may come before the vertices in the file: triangulated once every position is known.
-  mesh.indices.reserve(corners.size() - 2 * face_size.size());
+  // All triangles (the common case): the corners are the indices.
+  const bool all_triangles = corners.size() == 3 * face_size.size();
+  if (all_triangles) mesh.indices = std::move(corners);
+  if (!all_triangles) reserve_prefaulted(mesh.indices, corners.size() - 2 * face_size.size());
   std::vector<uint32_t> local;
   size_t first = 0;
-  for (uint32_t n : face_size) {
+  for (uint32_t n : all_triangles ? std::vector<uint32_t>{} : face_size) {
     const uint32_t* c = &corners[first];
     if (n == 3) {
       mesh.indices.insert(mesh.indices.end(), c, c + 3);
@@ -433,6 +597,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
     first += n;
   }
   model.triangles = mesh.indices.size() / 3;
+  reserve_prefaulted(piece.mesh.file_vertex, vertices);
   piece.mesh.file_vertex.resize(vertices);
   for (size_t v = 0; v < vertices; ++v) piece.mesh.file_vertex[v] = uint32_t(v);
   piece.mesh.automatic = use_normals ? NormalsMode::given : NormalsMode::smooth;

@@ -475,6 +475,20 @@ TEST(PlyFile, BadInputIsAClearErrorBeforeAnyAllocation) {
   e = error(bad);
   EXPECT_EQ(e.message,
             "part \"m.ply\": face 0 uses vertex 4, but the file has 4 vertices (line 21)");
+  // The same in binary (both byte orders): the byte offset of the bad index, by hand: after the
+  // header, 4 vertices of 27 bytes (6 floats, 3 uchars), the face's count byte, 3 indices.
+  for (bool big : {false, true}) {
+    std::string bytes = binary_ply(big);
+    const size_t header = bytes.size() - (4 * 27 + 1 + 16);
+    const size_t at = header + 4 * 27 + 1 + 3 * 4;
+    const int32_t four = 4;
+    std::memcpy(&bytes[at], &four, 4);
+    if (big) std::reverse(bytes.begin() + long(at), bytes.begin() + long(at) + 4);
+    e = error(bytes);
+    EXPECT_EQ(e.message,
+              "part \"m.ply\": face 0 uses vertex 4, but the file has 4 vertices (byte " +
+                  std::to_string(at) + ")");
+  }
   // Within the data, over the request's limits: 413.
   Limits limits;
   limits.max_vertices = 3;
