@@ -6,6 +6,8 @@
 namespace lightcast::io {
 namespace {
 
+constexpr size_t kMaxEarClip = 32;
+
 glm::vec3 at(const float* positions, uint32_t v) {
   return {positions[3 * size_t(v)], positions[3 * size_t(v) + 1], positions[3 * size_t(v) + 2]};
 }
@@ -52,6 +54,17 @@ void triangulate_polygon(const float* positions, const uint32_t* corners, size_t
   for (size_t i = 0; i < n; ++i) {
     const glm::vec3 q = at(positions, corners[i]);
     p[i] = {q[u], sign * q[w]};
+  }
+  // A convex polygon (the usual n-gon: every turn the same way) is fanned, which is right for it
+  // and costs O(n). Ear clipping costs up to O(n^3): only concave polygons of at most
+  // kMaxEarClip corners get it, so that no file can make triangulation take unbounded time;
+  // larger concave ones are fanned (documented in docs/API.md).
+  bool convex = true;
+  for (size_t i = 0; i < n && convex; ++i)
+    convex = cross2(p[(i + n - 1) % n], p[i], p[(i + 1) % n]) >= 0.0;
+  if (convex || n > kMaxEarClip) {
+    fan(n, out);
+    return;
   }
   std::vector<uint32_t> left(n);
   for (size_t i = 0; i < n; ++i) left[i] = uint32_t(i);

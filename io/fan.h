@@ -8,9 +8,10 @@
 namespace lightcast::io {
 
 // Appends the triangles of polygon `corners` (indices into xyz `positions`) to `out`, as corner
-// numbers 0..n-1 (3 per triangle, the polygon's winding kept). Triangles stay as they are; other
-// polygons are ear-clipped in the plane of their Newell normal, so concave ones come out right;
-// a polygon that clipping cannot finish (self-intersecting, degenerate) is fanned from corner 0.
+// numbers 0..n-1 (3 per triangle, the polygon's winding kept). In the plane of its Newell
+// normal: a convex polygon is fanned from corner 0; a concave one of at most 32 corners is
+// ear-clipped, so it comes out right; a concave one with more corners, or one clipping cannot
+// finish (self-intersecting, degenerate), is fanned (ear clipping's O(n^3) stays bounded).
 void triangulate_polygon(const float* positions, const uint32_t* corners, size_t n,
                          std::vector<uint32_t>& out);
 

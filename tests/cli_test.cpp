@@ -163,26 +163,66 @@ TEST_F(Cli, RenderBytesDoNotDependOnThreads) {
   std::string first;
   for (const char* threads : {"1", "2", "4"}) {
     const fs::path out = dir_ / (std::string("t") + threads + ".png");
-    ASSERT_EQ(run("render " + scene.string() + " -o " + out.string() + " --threads " + threads)
-                  .exit_code,
-              0);
+    ASSERT_EQ(
+        run("render " + scene.string() + " -o " + out.string() + " --threads " + threads).exit_code,
+        0);
     const std::string bytes = slurp(out);
     if (first.empty()) first = bytes;
     EXPECT_EQ(bytes, first) << threads << " threads";
   }
 }
 
+// examples/<name>.parts: the --part NAME=FILE arguments a scene needs, one a line.
+std::string part_arguments(const fs::path& scene) {
+  fs::path parts = scene;
+  parts.replace_extension(".parts");
+  std::ifstream in(parts);
+  std::string line, args;
+  while (std::getline(in, line))
+    if (!line.empty()) args += " --part " + line;
+  return args;
+}
+
 TEST_F(Cli, ExamplesAreValid) {
   for (const auto& entry : fs::directory_iterator(fs::path(LIGHTCAST_SOURCE_DIR) / "examples")) {
     if (entry.path().extension() != ".json") continue;
+    const std::string parts = part_arguments(entry.path());
     const fs::path out = dir_ / "out.json";
-    const CliRun r = run("vertex-colors " + entry.path().string() + " -o " + out.string());
+    const CliRun r = run("vertex-colors " + entry.path().string() + " -o " + out.string() + parts);
     EXPECT_EQ(r.exit_code, 0) << entry.path() << ": " << r.err;
     const fs::path png = dir_ / "out.png";
-    const CliRun rr = run("render " + entry.path().string() + " -o " + png.string());
+    const CliRun rr = run("render " + entry.path().string() + " -o " + png.string() + parts);
     EXPECT_EQ(rr.exit_code, 0) << entry.path() << ": " << rr.err;
     EXPECT_TRUE(fs::exists(png));
   }
+}
+
+TEST_F(Cli, PartsFeedFileGeometry) {
+  const fs::path scene = dir_ / "tri.json";
+  const fs::path obj = dir_ / "tri.obj";
+  {
+    std::ofstream(scene) << R"({"objects":[{"name":"t","file":{"format":"obj","part":"tri"}}]})";
+    std::ofstream(obj) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  }
+  const fs::path out = dir_ / "tri.colors.json";
+  CliRun r = run("vertex-colors " + scene.string() + " -o " + out.string() +
+                 " --part tri=" + obj.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto answer = nlohmann::json::parse(slurp(out));
+  EXPECT_EQ(answer["objects"][0]["source_vertex"], nlohmann::json({0, 1, 2}));
+  // Without the part: the attach_parts error, with its path.
+  r = run("vertex-colors " + scene.string() + " -o " + out.string() + ".2");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("/objects/0/file/part: no multipart part is named \"tri\""),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(run("vertex-colors " + scene.string() + " --part tri").exit_code, 2);
+  EXPECT_EQ(run("vertex-colors " + scene.string() + " --part =x").exit_code, 2);
+  EXPECT_EQ(run("vertex-colors " + scene.string() + " --part tri=" + obj.string() +
+                " --part tri=" + obj.string())
+                .exit_code,
+            2);
+  EXPECT_EQ(run("vertex-colors " + scene.string() + " --part tri=/nonexistent/x.obj").exit_code, 1);
 }
 
 }  // namespace

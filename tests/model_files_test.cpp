@@ -348,8 +348,8 @@ TEST(FileParts, FileKeysAreStrict) {
 // ---------------------------------------------------------------------------------------------
 // PLY
 
-// A unit square in z = 0 of two triangles (one quad face, split by ear clipping into
-// (3,0,1) and (1,2,3)), normals (0,0,1), uchar colours.
+// A unit square in z = 0 of two triangles (one convex quad face, fanned from its first corner:
+// (0,1,2) and (0,2,3)), normals (0,0,1), uchar colours.
 const char* kPlyAscii = R"(ply
 format ascii 1.0
 comment a quad
@@ -404,7 +404,7 @@ std::string binary_ply(bool big, uint32_t claimed_vertices = 4) {
 void expect_square(const ShadedMesh& s) {
   ASSERT_EQ(s.vertex_count(), 4u);
   EXPECT_EQ(s.positions, (std::vector<float>{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}));
-  EXPECT_EQ(s.indices, (std::vector<uint32_t>{3, 0, 1, 1, 2, 3}));
+  EXPECT_EQ(s.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
   for (size_t v = 0; v < 4; ++v) EXPECT_EQ(vec3_at(s.normals, v), glm::vec3(0, 0, 1));
   EXPECT_EQ(s.source_vertex, (std::vector<uint32_t>{0, 1, 2, 3}));
   ASSERT_EQ(s.colors.size(), 16u);

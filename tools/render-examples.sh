@@ -7,6 +7,11 @@ bin=build/release/cli/lightcast
 mkdir -p docs/images
 for scene in examples/*.json; do
   name=$(basename "$scene" .json)
-  "$bin" render "$scene" -o "docs/images/$name.png"
+  # examples/NAME.parts: the model files the scene names as parts, NAME=FILE a line.
+  parts=()
+  if [ -f "examples/$name.parts" ]; then
+    while read -r part; do [ -n "$part" ] && parts+=(--part "$part"); done < "examples/$name.parts"
+  fi
+  "$bin" render "$scene" -o "docs/images/$name.png" "${parts[@]}"
   echo "docs/images/$name.png"
 done
