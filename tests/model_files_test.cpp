@@ -761,6 +761,66 @@ TEST(GltfFile, BadInputIsAClearError) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// What loading checks across the scene
+
+TEST(ModelFiles, LimitsCountTheLoadedGeometryWithTheRest) {
+  // An inline mesh of 2 triangles and the 12-triangle cube: 14 in all.
+  const json mesh = {{"positions", {0, 0, 0, 1, 0, 0, 0, 1, 0}}, {"indices", {0, 1, 2, 0, 2, 1}}};
+  const std::string body =
+      json{{"objects", {{{"mesh", mesh}}, {{"file", {{"format", "obj"}, {"data", kCubeObj}}}}}}}
+          .dump();
+  Limits limits;
+  limits.max_triangles = 14;
+  EXPECT_EQ(prepared(body, {}, limits).objects.size(), 2u);
+  limits.max_triangles = 13;
+  auto e = refused(body, {}, limits);
+  EXPECT_EQ(e.status, 413);
+  EXPECT_EQ(e.path, "/objects/1/file/data");
+  // glTF lights count against max_lights with the scene's own.
+  const std::string bin = gltf_buffer();
+  const json gltf = gltf_json("data:application/octet-stream;base64," + api::base64_encode(bin));
+  json scene = json::parse(file_scene({{"format", "gltf"}, {"data", gltf.dump()}}));
+  scene["lights"] = json::array({json::object()});
+  limits = Limits{};
+  limits.max_lights = 2;
+  EXPECT_EQ(prepared(scene.dump(), {}, limits).lights.size(), 2u);
+  limits.max_lights = 1;
+  e = refused(scene.dump(), {}, limits);
+  EXPECT_EQ(e.status, 413);
+  EXPECT_EQ(e.path, "/objects/0/file/data");
+}
+
+TEST(ModelFiles, GivenNormalsNeedTheFilesNormals) {
+  const char* ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  auto e =
+      refused(file_scene({{"format", "ply"}, {"data", ply}}, {{"normals", {{"mode", "given"}}}}));
+  EXPECT_EQ(e.status, 422);
+  EXPECT_EQ(e.path, "/objects/0/normals/mode");
+  EXPECT_EQ(e.message, "mode 'given' needs the file's normals, and inline data has none");
+  // Without normals, auto is smooth for PLY: (0,0,1) at every vertex, the file's vertices kept.
+  const ShadedMesh s =
+      shade_geometry(prepared(file_scene({{"format", "ply"}, {"data", ply}})).objects[0]);
+  EXPECT_EQ(s.source_vertex, (std::vector<uint32_t>{0, 1, 2}));
+  for (size_t v = 0; v < 3; ++v) EXPECT_EQ(vec3_at(s.normals, v), glm::vec3(0, 0, 1));
+}
+
+TEST(ModelFiles, FacesWithoutAMaterialAreTheDefaultPiece) {
+  std::string obj = kTwoMaterialObj;
+  obj.replace(obj.find("usemtl red\n"), 11, "");
+  const Scene scene =
+      prepared(file_scene({{"format", "obj"}, {"data", obj}, {"mtl", kTwoMaterialMtl}},
+                          {{"material", {{"diffuse", {0.3, 0.4, 0.5}}}}}));
+  ASSERT_EQ(scene.objects.size(), 2u);
+  EXPECT_EQ(scene.objects[0].name, "model/default");
+  EXPECT_EQ(scene.objects[0].material.diffuse, Color(0.3f, 0.4f, 0.5f, 1.0f));  // the object's
+  EXPECT_EQ(scene.objects[1].name, "model/blue");
+  EXPECT_EQ(scene.objects[1].material.diffuse, Color(0.1f, 0.1f, 0.9f, 1.0f));  // the file's
+}
+
+// ---------------------------------------------------------------------------------------------
 // Every truncation of every binary file is an error, never a crash; text prefixes may be valid
 // files, and must load or be refused, never crash.
 
