@@ -19,7 +19,8 @@ namespace lightcast::api {
 //   (413 too_large), as are the objects and lights made.
 // A file that cannot be loaded is 422 invalid_scene at /objects/<i>/file/data (or /part), the
 // message naming the part (or "inline data") and, where known, the line or byte offset.
-// Objects already loaded are left alone. Never throws for any input.
+// Objects already loaded are left alone. Never throws for any input. On an error the scene is
+// left half-expanded: answer the error, do not shade it.
 std::optional<ApiError> load_files(Scene& scene, const Limits& limits);
 
 }  // namespace lightcast::api

@@ -281,8 +281,10 @@ struct Loader {
     }
     const auto col = prim.attributes.find("COLOR_0");
     if (col != prim.attributes.end()) {
-      const View colours = view_of(m, col->second, what + " COLOR_0", {3, 4}, options);
+      View colours = view_of(m, col->second, what + " COLOR_0", {3, 4}, options);
       if (colours.count != n) throw FileError(what + " COLOR_0 and POSITION differ in count");
+      // glTF colours in integers are always normalized (0..255 is 0..1), flag or not.
+      colours.normalized = colours.component != TINYGLTF_COMPONENT_TYPE_FLOAT;
       lm.mesh.colors = read_floats(colours, 4, what + " COLOR_0");
     }
     std::vector<uint32_t> order;  // the vertex order the mode's triangles are made from

@@ -178,16 +178,18 @@ Material to_material(const tinyobj::material_t& m) {
   return out;
 }
 
-// Mesh vertices of one piece, keyed by (file vertex, second) where second is the normal index
-// or the smoothing group (0 when neither splits vertices).
+// The mesh vertices made so far, keyed by (file vertex, piece, second) where second is the
+// normal index or the smoothing group (0 when neither splits vertices). One table for all pieces
+// (memory ~ file vertices + mesh vertices, however many materials the file has): chains from
+// each file vertex, a handful long.
 class VertexKeys {
  public:
   explicit VertexKeys(size_t file_vertices) : first_(file_vertices, kNoSourceVertex) {}
-  uint32_t get(uint32_t v, uint32_t second, const float* positions, const float* normals,
-               LoadedFileMesh& out) {
-    for (uint32_t m = first_[v]; m != kNoSourceVertex; m = next_[m])
-      if (second_[m] == second) return m;
-    const uint32_t m = uint32_t(out.file_vertex.size());
+  uint32_t get(uint32_t v, uint32_t piece, uint32_t second, const float* positions,
+               const float* normals, LoadedFileMesh& out) {
+    for (uint32_t k = first_[v]; k != kNoSourceVertex; k = nodes_[k].next)
+      if (nodes_[k].piece == piece && nodes_[k].second == second) return nodes_[k].made;
+    const uint32_t made = uint32_t(out.file_vertex.size());
     out.file_vertex.push_back(v);
     out.mesh.positions.insert(out.mesh.positions.end(), positions + 3 * size_t(v),
                               positions + 3 * size_t(v) + 3);
@@ -195,14 +197,17 @@ class VertexKeys {
       out.mesh.normals.insert(out.mesh.normals.end(), normals + 3 * size_t(second),
                               normals + 3 * size_t(second) + 3);
     }
-    second_.push_back(second);
-    next_.push_back(first_[v]);
-    first_[v] = m;
-    return m;
+    nodes_.push_back({first_[v], piece, second, made});
+    first_[v] = uint32_t(nodes_.size() - 1);
+    return made;
   }
 
  private:
-  std::vector<uint32_t> first_, next_, second_;
+  struct Node {
+    uint32_t next, piece, second, made;
+  };
+  std::vector<uint32_t> first_;
+  std::vector<Node> nodes_;
 };
 
 }  // namespace
@@ -312,7 +317,7 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
   model.vertices = file_vertices;
   model.triangles = triangles;
   std::vector<int> piece_of_material(d.materials.size() + 1, -1);  // material id + 1 -> piece
-  std::vector<VertexKeys> keys;
+  VertexKeys keys(file_vertices);
   std::vector<uint32_t> local, made;
   const float* positions = d.positions.data();
   const float* normals = use_normals ? d.normals.data() : nullptr;
@@ -335,16 +340,15 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
         reserve_prefaulted(piece.mesh.file_vertex, file_vertices);
       }
       model.pieces.push_back(std::move(piece));
-      keys.emplace_back(file_vertices);
     }
     ModelPiece& piece = model.pieces[size_t(piece_of_material[slot])];
-    VertexKeys& key = keys[size_t(piece_of_material[slot])];
+    const uint32_t piece_index = uint32_t(piece_of_material[slot]);
     const uint32_t group = statements.face_group[f];
     made.resize(n);
     for (uint32_t k = 0; k < n; ++k) {
       const uint32_t c = first + k;
       const uint32_t second = use_normals ? d.corner_vn[c] : (use_groups ? group : 0);
-      made[k] = key.get(d.corner_v[c], second, positions, normals, piece.mesh);
+      made[k] = keys.get(d.corner_v[c], piece_index, second, positions, normals, piece.mesh);
     }
     if (n == 3) {
       piece.mesh.mesh.indices.insert(piece.mesh.mesh.indices.end(), made.begin(), made.end());
