@@ -15,4 +15,4 @@ add_custom_command(
   VERBATIM)
 
 add_library(lightcast_api STATIC ${LIGHTCAST_API_SOURCES} ${LIGHTCAST_OPENAPI_CPP})
-target_link_libraries(lightcast_api PUBLIC lightcast_core PRIVATE simdjson::simdjson nlohmann_json::nlohmann_json PkgConfig::OpenImageIO ZLIB::ZLIB PkgConfig::XXHASH)
+target_link_libraries(lightcast_api PUBLIC lightcast_core PRIVATE lightcast_io simdjson::simdjson nlohmann_json::nlohmann_json PkgConfig::OpenImageIO ZLIB::ZLIB PkgConfig::XXHASH)

@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "api/image_encoder.h"
+#include "api/load_files.h"
 #include "api/scene_dump.h"
 #include "api/scene_parser.h"
 #include "api/vertex_colors_answer.h"
@@ -49,8 +50,22 @@ Answer error_answer(ApiError error) {
   return a;
 }
 
+namespace {
+const FileParts kNoParts;
+}
+
 std::variant<Scene, ApiError> parse_request(RequestBody body, const Limits& limits) {
-  return parse_scene(body.bytes, limits, body.padded);
+  auto parsed = parse_scene(body.bytes, limits, body.padded);
+  if (auto* scene = std::get_if<Scene>(&parsed)) {
+    if (auto error = attach_parts(*scene, body.parts ? *body.parts : kNoParts)) return std::move(*error);
+    if (auto error = load_files(*scene, limits)) return std::move(*error);
+  }
+  return parsed;
+}
+
+std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FileParts& parts,
+                                            const Limits& limits) {
+  return parse_request(RequestBody{body, false, &parts}, limits);
 }
 
 Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, RenderStats* stats) {
@@ -115,9 +130,15 @@ Answer validate_scene(const Scene& scene) {
 
 Answer validate_request(RequestBody body, const Limits& limits) {
   return guarded([&] {
-    auto parsed = parse_request(body, limits);
+    // The scene document as the client wrote it, every default filled in. Model files are not
+    // loaded (their contents are checked by render and vertex-colors); with a multipart body,
+    // every part a file names must be there.
+    auto parsed = parse_scene(body.bytes, limits, body.padded);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
-    return validate_scene(std::get<Scene>(parsed));
+    Scene& scene = std::get<Scene>(parsed);
+    if (body.parts)
+      if (auto error = attach_parts(scene, *body.parts)) return error_answer(std::move(*error));
+    return validate_scene(scene);
   });
 }
 

@@ -8,6 +8,7 @@
 #include <variant>
 
 #include "api/api_error.h"
+#include "api/file_parts.h"
 #include "core/limits.h"
 #include "core/render.h"
 #include "core/scene.h"
@@ -22,6 +23,8 @@ struct RequestBody {
   // True when kBodyPadding readable bytes follow `bytes` (e.g. a std::string with that much spare
   // capacity): the parser then reads the body where it is instead of copying it.
   bool padded = false;
+  // The multipart body's parts, which `file` geometries name (attach_parts); null: none.
+  const FileParts* parts = nullptr;
 };
 
 struct Answer {
@@ -37,8 +40,13 @@ struct Answer {
 // The answer for an error.
 Answer error_answer(ApiError error);
 
-// Parses and validates a request body into a scene (every default filled in). Never throws.
+// Parses and validates a request body into a scene (every default filled in), attaches the
+// parts and loads the model files (load_files): the scene ready to shade. Never throws.
 std::variant<Scene, ApiError> parse_request(RequestBody body, const Limits& limits);
+
+// parse_request for a body and its parts (the CLI's --part, tests).
+std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FileParts& parts,
+                                            const Limits& limits);
 
 // Renders a parsed scene and encodes the image. `default_format` is used when the scene has no
 // output.format (the CLI passes the output file's extension). Never throws.
@@ -58,7 +66,8 @@ inline Answer vertex_colors_request(std::string_view body, const Limits& limits)
 // filled in>,"stats":{...}} (api/scene_dump.h). Never throws.
 Answer validate_scene(const Scene& scene);
 
-// POST /v1/validate: parse_request + validate_scene.
+// POST /v1/validate: the scene document as parsed, defaults filled in, with its stats. Model
+// files are not loaded; with parts (a multipart body), every part a file names must be there.
 Answer validate_request(RequestBody body, const Limits& limits);
 inline Answer validate_request(std::string_view body, const Limits& limits) {
   return validate_request(RequestBody{body}, limits);
@@ -72,6 +81,15 @@ inline Answer render_request(std::string_view body, const Limits& limits,
                              std::optional<ImageFormat> default_format = std::nullopt,
                              RenderStats* stats = nullptr) {
   return render_request(RequestBody{body}, limits, default_format, stats);
+}
+inline Answer render_request(std::string_view body, const FileParts& parts, const Limits& limits,
+                             std::optional<ImageFormat> default_format = std::nullopt,
+                             RenderStats* stats = nullptr) {
+  return render_request(RequestBody{body, false, &parts}, limits, default_format, stats);
+}
+inline Answer vertex_colors_request(std::string_view body, const FileParts& parts,
+                                    const Limits& limits) {
+  return vertex_colors_request(RequestBody{body, false, &parts}, limits);
 }
 
 }  // namespace lightcast::api

@@ -255,6 +255,11 @@ void write_file(Writer& w, const FileGeometry& f) {
   } else {
     w.key("data").string(f.data);
   }
+  if (!f.mtl_part.empty()) {
+    w.key("mtl_part").string(f.mtl_part);
+  } else if (f.mtl_given) {
+    w.key("mtl").string(f.mtl);
+  }
   w.close('}');
 }
 

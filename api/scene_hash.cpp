@@ -111,8 +111,15 @@ void hash(Hasher& h, const Geometry& g) {
   } else if (const auto* primitive = std::get_if<Primitive>(&g)) {
     hash(h, *primitive);
   } else {
+    // The content, not where it came from (the part's names).
     const auto& file = std::get<FileGeometry>(g);
-    h(file.format), h(file.data);  // the content, not where it came from (the part's name)
+    h(file.format), h(file.data), h(file.mtl), h(file.mtl_given);
+    h(file.loaded.has_value());
+    if (file.loaded) {
+      const auto& m = file.loaded->mesh;
+      h(m.positions), h(m.indices), h(m.normals), h(m.colors);
+      h(file.loaded->file_vertex), h(file.loaded->smoothing_groups), h(file.loaded->automatic);
+    }
   }
 }
 

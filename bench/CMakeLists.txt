@@ -5,7 +5,7 @@ list(FILTER LIGHTCAST_BENCH_SOURCES EXCLUDE REGEX "/(mesa_lighting|render|http)_
 foreach(src ${LIGHTCAST_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE lightcast_api lightcast_core benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE lightcast_api lightcast_io lightcast_core benchmark::benchmark)
 endforeach()
 # The HTTP layer's cost: in-process answers against the same over loopback HTTP.
 add_executable(http_bench http_bench.cpp)

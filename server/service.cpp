@@ -360,7 +360,7 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
   // The body, read once into a buffer with room for the parser's padding, so that it is parsed
   // where it lies. Counted here too, because chunked or compressed bodies have no usable length.
   std::string body;
-  std::map<std::string, std::string, std::less<>> parts;
+  api::FileParts parts;
   bool over_limit = false;
   bool duplicate_part = false;
   const size_t limit = config_.max_body_bytes;
@@ -426,7 +426,12 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
   std::string etag;
   const std::string if_none_match = req.get_header_value("If-None-Match");
   const bool finished = arena_->run(*deadlines_, deadline, [&] {
-    auto parsed = api::parse_request({body, true}, config_.limits);
+    const api::RequestBody request{body, true, &parts};
+    if (kind == Kind::validate) {
+      answer = api::validate_request(request, config_.limits);
+      return;
+    }
+    auto parsed = api::parse_request(request, config_.limits);
     if (auto* error = std::get_if<api::ApiError>(&parsed)) {
       answer = api::error_answer(std::move(*error));
       return;
@@ -445,8 +450,7 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
         answer = api::vertex_colors_scene(scene);
         break;
       case Kind::validate:
-        answer = api::validate_scene(scene);
-        break;
+        break;  // answered above
     }
   });
   ticket.release();

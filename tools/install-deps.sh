@@ -11,6 +11,7 @@ packages=(
   libosmesa6-dev
   prometheus-cpp-dev libxxhash-dev curl wrk
   python3-jsonschema
+  libtinyobjloader-dev libtinygltf-dev glmark2-data
 )
 
 missing=()
