@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-namespace lightcast {
+namespace lightcast::server {
 namespace {
 
 namespace fs = std::filesystem;
@@ -232,4 +232,4 @@ unsigned default_thread_count() {
   return thread_count_for(cgroup_cpu_limit(), available_cpus());
 }
 
-}  // namespace lightcast
+}  // namespace lightcast::server

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <optional>
 
-namespace lightcast {
+namespace lightcast::server {
 
 // The CPU bandwidth limit of this process's cgroup in CPUs (quota / period, e.g. 1.5), or nullopt
 // when there is none or it cannot be read. Reads cgroup v2 `cpu.max` and cgroup v1
@@ -25,4 +25,4 @@ unsigned thread_count_for(std::optional<double> limit, unsigned available);
 // std::thread::hardware_concurrency())).
 unsigned default_thread_count();
 
-}  // namespace lightcast
+}  // namespace lightcast::server

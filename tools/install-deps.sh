@@ -1,15 +1,29 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages lightcast needs to build, test and benchmark.
 # Idempotent: packages already present are left alone; apt is only run when something is missing.
+#   bash tools/install-deps.sh               everything: build, tests, benchmarks, Mesa conformance
+#   bash tools/install-deps.sh --build-only  only what the build needs with
+#     -DLIGHTCAST_BUILD_TESTS=OFF -DLIGHTCAST_BUILD_BENCH=OFF -DLIGHTCAST_MESA_TESTS=OFF
+#     (the container image's build stage, docker/Dockerfile)
 set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config ninja-build
   libembree-dev libtbb-dev libopenimageio-dev libglm-dev
   nlohmann-json3-dev libsimdjson-dev libcpp-httplib-dev libmuparser-dev libhwy-dev
-  zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev pngcheck
-  libosmesa6-dev
+  zlib1g-dev
 )
+test_packages=(
+  libgtest-dev libgmock-dev libbenchmark-dev pngcheck
+  libosmesa6-dev
+  python3-yaml python3-kubernetes
+)
+
+case "${1:-}" in
+  "") packages+=("${test_packages[@]}") ;;
+  --build-only) ;;
+  *) echo "usage: $0 [--build-only]" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do

@@ -11,7 +11,7 @@
 #include <string>
 #include <thread>
 
-namespace lightcast {
+namespace lightcast::server {
 namespace {
 
 namespace fs = std::filesystem;
@@ -206,4 +206,4 @@ TEST(DefaultThreadCount, WithinOneAndTheCpusOfThisMachine) {
 }
 
 }  // namespace
-}  // namespace lightcast
+}  // namespace lightcast::server

@@ -1,0 +1,266 @@
+#!/usr/bin/env bash
+# The container image and the load-balancing config, proven on this machine (issue 5):
+#   1. installs podman, runc, debootstrap, nginx (apt-get, only what is missing);
+#   2. makes the debian:bookworm-slim base with debootstrap from the machine's own Debian mirror
+#      (no registry is reachable), cached as a tarball under /var/cache/lightcast;
+#   3. builds docker/Dockerfile as it is (podman build --pull=never) and reports the image size;
+#   4. runs the image on 127.0.0.1, waits for its HEALTHCHECK command, renders an example scene
+#      with curl, checks the PNG with pngcheck, SIGTERMs it and checks it exited 0;
+#   5. bad configuration: LIGHTCAST_PORT=70000 and an unknown LIGHTCAST_* variable must make the
+#      container exit non-zero with a log line naming the variable;
+#   6. load balancing: Debian's nginx on 127.0.0.1 with docker/nginx.conf (the compose stack's
+#      file, only the upstream addresses and listen port rewritten) in front of three replicas of
+#      the image: requests spread across them, and a replica killed mid-request is retried on
+#      another.
+# Each step prints its time. Needs root (podman rootful, apt-get). Leaves nothing running.
+#   bash tools/container-smoke.sh
+# Environment: LIGHTCAST_CACHE (default /var/cache/lightcast), LIGHTCAST_SMOKE_KEEP=1 keeps the
+# podman storage's built image between runs (the default: kept too, so a second run reuses the
+# layer of installed packages; LIGHTCAST_SMOKE_COLD=1 removes it first and builds from nothing).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+repo=$PWD
+
+cache=${LIGHTCAST_CACHE:-/var/cache/lightcast}
+mkdir -p "$cache" 2>/dev/null || cache=$(mktemp -d)
+work=$(mktemp -d /tmp/lightcast-smoke.XXXXXX)
+image=localhost/lightcast:smoke
+
+# Podman on these machines: runc (crun fails on the hybrid cgroup hierarchy), cgroupfs, file
+# events, absolute storage paths; `run` needs the ulimits spelled out.
+podman_cmd=(podman --root "$cache/podman/root" --runroot /run/lightcast-podman
+  --runtime runc --cgroup-manager cgroupfs --events-backend file)
+run_limits=(--ulimit "nofile=$(ulimit -Hn):$(ulimit -Hn)" --ulimit nproc=32768:32768)
+pm() { "${podman_cmd[@]}" "$@"; }
+
+containers=()
+pids=()
+cleanup() {
+  set +e
+  for c in "${containers[@]}"; do pm rm -f -t 0 "$c" >/dev/null 2>&1; done
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+step_start=0
+step() {
+  step_start=$(date +%s.%N)
+  echo "== container-smoke: $*"
+}
+step_done() {
+  printf '   %.1f s\n' "$(echo "$(date +%s.%N) - $step_start" | bc)"
+}
+fail() {
+  echo "container-smoke: FAILED: $*" >&2
+  exit 1
+}
+
+# A free TCP port on 127.0.0.1 (the kernel's choice; nothing else binds it in between here).
+free_port() {
+  /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'
+}
+
+# Waits until `podman healthcheck run` passes (the image's HEALTHCHECK command), at most 30 s.
+wait_healthy() {
+  local name=$1
+  for _ in $(seq 1 150); do
+    if pm healthcheck run "$name" >/dev/null 2>&1; then return 0; fi
+    [ "$(pm inspect -f '{{.State.Running}}' "$name" 2>/dev/null)" = true ] || {
+      pm logs "$name" >&2 || true
+      fail "$name stopped before it was healthy"
+    }
+    sleep 0.2
+  done
+  pm logs "$name" >&2 || true
+  fail "$name not healthy after 30 s"
+}
+
+step "install podman runc debootstrap nginx bc"
+need=()
+for p in podman runc debootstrap nginx-light bc curl pngcheck; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || need+=("$p")
+done
+if [ ${#need[@]} -gt 0 ]; then
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}"
+fi
+# Installing nginx starts its default site where an init system runs; this test runs its own.
+step_done
+
+step "base image debian:bookworm-slim from debootstrap"
+rootfs_tar=$cache/debian-bookworm-minbase.tar
+if [ ! -s "$rootfs_tar" ]; then
+  # The mirror this machine's apt uses (the first URIs of its sources), never a hard-coded host.
+  sources=/etc/apt/sources.list.d/debian.sources
+  mirror=$(awk '/^URIs:/ {print $2; exit}' "$sources" 2>/dev/null || true)
+  [ -n "$mirror" ] || mirror=$(awk '$1 == "deb" {print $2; exit}' /etc/apt/sources.list)
+  [ -n "$mirror" ] || fail "no Debian mirror found in $sources or /etc/apt/sources.list"
+  rootfs=$work/rootfs
+  debootstrap --variant=minbase bookworm "$rootfs" "$mirror" > "$work/debootstrap.log" 2>&1 ||
+    { tail -20 "$work/debootstrap.log" >&2; fail "debootstrap"; }
+  # The same sources as this machine (bookworm, -updates, -security), in deb822 like the
+  # official image; then what makes the official image "slim": no docs, man pages or locales.
+  if [ -f "$sources" ]; then
+    cp "$sources" "$rootfs/etc/apt/sources.list.d/debian.sources"
+    rm -f "$rootfs/etc/apt/sources.list"
+  fi
+  cat > "$rootfs/etc/dpkg/dpkg.cfg.d/slim" <<'EOF'
+path-exclude /usr/share/doc/*
+path-include /usr/share/doc/*/copyright
+path-exclude /usr/share/man/*
+path-exclude /usr/share/info/*
+path-exclude /usr/share/locale/*
+path-include /usr/share/locale/locale.alias
+EOF
+  cat > "$rootfs/etc/apt/apt.conf.d/docker-clean" <<'EOF'
+DPkg::Post-Invoke { "rm -f /var/cache/apt/archives/*.deb /var/cache/apt/archives/partial/*.deb /var/cache/apt/*.bin || true"; };
+APT::Update::Post-Invoke { "rm -f /var/cache/apt/archives/*.deb /var/cache/apt/archives/partial/*.deb /var/cache/apt/*.bin || true"; };
+Dir::Cache::pkgcache ""; Dir::Cache::srcpkgcache "";
+EOF
+  find "$rootfs/usr/share/doc" -mindepth 2 ! -name copyright -delete 2>/dev/null || true
+  find "$rootfs/usr/share/locale" -mindepth 1 -maxdepth 1 ! -name locale.alias -exec rm -rf {} +
+  rm -rf "$rootfs"/usr/share/man/* "$rootfs"/usr/share/info/* "$rootfs"/var/cache/apt/archives/*.deb \
+    "$rootfs"/var/lib/apt/lists/* "$rootfs"/var/cache/debconf/*-old "$rootfs"/var/log/*.log
+  tar -C "$rootfs" --numeric-owner -cf "$rootfs_tar.tmp" . && mv "$rootfs_tar.tmp" "$rootfs_tar"
+  rm -rf "$rootfs"
+fi
+if [ "${LIGHTCAST_SMOKE_COLD:-0}" = 1 ]; then
+  pm rmi -a -f >/dev/null 2>&1 || true
+fi
+# Imported once: a new import would be a new image and throw away the build's layer cache.
+if ! pm image exists docker.io/library/debian:bookworm-slim; then
+  pm import "$rootfs_tar" docker.io/library/debian:bookworm-slim >/dev/null
+fi
+step_done
+
+step "podman build docker/Dockerfile"
+build_start=$(date +%s)
+pm build --pull=never --format docker --network host -f docker/Dockerfile -t "$image" . \
+  > "$work/build.log" 2>&1 || { tail -40 "$work/build.log" >&2; fail "podman build"; }
+grep 'runtime packages:' "$work/build.log" | tail -1 || true
+echo "   image build: $(($(date +%s) - build_start)) s"
+size=$(pm image inspect -f '{{.Size}}' "$image")
+echo "   runtime image size: $((size / 1000000)) MB ($size bytes)"
+pm image inspect -f 'user={{.Config.User}} entrypoint={{.Config.Entrypoint}} healthcheck={{.Config.Healthcheck.Test}}' "$image"
+# The runtime stage must carry no compiler and no -dev package.
+if pm run --rm "${run_limits[@]}" --entrypoint /usr/bin/dpkg-query "$image" -W -f '${Package}\n' |
+  grep -E -e '-dev$' -e '^(gcc|g\+\+|cpp|clang)(-[0-9]+)?$' -e '^build-essential$'; then
+  fail "the runtime image contains build packages (above)"
+fi
+step_done
+
+step "run the image, render examples/lit-sphere.json with curl, SIGTERM"
+port=$(free_port)
+pm run -d --name lightcast-smoke "${run_limits[@]}" -p "127.0.0.1:$port:8080" "$image" >/dev/null
+containers+=(lightcast-smoke)
+wait_healthy lightcast-smoke
+[ "$(pm exec lightcast-smoke id -u)" != 0 ] || fail "the server runs as root"
+curl -sS --fail-with-body -o "$work/sphere.png" -H 'Content-Type: application/json' \
+  --data-binary @examples/lit-sphere.json "http://127.0.0.1:$port/v1/render" ||
+  fail "render through the container"
+pngcheck "$work/sphere.png"
+curl -sS --fail "http://127.0.0.1:$port/v1/ready" >/dev/null || fail "/v1/ready"
+pm kill --signal TERM lightcast-smoke >/dev/null
+code=$(timeout 40 "${podman_cmd[@]}" wait lightcast-smoke) || fail "no exit 40 s after SIGTERM"
+[ "$code" = 0 ] || { pm logs lightcast-smoke >&2; fail "exit code $code after SIGTERM"; }
+echo "   exit code after SIGTERM: $code"
+step_done
+
+step "bad configuration is refused with a clear log line"
+bad_config() {  # name, env assignment, text the log must contain
+  local name=$1 env=$2 want=$3
+  pm run --name "$name" "${run_limits[@]}" -e "$env" "$image" > "$work/$name.log" 2>&1 &&
+    fail "$env: the container started and exited 0"
+  containers+=("$name")
+  local code
+  code=$(pm inspect -f '{{.State.ExitCode}}' "$name")
+  [ "$code" != 0 ] || fail "$env: exit code 0"
+  grep -q -- "$want" "$work/$name.log" || { cat "$work/$name.log" >&2; fail "$env: no log line naming $want"; }
+  echo "   $env -> exit $code: $(grep -m1 -- "$want" "$work/$name.log")"
+}
+bad_config lightcast-bad-port LIGHTCAST_PORT=70000 LIGHTCAST_PORT
+bad_config lightcast-bad-name LIGHTCAST_WROKERS=2 LIGHTCAST_WROKERS
+step_done
+
+step "nginx (docker/nginx.conf) in front of 3 replicas: spread, and a replica killed mid-request"
+# The replicas: the image, on the host's network (the rewritten upstream names 127.0.0.1).
+replica_ports=()
+for i in 1 2 3; do
+  p=$(free_port)
+  replica_ports+=("$p")
+  pm run -d --name "lightcast-replica-$i" "${run_limits[@]}" --network host \
+    -e LIGHTCAST_HOST=127.0.0.1 -e LIGHTCAST_PORT="$p" "$image" >/dev/null
+  containers+=("lightcast-replica-$i")
+done
+for i in 1 2 3; do wait_healthy "lightcast-replica-$i"; done
+lb_port=$(free_port)
+mkdir -p "$work/nginx"
+# docker/nginx.conf as it is, except: the one `server lightcast:8080 ...;` line becomes one line
+# per replica with the same parameters, and nginx listens on a free port of 127.0.0.1.
+upstream_line=$(grep -E '^\s*server lightcast:8080' docker/nginx.conf) || fail "no upstream line in docker/nginx.conf"
+replica_lines=""
+for p in "${replica_ports[@]}"; do replica_lines+="${upstream_line/lightcast:8080/127.0.0.1:$p}"$'\n'; done
+awk -v lines="$replica_lines" -v port="$lb_port" '
+  /^\s*server lightcast:8080/ { printf "%s", lines; next }
+  /^\s*listen 8080;/ { sub(/listen 8080;/, "listen 127.0.0.1:" port ";") }
+  { print }' docker/nginx.conf > "$work/nginx/nginx.conf"
+nginx -t -p "$work/nginx" -c "$work/nginx/nginx.conf" \
+  -g "pid $work/nginx/nginx.pid; error_log $work/nginx/error.log;" 2>&1 | tail -1
+nginx -p "$work/nginx" -c "$work/nginx/nginx.conf" \
+  -g "pid $work/nginx/nginx.pid; error_log $work/nginx/error.log; daemon off;" \
+  > "$work/nginx/access.log" 2>&1 &
+pids+=($!)
+for _ in $(seq 1 50); do curl -s -o /dev/null "http://127.0.0.1:$lb_port/v1/health" && break; sleep 0.1; done
+
+# 12 renders, 3 at a time: least_conn gives each replica its share.
+: > "$work/codes"
+for round in 1 2 3 4; do
+  curls=()
+  for j in 1 2 3; do
+    curl -s -o /dev/null -w '%{http_code}\n' -H 'Content-Type: application/json' \
+      --data-binary @examples/lit-sphere.json "http://127.0.0.1:$lb_port/v1/render" >> "$work/codes" &
+    curls+=($!)
+  done
+  wait "${curls[@]}" || true
+done
+[ "$(grep -c '^200$' "$work/codes")" = 12 ] || { cat "$work/codes"; fail "not every render through nginx was 200"; }
+# nginx's access log (JSON, docker/nginx.conf's format) names the upstream of each request.
+served=$(grep '"uri":"/v1/render"' "$work/nginx/access.log" | sed -n 's/.*"upstream":"\([^"]*\)".*/\1/p' | sort | uniq -c)
+echo "$served" | sed 's/^/   requests per replica: /'
+[ "$(echo "$served" | wc -l)" = 3 ] || fail "renders did not reach all 3 replicas"
+
+# A render slow enough to be killed in the middle: the sphere at 2048x2048, 4 samples.
+/usr/bin/python3 - examples/lit-sphere.json "$work/slow.json" <<'EOF'
+import json, sys
+scene = json.load(open(sys.argv[1]))
+scene.setdefault("image", {}).update({"width": 2048, "height": 2048, "samples": 4})
+json.dump(scene, open(sys.argv[2], "w"))
+EOF
+: > "$work/slow-codes"
+curls=()
+for j in 1 2 3; do
+  curl -s -o "$work/slow-$j.png" -w '%{http_code}\n' -H 'Content-Type: application/json' \
+    --data-binary @"$work/slow.json" "http://127.0.0.1:$lb_port/v1/render" >> "$work/slow-codes" &
+  curls+=($!)
+done
+sleep 0.5  # least_conn has given each replica one of the three by now
+pm kill --signal KILL lightcast-replica-2 >/dev/null
+wait "${curls[@]}" || true
+cat "$work/slow-codes" | tr '\n' ' ' | sed 's/^/   slow renders with replica 2 killed: /'; echo
+[ "$(grep -c '^200$' "$work/slow-codes")" = 3 ] || fail "a render was lost when a replica was killed"
+for j in 1 2 3; do pngcheck -q "$work/slow-$j.png" || fail "slow render $j is not a PNG"; done
+cmp -s "$work/slow-1.png" "$work/slow-2.png" && cmp -s "$work/slow-1.png" "$work/slow-3.png" ||
+  fail "the retried render differs from the others"
+retried=$(grep '"uri":"/v1/render"' "$work/nginx/access.log" | grep -c '"upstream":"[^"]*, ' || true)
+echo "   requests nginx retried on another replica: $retried"
+[ "$retried" -ge 1 ] || fail "no request was retried (was replica 2 idle?)"
+# And after the kill: everything still answers.
+for j in 1 2 3 4 5 6; do
+  code=$(curl -s -o /dev/null -w '%{http_code}' -H 'Content-Type: application/json' \
+    --data-binary @examples/lit-sphere.json "http://127.0.0.1:$lb_port/v1/render")
+  [ "$code" = 200 ] || fail "render after the kill: $code"
+done
+echo "   6 renders after the kill: all 200"
+step_done
+echo "container-smoke: all passed"
