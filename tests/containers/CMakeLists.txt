@@ -16,3 +16,19 @@ find_program(LIGHTCAST_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQU
 add_test(NAME k8s_manifests
          COMMAND ${LIGHTCAST_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/docker/k8s/check-manifests.py)
 set_tests_properties(k8s_manifests PROPERTIES LABELS container)
+
+# tools/render-tiles.py against lightcast-server: stitched tiles == one full render, pixel for
+# pixel. Registered at the end of the top level, when the server's target exists wherever
+# server/CMakeLists.txt defines it.
+function(lightcast_add_render_tiles_test)
+  if(NOT TARGET lightcast-server)
+    # Only until issue 4's server is merged: then this test is always there.
+    message(WARNING "render_tiles test not added: no lightcast-server target yet")
+    return()
+  endif()
+  add_test(NAME render_tiles
+           COMMAND ${LIGHTCAST_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/containers/render_tiles_test.py
+                   $<TARGET_FILE:lightcast-server> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(render_tiles PROPERTIES LABELS container TIMEOUT 300)
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL lightcast_add_render_tiles_test)
