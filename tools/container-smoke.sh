@@ -202,8 +202,8 @@ upstream_line=$(grep -E '^\s*server lightcast:8080' docker/nginx.conf) || fail "
 replica_lines=""
 for p in "${replica_ports[@]}"; do replica_lines+="${upstream_line/lightcast:8080/127.0.0.1:$p}"$'\n'; done
 awk -v lines="$replica_lines" -v port="$lb_port" '
-  /^\s*server lightcast:8080/ { printf "%s", lines; next }
-  /^\s*listen 8080;/ { sub(/listen 8080;/, "listen 127.0.0.1:" port ";") }
+  /^[ \t]*server lightcast:8080/ { printf "%s", lines; next }
+  /^[ \t]*listen 8080;/ { sub(/listen 8080;/, "listen 127.0.0.1:" port ";") }
   { print }' docker/nginx.conf > "$work/nginx/nginx.conf"
 nginx -t -p "$work/nginx" -c "$work/nginx/nginx.conf" \
   -g "pid $work/nginx/nginx.pid; error_log $work/nginx/error.log;" 2>&1 | tail -1
