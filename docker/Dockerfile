@@ -22,7 +22,7 @@ RUN cmake --preset release -DLIGHTCAST_BUILD_TESTS=OFF -DLIGHTCAST_BUILD_BENCH=O
 # /out/bin: the programs, stripped; /out/runtime-packages: the Debian packages owning every
 # shared library they load (dpkg knows some files by their /lib path, some by /usr/lib).
 RUN mkdir -p /out/bin \
- && install -s build/release/cli/lightcast /out/bin/ \
+ && install -s build/release/server/lightcast-server build/release/cli/lightcast /out/bin/ \
  && for lib in $(ldd /out/bin/* | awk '$2 == "=>" && $3 ~ /^\// {print $3}' | sort -u); do \
       dpkg -S "$lib" 2>/dev/null || dpkg -S "$(readlink -f "$lib")" 2>/dev/null \
         || dpkg -S "/usr$lib" 2>/dev/null || dpkg -S "${lib#/usr}" 2>/dev/null \
@@ -42,5 +42,16 @@ COPY --from=build /out/bin/ /usr/local/bin/
 COPY examples/ /usr/share/lightcast/examples/
 USER 10001:10001
 WORKDIR /tmp
-ENTRYPOINT ["/usr/bin/tini", "--", "/usr/local/bin/lightcast"]
-CMD ["--help"]
+# Configuration: LIGHTCAST_* variables (lightcast-server --help lists them all), e.g.
+#   docker run -e LIGHTCAST_MAX_PIXELS=16777216 -e LIGHTCAST_LOG_LEVEL=debug ...
+# A bad or unknown value: one JSON log line naming it, exit 2, before listening. Threads follow
+# the container's CPU limit (cgroup quota) unless LIGHTCAST_WORKERS/LIGHTCAST_RENDER_THREADS say.
+ENV LIGHTCAST_HOST=0.0.0.0 \
+    LIGHTCAST_PORT=8080
+EXPOSE 8080
+# GET /v1/health on LIGHTCAST_PORT by the server binary itself: no curl in the image.
+HEALTHCHECK --interval=10s --timeout=3s --start-period=10s --retries=3 \
+  CMD ["/usr/local/bin/lightcast-server", "--health-check"]
+# tini as PID 1 forwards SIGTERM (docker stop, Kubernetes) to the server, which stops accepting,
+# turns /v1/ready to 503, finishes what is in flight (LIGHTCAST_DRAIN_TIMEOUT_MS) and exits 0.
+ENTRYPOINT ["/usr/bin/tini", "--", "/usr/local/bin/lightcast-server"]

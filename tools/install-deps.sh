@@ -12,10 +12,12 @@ packages=(
   libembree-dev libtbb-dev libopenimageio-dev libglm-dev
   nlohmann-json3-dev libsimdjson-dev libcpp-httplib-dev libmuparser-dev libhwy-dev
   zlib1g-dev
+  prometheus-cpp-dev libxxhash-dev
 )
 test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev pngcheck
   libosmesa6-dev
+  curl wrk
   python3-yaml python3-kubernetes
 )
 

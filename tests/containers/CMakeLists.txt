@@ -22,9 +22,7 @@ set_tests_properties(k8s_manifests PROPERTIES LABELS container)
 # server/CMakeLists.txt defines it.
 function(lightcast_add_render_tiles_test)
   if(NOT TARGET lightcast-server)
-    # Only until issue 4's server is merged: then this test is always there.
-    message(WARNING "render_tiles test not added: no lightcast-server target yet")
-    return()
+    message(FATAL_ERROR "render_tiles test: no lightcast-server target")
   endif()
   add_test(NAME render_tiles
            COMMAND ${LIGHTCAST_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/containers/render_tiles_test.py
