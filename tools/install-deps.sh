@@ -17,8 +17,8 @@ packages=(
 test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev pngcheck
   libosmesa6-dev
-  curl wrk
   python3-yaml python3-kubernetes
+  curl wrk
 )
 
 case "${1:-}" in
