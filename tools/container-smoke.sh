@@ -32,6 +32,9 @@ podman_cmd=(podman --root "$cache/podman/root" --runroot /run/lightcast-podman
   --runtime runc --cgroup-manager cgroupfs --events-backend file)
 run_limits=(--ulimit "nofile=$(ulimit -Hn):$(ulimit -Hn)" --ulimit nproc=32768:32768)
 pm() { "${podman_cmd[@]}" "$@"; }
+# `podman run` with a HEALTHCHECK wants systemd for the check's timer and logs an error without
+# it; the checks here are run with `podman healthcheck run`, so those two lines are dropped.
+pm_run() { "${podman_cmd[@]}" run "$@" 2> >(grep -v 'unable to get systemd connection' >&2); }
 
 containers=()
 pids=()
@@ -144,7 +147,7 @@ size=$(pm image inspect -f '{{.Size}}' "$image")
 echo "   runtime image size: $((size / 1000000)) MB ($size bytes)"
 pm image inspect -f 'user={{.Config.User}} entrypoint={{.Config.Entrypoint}} healthcheck={{.Config.Healthcheck.Test}}' "$image"
 # The runtime stage must carry no compiler and no -dev package.
-if pm run --rm "${run_limits[@]}" --entrypoint /usr/bin/dpkg-query "$image" -W -f '${Package}\n' |
+if pm_run --rm "${run_limits[@]}" --entrypoint /usr/bin/dpkg-query "$image" -W -f '${Package}\n' |
   grep -E -e '-dev$' -e '^(gcc|g\+\+|cpp|clang)(-[0-9]+)?$' -e '^build-essential$'; then
   fail "the runtime image contains build packages (above)"
 fi
@@ -152,7 +155,7 @@ step_done
 
 step "run the image, render examples/lit-sphere.json with curl, SIGTERM"
 port=$(free_port)
-pm run -d --name lightcast-smoke "${run_limits[@]}" -p "127.0.0.1:$port:8080" "$image" >/dev/null
+pm_run -d --name lightcast-smoke "${run_limits[@]}" -p "127.0.0.1:$port:8080" "$image" >/dev/null
 containers+=(lightcast-smoke)
 wait_healthy lightcast-smoke
 [ "$(pm exec lightcast-smoke id -u)" != 0 ] || fail "the server runs as root"
@@ -189,7 +192,7 @@ replica_ports=()
 for i in 1 2 3; do
   p=$(free_port)
   replica_ports+=("$p")
-  pm run -d --name "lightcast-replica-$i" "${run_limits[@]}" --network host \
+  pm_run -d --name "lightcast-replica-$i" "${run_limits[@]}" --network host \
     -e LIGHTCAST_HOST=127.0.0.1 -e LIGHTCAST_PORT="$p" "$image" >/dev/null
   containers+=("lightcast-replica-$i")
 done
