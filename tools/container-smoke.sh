@@ -143,6 +143,9 @@ pm build --pull=never --format docker --network host -f docker/Dockerfile -t "$i
   > "$work/build.log" 2>&1 || { tail -40 "$work/build.log" >&2; fail "podman build"; }
 grep 'runtime packages:' "$work/build.log" | tail -1 || true
 echo "   image build: $(($(date +%s) - build_start)) s"
+# Each build leaves its previous stage images untagged; those a day old go (the layer cache of
+# an unchanged package list goes with them once a day, which costs one package install).
+pm image prune -f --filter until=24h >/dev/null 2>&1 || true
 size=$(pm image inspect -f '{{.Size}}' "$image")
 echo "   runtime image size: $((size / 1000000)) MB ($size bytes)"
 pm image inspect -f 'user={{.Config.User}} entrypoint={{.Config.Entrypoint}} healthcheck={{.Config.Healthcheck.Test}}' "$image"
