@@ -5,8 +5,10 @@
 #include <variant>
 
 #include "api/image_encoder.h"
+#include "api/scene_dump.h"
 #include "api/scene_parser.h"
 #include "api/vertex_colors_answer.h"
+#include "core/cancellation.h"
 #include "core/error.h"
 #include "core/render.h"
 #include "core/vertex_colors.h"
@@ -19,6 +21,8 @@ template <class F>
 Answer guarded(F&& f) {
   try {
     return f();
+  } catch (const Cancelled& e) {
+    return error_answer({504, "deadline_exceeded", e.what(), ""});
   } catch (const SceneError& e) {
     return error_answer({422, "invalid_scene", e.what(), e.field()});
   } catch (const std::bad_alloc&) {
@@ -98,6 +102,22 @@ Answer vertex_colors_request(RequestBody body, const Limits& limits) {
     auto parsed = parse_request(body, limits);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
     return vertex_colors_scene(std::get<Scene>(parsed));
+  });
+}
+
+Answer validate_scene(const Scene& scene) {
+  return guarded([&] {
+    Answer a;
+    a.body = validate_answer_json(scene);
+    return a;
+  });
+}
+
+Answer validate_request(RequestBody body, const Limits& limits) {
+  return guarded([&] {
+    auto parsed = parse_request(body, limits);
+    if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
+    return validate_scene(std::get<Scene>(parsed));
   });
 }
 

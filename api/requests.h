@@ -54,6 +54,16 @@ inline Answer vertex_colors_request(std::string_view body, const Limits& limits)
   return vertex_colors_request(RequestBody{body}, limits);
 }
 
+// The /v1/validate answer of a parsed scene: {"valid":true,"scene":<the scene, every default
+// filled in>,"stats":{...}} (api/scene_dump.h). Never throws.
+Answer validate_scene(const Scene& scene);
+
+// POST /v1/validate: parse_request + validate_scene.
+Answer validate_request(RequestBody body, const Limits& limits);
+inline Answer validate_request(std::string_view body, const Limits& limits) {
+  return validate_request(RequestBody{body}, limits);
+}
+
 // POST /v1/render: parse_request + render_scene.
 Answer render_request(RequestBody body, const Limits& limits,
                       std::optional<ImageFormat> default_format = std::nullopt,

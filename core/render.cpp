@@ -17,6 +17,7 @@
 #include "core/lighting_batch.h"
 #include "core/prefault.h"
 #include "core/render_objects.h"
+#include "core/render_phong.h"
 #include "core/sample_pattern.h"
 
 namespace lightcast {
@@ -30,34 +31,48 @@ double ms_since(Clock::time_point t0) {
 
 constexpr int kTile = 16;
 
-// One camera sample's hit: object, triangle of its shaded mesh, Embree barycentrics.
+// One camera sample's hit: object, triangle of its shaded mesh, barycentric weights.
 struct Hit {
   uint32_t object;  // RTC_INVALID_GEOMETRY_ID: background
   uint32_t triangle;
-  float u, v;  // hit point = (1-u-v) v0 + u v1 + v v2
-};
-
-// A Phong sample waiting for the batched lighting of its (object, side) group.
-struct PhongSample {
-  uint32_t key;   // object * 2 + back
-  uint32_t slot;  // index into the tile's sample colours
-  glm::vec3 p, n;
-  Color vertex_color;  // interpolated mesh colour, for color_material
+  glm::vec3 weights;  // hit point = weights.x v0 + weights.y v1 + weights.z v2
 };
 
 // The camera: a window position (GL window coordinates of the full frame, y up) to an eye-space
 // ray from the near plane to the far plane, which is how GL's near/far clipping sees it.
 struct RayMaker {
-  glm::mat4 inverse_projection;
-  float width, height;
-
-  void make(float wx, float wy, glm::vec3& org, glm::vec3& dir) const {
-    const float x = 2.0f * wx / width - 1.0f, y = 2.0f * wy / height - 1.0f;
-    const glm::vec4 a = inverse_projection * glm::vec4(x, y, -1.0f, 1.0f);
-    const glm::vec4 b = inverse_projection * glm::vec4(x, y, 1.0f, 1.0f);
-    org = glm::vec3(a) / a.w;
-    dir = glm::vec3(b) / b.w - org;
+  RayMaker(const glm::mat4& inverse, float w, float h) : inv(inverse), width(w), height(h) {
+    // glm's mat4 * vec4 is (m0 x + m1 y) + (m2 z + m3 w): the second half is constant on the
+    // near (z = -1) and far (z = 1) planes.
+    for (int k = 0; k < 4; ++k) {
+      near_zw[k] = inv[2][k] * -1.0f + inv[3][k] * 1.0f;
+      far_zw[k] = inv[2][k] * 1.0f + inv[3][k] * 1.0f;
+    }
   }
+
+  // The rays of N samples at window positions (wx, wy) into the packet. The same operations in
+  // the same order as org = unproject(x, y, -1), dir = unproject(x, y, 1) - org with glm, lane by
+  // lane in plain arrays so that the compiler vectorises it: the same rays, several at a time.
+  template <int N, class Ray>
+  void make(const float* wx, const float* wy, Ray& ray) const {
+    for (int l = 0; l < N; ++l) {
+      const float x = 2.0f * wx[l] / width - 1.0f, y = 2.0f * wy[l] / height - 1.0f;
+      float a[4], b[4];
+      for (int k = 0; k < 4; ++k) {
+        const float xy = inv[0][k] * x + inv[1][k] * y;
+        a[k] = xy + near_zw[k];
+        b[k] = xy + far_zw[k];
+      }
+      const float ox = a[0] / a[3], oy = a[1] / a[3], oz = a[2] / a[3];
+      ray.org_x[l] = ox, ray.org_y[l] = oy, ray.org_z[l] = oz;
+      ray.dir_x[l] = b[0] / b[3] - ox, ray.dir_y[l] = b[1] / b[3] - oy,
+      ray.dir_z[l] = b[2] / b[3] - oz;
+    }
+  }
+
+  glm::mat4 inv;
+  float width, height;
+  float near_zw[4], far_zw[4];
 };
 
 // Barycentrics of the window position q (NDC) in the triangle's window-space projection: the
@@ -121,12 +136,13 @@ class Renderer {
  public:
   Renderer(const Scene& scene, const std::vector<RenderObject>& objects, RTCScene bvh,
            const LightingContext& ctx)
-      : scene_(scene), objects_(objects), bvh_(bvh), ctx_(ctx) {
-    const glm::mat4 projection =
-        projection_matrix(scene.camera, static_cast<float>(scene.image.width) / scene.image.height);
-    rays_.inverse_projection = glm::inverse(projection);
-    rays_.width = static_cast<float>(scene.image.width);
-    rays_.height = static_cast<float>(scene.image.height);
+      : scene_(scene),
+        objects_(objects),
+        bvh_(bvh),
+        ctx_(ctx),
+        rays_(glm::inverse(projection_matrix(
+                  scene.camera, static_cast<float>(scene.image.width) / scene.image.height)),
+              static_cast<float>(scene.image.width), static_cast<float>(scene.image.height)) {
     offsets_ = sample_offsets(scene.image.samples);
     region_ = scene.image.region.value_or(Region{0, 0, scene.image.width, scene.image.height});
   }
@@ -176,8 +192,7 @@ class Renderer {
   struct TileBuffers {
     std::vector<Hit> hits;
     std::vector<Color> colors;
-    std::vector<PhongSample> phong;
-    std::vector<uint32_t> order;
+    PhongSamples phong;
   };
 
   // Tile (tx, ty) of the output image: trace every sample, shade, resolve.
@@ -189,12 +204,21 @@ class Renderer {
     const int w = std::min(kTile, image.width - x0), h = std::min(kTile, image.height - y0);
     const int samples = static_cast<int>(offsets_.size());
     buf.hits.assign(static_cast<size_t>(kTile) * kTile * samples,
-                    Hit{RTC_INVALID_GEOMETRY_ID, 0, 0, 0});
+                    Hit{RTC_INVALID_GEOMETRY_ID, 0, glm::vec3(0.0f)});
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) typename Shape::RayHit rh;
     alignas(64) int valid[N];
+    alignas(64) float wx[N], wy[N];
+    // What Embree does not write back stays as set here for the whole tile.
+    for (int lane = 0; lane < N; ++lane) {
+      rh.ray.tnear[lane] = 0.0f;
+      rh.ray.time[lane] = 0.0f;
+      rh.ray.mask[lane] = 0xFFFFFFFFu;
+      rh.ray.id[lane] = 0;
+      rh.ray.flags[lane] = 0;
+    }
     for (int s = 0; s < samples; ++s) {
       const glm::vec2 off = offsets_[s];
       for (int py = 0; py < h; py += Shape::h)
@@ -203,29 +227,22 @@ class Renderer {
             const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
             valid[lane] = lx < w && ly < h ? -1 : 0;
             // Full-frame GL window coordinates of the sample (y up from the bottom row).
-            const float wx = static_cast<float>(region_.x0 + x0 + lx) + off.x;
-            const float wy = static_cast<float>(scene_.image.height - (region_.y0 + y0 + ly) - 1) +
-                             (1.0f - off.y);
-            glm::vec3 org, dir;
-            rays_.make(wx, wy, org, dir);
-            rh.ray.org_x[lane] = org.x, rh.ray.org_y[lane] = org.y, rh.ray.org_z[lane] = org.z;
-            rh.ray.dir_x[lane] = dir.x, rh.ray.dir_y[lane] = dir.y, rh.ray.dir_z[lane] = dir.z;
-            rh.ray.tnear[lane] = 0.0f;
+            wx[lane] = static_cast<float>(region_.x0 + x0 + lx) + off.x;
+            wy[lane] = static_cast<float>(scene_.image.height - (region_.y0 + y0 + ly) - 1) +
+                       (1.0f - off.y);
             rh.ray.tfar[lane] = 1.0f;
-            rh.ray.time[lane] = 0.0f;
-            rh.ray.mask[lane] = 0xFFFFFFFFu;
-            rh.ray.id[lane] = 0;
-            rh.ray.flags[lane] = 0;
             rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
           }
+          rays_.make<N>(wx, wy, rh.ray);
           Shape::intersect(valid, bvh_, &context, &rh);
           for (int lane = 0; lane < N; ++lane) {
             if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
             const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
             const uint32_t g = rh.hit.geomID[lane];
+            const MeshHit m = objects_[g].hit(rh.hit.primID[lane], rh.hit.u[lane], rh.hit.v[lane]);
             buf.hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s] =
-                Hit{g, objects_[g].triangle(rh.hit.primID[lane]), rh.hit.u[lane], rh.hit.v[lane]};
+                Hit{g, m.triangle, m.weights};
           }
         }
     }
@@ -238,7 +255,7 @@ class Renderer {
   void shade_tile(Image& image, int x0, int y0, int w, int h, TileBuffers& buf) {
     const int samples = static_cast<int>(offsets_.size());
     buf.colors.assign(buf.hits.size(), scene_.image.background);
-    buf.phong.clear();
+    buf.phong.reset(buf.hits.size());
     for (int ly = 0; ly < h; ++ly)
       for (int lx = 0; lx < w; ++lx)
         for (int s = 0; s < samples; ++s) {
@@ -247,7 +264,7 @@ class Renderer {
           if (hit.object == RTC_INVALID_GEOMETRY_ID) continue;
           shade_sample(hit, slot, region_.x0 + x0 + lx, region_.y0 + y0 + ly, offsets_[s], buf);
         }
-    shade_phong(buf);
+    buf.phong.shade(ctx_, objects_, buf.colors.data());
     // Resolve: box filter, alpha coverage-weighted, written unassociated.
     const float inv = 1.0f / samples;
     for (int ly = 0; ly < h; ++ly)
@@ -279,8 +296,8 @@ class Renderer {
     const ObjectVertexColors& lit = *ro.lit;
     const uint32_t* v = &lit.mesh.indices[3 * hit.triangle];
     // Which colour set: GL lights back faces with the back material only under two-sided lighting.
-    const bool back = scene_.lighting.two_side && !ro.front[hit.triangle];
-    glm::vec3 bary(1.0f - hit.u - hit.v, hit.u, hit.v);
+    const bool back = scene_.lighting.two_side && !ro.is_front(hit.triangle);
+    glm::vec3 bary = hit.weights;
     if (ro.interpolation == Interpolation::screen && ro.shading != Shading::flat) {
       const float wx = image_x + off.x, wy = scene_.image.height - image_y - 1 + (1.0f - off.y);
       const glm::vec2 q(2.0f * wx / scene_.image.width - 1.0f,
@@ -311,71 +328,23 @@ class Renderer {
         }
         break;
       case Shading::phong: {
-        PhongSample ps;
-        ps.key = hit.object * 2 + (back ? 1 : 0);
-        ps.slot = slot;
-        ps.p = lerp3(vec3_at(lit.eye_positions, v[0]), vec3_at(lit.eye_positions, v[1]),
-                     vec3_at(lit.eye_positions, v[2]), bary);
+        const glm::vec3 p =
+            lerp3(vec3_at(lit.eye_positions, v[0]), vec3_at(lit.eye_positions, v[1]),
+                  vec3_at(lit.eye_positions, v[2]), bary);
         glm::vec3 n = lerp3(vec3_at(lit.eye_normals, v[0]), vec3_at(lit.eye_normals, v[1]),
                             vec3_at(lit.eye_normals, v[2]), bary);
         const float len2 = glm::dot(n, n);
         n = len2 > 0.0f ? n / std::sqrt(len2) : glm::vec3(0.0f);
-        ps.n = n;  // the back side's -n is applied by the batch (normal_sign)
+        // The back side's -n is applied by the batch (normal_sign). The mesh colour only matters
+        // where color_material tracks it.
         const auto& mc = lit.mesh.colors;
-        ps.vertex_color =
-            mc.empty() ? Color(1.0f)
-                       : lerp3(color_at(mc, v[0]), color_at(mc, v[1]), color_at(mc, v[2]), bary);
-        buf.phong.push_back(ps);
+        const Color vertex_color =
+            mc.empty() || ro.object->color_material == ColorMaterial::none
+                ? Color(1.0f)
+                : lerp3(color_at(mc, v[0]), color_at(mc, v[1]), color_at(mc, v[2]), bary);
+        buf.phong.add(hit.object * 2 + (back ? 1 : 0), slot, p, n, vertex_color);
         break;
       }
-    }
-  }
-
-  // Phong samples of one (object, side) share material and shininess: light them in blocks with
-  // the same vectorised kernel as the vertices.
-  void shade_phong(TileBuffers& buf) {
-    if (buf.phong.empty()) return;
-    buf.order.resize(buf.phong.size());
-    std::iota(buf.order.begin(), buf.order.end(), 0u);
-    const auto by_key = [&](uint32_t a, uint32_t b) { return buf.phong[a].key < buf.phong[b].key; };
-    // Most tiles hold one object seen from one side: already in order.
-    if (!std::is_sorted(buf.order.begin(), buf.order.end(), by_key))
-      std::stable_sort(buf.order.begin(), buf.order.end(), by_key);
-    alignas(64) float px[kLightBlock], py[kLightBlock], pz[kLightBlock], nx[kLightBlock],
-        ny[kLightBlock], nz[kLightBlock];
-    LightSumsBlock sums;
-    size_t i = 0;
-    while (i < buf.order.size()) {
-      const uint32_t key = buf.phong[buf.order[i]].key;
-      const RenderObject& ro = objects_[key / 2];
-      const bool back = key & 1;
-      const Material& material = back ? ro.object->back_material : ro.object->material;
-      size_t count = 0;
-      while (i + count < buf.order.size() && count < kLightBlock &&
-             buf.phong[buf.order[i + count]].key == key) {
-        const PhongSample& s = buf.phong[buf.order[i + count]];
-        px[count] = s.p.x, py[count] = s.p.y, pz[count] = s.p.z;
-        nx[count] = s.n.x, ny[count] = s.n.y, nz[count] = s.n.z;
-        ++count;
-      }
-      for (size_t j = count; j < padded_to_lanes(count); ++j)
-        px[j] = py[j] = pz[j] = nx[j] = ny[j] = nz[j] = 0.0f;
-      light_sums_block(ctx_, material.shininess, {px, py, pz, nx, ny, nz, count},
-                       back ? -1.0f : 1.0f, sums);
-      const bool tracked = ro.object->color_material != ColorMaterial::none;
-      for (size_t j = 0; j < count; ++j) {
-        const PhongSample& s = buf.phong[buf.order[i + j]];
-        const LightSums ls{{sums.ar[j], sums.ag[j], sums.ab[j]},
-                           {sums.dr[j], sums.dg[j], sums.db[j]},
-                           {sums.sr[j], sums.sg[j], sums.sb[j]}};
-        buf.colors[s.slot] =
-            tracked
-                ? combine(ctx_.model,
-                          apply_color_material(material, ro.object->color_material, s.vertex_color),
-                          ls)
-                : combine(ctx_.model, material, ls);
-      }
-      i += count;
     }
   }
 
@@ -403,6 +372,7 @@ Image render(const Scene& scene, RenderStats* stats) {
   t = Clock::now();
   const glm::mat4 projection =
       projection_matrix(scene.camera, static_cast<float>(scene.image.width) / scene.image.height);
+  const bool frustum_cull = frustum_cull_valid(projection);
   std::vector<RenderObject> objects(scene.objects.size());
   for (size_t i = 0; i < objects.size(); ++i) {
     RenderObject& ro = objects[i];
@@ -410,7 +380,10 @@ Image render(const Scene& scene, RenderStats* stats) {
     ro.lit = &lit[i];
     ro.shading = ro.object->shading.value_or(scene.shading);
     ro.interpolation = ro.object->interpolation.value_or(scene.interpolation);
-    prepare_render_object(ro, projection);
+    RenderNeeds needs;
+    needs.facing = scene.lighting.two_side;  // which colour set a hit takes
+    needs.clip = ro.interpolation == Interpolation::screen && ro.shading != Shading::flat;
+    prepare_render_object(ro, projection, needs, frustum_cull);
   }
   st.setup_ms = ms_since(t);
 

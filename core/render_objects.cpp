@@ -1,49 +1,243 @@
 #include "core/render_objects.h"
 
-#include <stdexcept>
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <stdexcept>
+
+#include "core/prefault.h"
+
 namespace lightcast {
 
-void prepare_render_object(RenderObject& ro, const glm::mat4& projection) {
+namespace {
+
+// How far outside a frustum plane (in NDC units) a vertex must be to count as outside it. Camera
+// rays lie inside the frame by at least 1/16 pixel (sample_pattern.h) and Embree's rounding is
+// ~1e-7 relative, so a triangle this far out cannot be hit by any ray; the margin only keeps a
+// thin sliver of triangles that could have been dropped.
+constexpr float kFrustumMargin = 1.0f / 1024.0f;
+
+// One bit per half-space beyond a (widened) frustum plane: x > w', x < -w', y.., z.., with
+// w' = (1 + margin) w. Each is a linear half-space in clip space, so a triangle whose three
+// vertices share a bit lies entirely in it.
+uint8_t outcode(const glm::vec4& c) {
+  const float m = (1.0f + kFrustumMargin) * c.w;
+  return static_cast<uint8_t>((c.x > m) | (c.x < -m) << 1 | (c.y > m) << 2 | (c.y < -m) << 3 |
+                              (c.z > m) << 4 | (c.z < -m) << 5);
+}
+
+// Triangles per chunk of the parallel compaction (the kept subset keeps the mesh's order).
+constexpr size_t kChunk = 16384;
+
+// The rotations (r1, r2) that make triangles a, b the quad (v0, v1, v2, v3) of QuadPair: a's
+// edge from its vertex r1+1 to r1+2 is b's edge from r2+2 to r2+1 (the shared edge, run the other
+// way, as in a consistently wound mesh), and their third vertices differ. False if there is none.
+bool pair_rotations(const uint32_t* a, const uint32_t* b, uint8_t& r1, uint8_t& r2) {
+  for (int r = 0; r < 3; ++r)
+    for (int q = 0; q < 3; ++q)
+      if (b[(q + 1) % 3] == a[(r + 2) % 3] && b[(q + 2) % 3] == a[(r + 1) % 3] && b[q] != a[r]) {
+        r1 = static_cast<uint8_t>(r), r2 = static_cast<uint8_t>(q);
+        return true;
+      }
+  return false;
+}
+
+// Pairs the triangles `kept` (in order; null: all of them) into quads: each triangle with the next
+// one when they share an edge, greedily within chunks of kChunk so that the result does not depend
+// on threads. Returns false (and leaves `ro` alone) when under half the triangles pair up: a lone
+// triangle costs Embree a quad's intersection, so for such meshes triangles trace faster.
+bool make_quads(RenderObject& ro, const uint32_t* kept, size_t count) {
+  if (count == 0) return false;
+  const auto kept_at = [kept](size_t j) { return kept ? kept[j] : static_cast<uint32_t>(j); };
+  const std::vector<uint32_t>& idx = ro.lit->mesh.indices;
+  const size_t chunks = (count + kChunk - 1) / kChunk;
+  std::vector<size_t> quads_in(chunks + 1, 0);
+  const auto walk = [&](size_t chunk, auto&& emit) {
+    const size_t end = std::min(count, (chunk + 1) * kChunk);
+    for (size_t j = chunk * kChunk; j < end;) {
+      const uint32_t t1 = kept_at(j);
+      uint8_t r1 = 0, r2 = 0;
+      if (j + 1 < end && pair_rotations(&idx[3 * t1], &idx[3 * kept_at(j + 1)], r1, r2)) {
+        emit(QuadPair{t1, kept_at(j + 1), r1, r2});
+        j += 2;
+      } else {
+        emit(QuadPair{t1, kNoTriangle, 0, 0});
+        j += 1;
+      }
+    }
+  };
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, chunks, 1),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t c = r.begin(); c != r.end(); ++c) {
+                        size_t n = 0;
+                        walk(c, [&](const QuadPair&) { ++n; });
+                        quads_in[c + 1] = n;
+                      }
+                    });
+  for (size_t c = 0; c < chunks; ++c) quads_in[c + 1] += quads_in[c];
+  const size_t quads = quads_in[chunks];
+  // count = 2 * paired quads + lone triangles, quads = paired quads + lone triangles.
+  if (4 * (count - quads) < count) return false;
+  ro.quads = true;
+  reserve_prefaulted(ro.quad_pairs, quads);
+  reserve_prefaulted(ro.quad_indices, 4 * quads);
+  ro.quad_pairs.resize(quads);
+  ro.quad_indices.resize(4 * quads);
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t c = r.begin(); c != r.end(); ++c) {
+          size_t out = quads_in[c];
+          walk(c, [&](const QuadPair& q) {
+            const uint32_t* a = &idx[3 * q.first];
+            uint32_t* v = &ro.quad_indices[4 * out];
+            v[0] = a[q.first_rotation];
+            v[1] = a[(q.first_rotation + 1) % 3];
+            v[3] = a[(q.first_rotation + 2) % 3];
+            v[2] = q.second == kNoTriangle ? v[3] : idx[3 * q.second + q.second_rotation];
+            ro.quad_pairs[out++] = q;
+          });
+        }
+      });
+  return true;
+}
+
+}  // namespace
+
+bool frustum_cull_valid(const glm::mat4& projection) {
+  // A ray runs from unproject(x, y, -1) to unproject(x, y, 1). Its clip coordinates are
+  // (x, y, -1, 1) / a.w and (x, y, 1, 1) / b.w at its ends (a, b: the unprojected homogeneous
+  // points) and linear in between, so with a.w, b.w > 0 every point of it has |x|, |y|, |z| <= w.
+  // a.w and b.w are affine in (x, y): positive at the frame's corners means positive on it.
+  const glm::mat4 inv = glm::inverse(projection);
+  for (float z : {-1.0f, 1.0f})
+    for (float y : {-1.0f, 1.0f})
+      for (float x : {-1.0f, 1.0f}) {
+        const float w = (inv * glm::vec4(x, y, z, 1.0f)).w;
+        if (!(w > 0.0f)) return false;
+      }
+  return true;
+}
+
+void prepare_render_object(RenderObject& ro, const glm::mat4& projection, RenderNeeds needs,
+                           bool frustum_cull) {
   const ShadedMesh& mesh = ro.lit->mesh;
   const size_t n = mesh.vertex_count();
   const size_t t = mesh.triangle_count();
+  const Cull cull = ro.object->cull;
+  needs.facing = needs.facing || cull != Cull::none;
+  needs.clip = needs.clip || needs.facing;
   const float* eye = ro.lit->eye_positions.data();
-  ro.clip_xyw.resize(n);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 8192), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      const glm::vec4 c = projection * glm::vec4(eye[3 * i], eye[3 * i + 1], eye[3 * i + 2], 1.0f);
-      ro.clip_xyw[i] = glm::vec3(c.x, c.y, c.w);
-    }
-  });
+
+  ro.clip_xyw.clear();
+  if (needs.clip) ro.clip_xyw.resize(n);
+  std::vector<uint8_t> outside;  // per vertex: outcode()
+  if (frustum_cull) outside.resize(n);
+  if (needs.clip || frustum_cull) {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n, 8192), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t i = r.begin(); i != r.end(); ++i) {
+            const glm::vec4 c =
+                projection * glm::vec4(eye[3 * i], eye[3 * i + 1], eye[3 * i + 2], 1.0f);
+            if (needs.clip) ro.clip_xyw[i] = glm::vec3(c.x, c.y, c.w);
+            if (frustum_cull) outside[i] = outcode(c);
+          }
+        });
+  }
+
   // The sign of det[x y w] of the three clip-space vertices is the triangle's winding in window
   // space (homogeneous rasterisation, Olano & Greer 1997), defined even for triangles that cross
   // the eye plane and before clipping.
   const bool ccw_is_front = ro.object->front_face == FrontFace::ccw;
-  ro.front.resize(t);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, t, 8192), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      const uint32_t* v = &mesh.indices[3 * i];
-      const float det = glm::determinant(glm::mat3(ro.clip_xyw[v[0]], ro.clip_xyw[v[1]],
-                                                   ro.clip_xyw[v[2]]));
-      ro.front[i] = (det > 0.0f) == ccw_is_front ? 1 : 0;
-    }
-  });
-  const Cull cull = ro.object->cull;
+  ro.front.clear();
+  if (needs.facing) ro.front.resize(t);
+  const bool culling = cull != Cull::none || frustum_cull;
+  std::vector<uint8_t> keep;
+  if (culling) keep.resize(t);
+  const size_t chunks = (t + kChunk - 1) / kChunk;
+  std::vector<size_t> kept_in(chunks + 1, 0);  // kept triangles per chunk, then offsets
+  if (needs.facing || culling) {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t chunk = r.begin(); chunk != r.end(); ++chunk) {
+            size_t kept = 0;
+            for (size_t i = chunk * kChunk, end = std::min(t, i + kChunk); i < end; ++i) {
+              const uint32_t* v = &mesh.indices[3 * i];
+              bool k = true;
+              if (needs.facing) {
+                const float det = glm::determinant(
+                    glm::mat3(ro.clip_xyw[v[0]], ro.clip_xyw[v[1]], ro.clip_xyw[v[2]]));
+                const bool front = (det > 0.0f) == ccw_is_front;
+                ro.front[i] = front ? 1 : 0;
+                // Culled faces are invisible to camera rays: they are left out of the BVH.
+                if (cull == Cull::back) k = front;
+                if (cull == Cull::front) k = !front;
+              }
+              if (frustum_cull) k = k && (outside[v[0]] & outside[v[1]] & outside[v[2]]) == 0;
+              if (culling) keep[i] = k ? 1 : 0;
+              kept += k;
+            }
+            kept_in[chunk + 1] = kept;
+          }
+        });
+  }
+  for (size_t c = 0; c < chunks; ++c) kept_in[c + 1] += kept_in[c];
+  const size_t total = culling ? kept_in[chunks] : t;
+
   ro.prim_to_triangle.clear();
   ro.kept_indices.clear();
-  if (cull != Cull::none) {
-    // Culled faces are invisible to camera rays: they are left out of the BVH.
-    for (size_t i = 0; i < t; ++i) {
-      const bool culled = cull == Cull::back ? !ro.front[i] : ro.front[i];
-      if (culled) continue;
-      ro.prim_to_triangle.push_back(static_cast<uint32_t>(i));
-      ro.kept_indices.insert(ro.kept_indices.end(), &mesh.indices[3 * i], &mesh.indices[3 * i + 3]);
-    }
+  ro.quad_pairs.clear();
+  ro.quad_indices.clear();
+  ro.quads = false;
+  ro.subset = total != t;
+  if (ro.subset) {
+    reserve_prefaulted(ro.prim_to_triangle, total);
+    ro.prim_to_triangle.resize(total);
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t chunk = r.begin(); chunk != r.end(); ++chunk) {
+            size_t out = kept_in[chunk];
+            for (size_t i = chunk * kChunk, end = std::min(t, i + kChunk); i < end; ++i)
+              if (keep[i]) ro.prim_to_triangle[out++] = static_cast<uint32_t>(i);
+          }
+        });
   }
+  if (make_quads(ro, ro.subset ? ro.prim_to_triangle.data() : nullptr, total)) return;
+  if (!ro.subset) return;  // Embree reads the mesh's indices
+  reserve_prefaulted(ro.kept_indices, 3 * total);
+  ro.kept_indices.resize(3 * total);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, total, 16384),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t p = r.begin(); p != r.end(); ++p)
+                        for (int k = 0; k < 3; ++k)
+                          ro.kept_indices[3 * p + k] = mesh.indices[3 * ro.prim_to_triangle[p] + k];
+                    });
+}
+
+RTCGeometry new_embree_geometry(RTCDevice device, const RenderObject& ro) {
+  const ShadedMesh& mesh = ro.lit->mesh;
+  const size_t vertices = mesh.vertex_count();
+  // Empty geometry still takes its id, so that geometry id = object index.
+  static const float kNoVertex[4] = {0, 0, 0, 0};
+  static const uint32_t kNoIndex[3] = {0, 0, 0};
+  RTCGeometry geom =
+      rtcNewGeometry(device, ro.quads ? RTC_GEOMETRY_TYPE_QUAD : RTC_GEOMETRY_TYPE_TRIANGLE);
+  if (!geom) throw std::runtime_error("cannot create an Embree geometry");
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                             vertices ? ro.lit->eye_positions.data() : kNoVertex, 0,
+                             3 * sizeof(float), vertices);
+  if (ro.quads) {
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4,
+                               ro.quad_indices.data(), 0, 4 * sizeof(uint32_t),
+                               ro.quad_pairs.size());
+  } else {
+    const std::vector<uint32_t>& indices = ro.subset ? ro.kept_indices : mesh.indices;
+    const size_t triangles = indices.size() / 3;
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                               triangles ? indices.data() : kNoIndex, 0, 3 * sizeof(uint32_t),
+                               triangles);
+  }
+  return geom;
 }
 
 RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& objects) {
@@ -55,26 +249,11 @@ RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& o
   // that run through pixel centres (tests: Render.NoCracksAlongSharedEdges).
   rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
   for (size_t id = 0; id < objects.size(); ++id) {
-    const RenderObject& ro = objects[id];
-    const ShadedMesh& mesh = ro.lit->mesh;
-    const bool culled = ro.object->cull != Cull::none;
-    const std::vector<uint32_t>& indices = culled ? ro.kept_indices : mesh.indices;
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    RTCGeometry geom = new_embree_geometry(device, objects[id]);
     // One BVH per request, traced once: the cheapest build wins. Measured on a 1M-triangle mesh
     // (bench/render_bench): scene LOW alone builds in ~155 ms, with the geometry LOW too in ~42 ms,
     // for a trace ~10% slower.
     rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
-    // Empty geometry still takes its id, so that geometry id = object index.
-    static const float kNoVertex[4] = {0, 0, 0, 0};
-    static const uint32_t kNoIndex[3] = {0, 0, 0};
-    const size_t vertices = mesh.vertex_count();
-    const size_t triangles = indices.size() / 3;
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                               vertices ? ro.lit->eye_positions.data() : kNoVertex, 0,
-                               3 * sizeof(float), vertices);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                               triangles ? indices.data() : kNoIndex, 0, 3 * sizeof(uint32_t),
-                               triangles);
     rtcCommitGeometry(geom);
     rtcAttachGeometryByID(scene, geom, static_cast<unsigned>(id));
     rtcReleaseGeometry(geom);
