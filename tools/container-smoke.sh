@@ -14,9 +14,9 @@
 #      another.
 # Each step prints its time. Needs root (podman rootful, apt-get). Leaves nothing running.
 #   bash tools/container-smoke.sh
-# Environment: LIGHTCAST_CACHE (default /var/cache/lightcast), LIGHTCAST_SMOKE_KEEP=1 keeps the
-# podman storage's built image between runs (the default: kept too, so a second run reuses the
-# layer of installed packages; LIGHTCAST_SMOKE_COLD=1 removes it first and builds from nothing).
+# Environment: LIGHTCAST_CACHE (default /var/cache/lightcast: the base tarball and podman's
+# storage, so a second run reuses the image layer of installed packages while install-deps.sh is
+# unchanged); LIGHTCAST_SMOKE_COLD=1 removes every stored image first and builds from nothing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$PWD
