@@ -14,14 +14,15 @@
 #      another.
 # Each step prints its time. Needs root (podman rootful, apt-get). Leaves nothing running.
 #   bash tools/container-smoke.sh
-# Environment: LIGHTCAST_CACHE (default /var/cache/lightcast: the base tarball and podman's
+# Environment: LC_SMOKE_CACHE (default /var/cache/lightcast: the base tarball and podman's
 # storage, so a second run reuses the image layer of installed packages while install-deps.sh is
-# unchanged); LIGHTCAST_SMOKE_COLD=1 removes every stored image first and builds from nothing.
+# unchanged); LC_SMOKE_COLD=1 removes every stored image first and builds from nothing.
+# (LC_*, not LIGHTCAST_*: lightcast-server refuses unknown LIGHTCAST_* variables.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$PWD
 
-cache=${LIGHTCAST_CACHE:-/var/cache/lightcast}
+cache=${LC_SMOKE_CACHE:-/var/cache/lightcast}
 mkdir -p "$cache" 2>/dev/null || cache=$(mktemp -d)
 work=$(mktemp -d /tmp/lightcast-smoke.XXXXXX)
 image=localhost/lightcast:smoke
@@ -128,7 +129,7 @@ EOF
   tar -C "$rootfs" --numeric-owner -cf "$rootfs_tar.tmp" . && mv "$rootfs_tar.tmp" "$rootfs_tar"
   rm -rf "$rootfs"
 fi
-if [ "${LIGHTCAST_SMOKE_COLD:-0}" = 1 ]; then
+if [ "${LC_SMOKE_COLD:-0}" = 1 ]; then
   pm rmi -a -f >/dev/null 2>&1 || true
 fi
 # Imported once: a new import would be a new image and throw away the build's layer cache.
