@@ -9,6 +9,7 @@
 
 #include "api/scene_parser.h"
 #include "server/config.h"
+#include "server/cpu_limit.h"
 #include "server/log.h"
 #include "server/service.h"
 
@@ -20,10 +21,8 @@ namespace {
 
 using namespace lightcast::server;
 
-unsigned cpu_count() {
-  const unsigned n = std::thread::hardware_concurrency();
-  return n == 0 ? 1 : n;
-}
+// The container's CPU limit (cgroup v2 cpu.max or v1 CFS quota), else the cores.
+unsigned cpu_count() { return default_thread_count(); }
 
 // GET /v1/health on the configured port: the container HEALTHCHECK, without curl in the image.
 int health_check(const ServerConfig& config) {
