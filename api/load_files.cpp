@@ -139,6 +139,12 @@ std::optional<ApiError> load_files(Scene& scene, const Limits& limits) {
     } catch (const std::exception& e) {
       return invalid_scene(data_path, source + ": " + e.what());
     }
+    // Loaders skip what they do not know (OBJ statements, glTF extensions), so garbage can load
+    // as nothing; a file that gives no triangle and no light is refused rather than rendered
+    // as an empty scene.
+    if (model.triangles == 0 && model.lights.empty())
+      return invalid_scene(data_path, source + ": no triangles found in it (is it a model file of "
+                                          "the format it says?)");
     used.vertices += model.vertices;
     used.triangles += model.triangles;
 

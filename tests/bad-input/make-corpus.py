@@ -20,8 +20,11 @@ def case(name, body, status, code, path=None, endpoint="/v1/render",
     file = f"{len(cases) + 1:03d}-{name}.body"
     with open(os.path.join(HERE, file), "wb") as f:
         f.write(body)
-    c = {"name": name, "file": file, "endpoint": endpoint, "content_type": content_type,
-         "status": status, "code": code}
+    c = {"name": name, "file": file, "endpoint": endpoint, "content_type": content_type}
+    if status is not None:  # None: any 4xx (e.g. 413 or 422 are both right for a bogus claim)
+        c["status"] = status
+    if code is not None:
+        c["code"] = code
     if path is not None:
         c["path"] = path
     cases.append(c)
@@ -144,6 +147,15 @@ case("vertex-output-unknown", scene(vertex_output={"encoding": "hex"}), 422, "in
      "/vertex_output/encoding", endpoint="/v1/vertex-colors")
 case("vertex-colors-bad-light", scene(lights=[{"diffuse": [1, 1]}]), 422, "invalid_scene",
      "/lights/0/diffuse", endpoint="/v1/vertex-colors")
+case("file-garbage-obj-inline", scene(objects=[{"file": {"format": "obj", "data": "hello world\n"}}]),
+     422, "invalid_scene", "/objects/0/file/data")
+case("file-truncated-glb", scene(objects=[{"file": {"format": "glb", "data": base64.b64encode(b"glTF\x02\x00\x00\x00\xff\xff").decode()}}]),
+     422, "invalid_scene", "/objects/0/file/data")
+case("file-ply-claims-2e31-vertices",
+     scene(objects=[{"file": {"format": "ply", "data": base64.b64encode(
+         b"ply\nformat binary_little_endian 1.0\nelement vertex 2147483648\nproperty float x\n"
+         b"property float y\nproperty float z\nend_header\n" + b"\0" * 24).decode()}}]),
+     None, None, "/objects/0/file/data")
 # Transport: wrong content type, broken multipart.
 case("content-type-text-plain", scene(), 415, "unsupported_media_type", content_type="text/plain")
 case("content-type-form-urlencoded", "objects=[]", 415, "unsupported_media_type",
@@ -158,6 +170,18 @@ case("multipart-without-scene-part",
 case("multipart-scene-not-json",
      "--XYZ\r\nContent-Disposition: form-data; name=\"scene\"\r\n\r\n{not json\r\n--XYZ--\r\n",
      400, "malformed_json", content_type="multipart/form-data; boundary=XYZ")
+
+case("multipart-garbage-obj-part",
+     "--XYZ\r\nContent-Disposition: form-data; name=\"scene\"\r\n\r\n"
+     '{"objects":[{"file":{"format":"obj","part":"mesh"}}]}'
+     "\r\n--XYZ\r\nContent-Disposition: form-data; name=\"mesh\"; filename=\"m.obj\"\r\n\r\n"
+     "\x00\x01 this is no OBJ\r\n--XYZ--\r\n",
+     422, "invalid_scene", "/objects/0/file/part", content_type="multipart/form-data; boundary=XYZ")
+case("multipart-missing-part",
+     "--XYZ\r\nContent-Disposition: form-data; name=\"scene\"\r\n\r\n"
+     '{"objects":[{"file":{"format":"stl","part":"nowhere"}}]}'
+     "\r\n--XYZ--\r\n",
+     422, "invalid_scene", "/objects/0/file/part", content_type="multipart/form-data; boundary=XYZ")
 
 # Generated at test time (a file of this size would bloat the repository): a body over the
 # server's --max-body-bytes, which the test sets to 1 MiB.

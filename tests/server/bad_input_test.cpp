@@ -28,12 +28,18 @@ TEST(BadInputCorpus, EveryCaseGetsItsErrorAndTheServerSurvives) {
       body = read_file(kCorpus + c["file"].get<std::string>());
     auto r = client->Post(c["endpoint"].get<std::string>(), body, c["content_type"].get<std::string>());
     ASSERT_TRUE(r) << name << ": no answer (" << httplib::to_string(r.error()) << ")\n" << server.log();
-    EXPECT_EQ(r->status, c["status"].get<int>()) << name << ": " << r->body;
+    if (c.contains("status")) {
+      EXPECT_EQ(r->status, c["status"].get<int>()) << name << ": " << r->body;
+    } else {
+      EXPECT_TRUE(r->status >= 400 && r->status < 500) << name << ": " << r->body;
+    }
     EXPECT_EQ(r->get_header_value("Content-Type"), "application/json") << name;
     const json answer = json::parse(r->body, nullptr, false);
     ASSERT_TRUE(answer.is_object() && answer.contains("error")) << name << ": " << r->body;
     const json& error = answer["error"];
-    EXPECT_EQ(error["code"], c["code"]) << name << ": " << r->body;
+    if (c.contains("code")) {
+      EXPECT_EQ(error["code"], c["code"]) << name << ": " << r->body;
+    }
     EXPECT_TRUE(error["message"].is_string() && !error["message"].get<std::string>().empty()) << name;
     if (c.contains("path")) {
       EXPECT_EQ(error.value("path", std::string()), c["path"].get<std::string>()) << name << ": " << r->body;

@@ -343,6 +343,26 @@ TEST_F(ServerTest, MultipartScenePartRenders) {
   EXPECT_EQ(r->body, direct->body);
 }
 
+TEST(ServerMultipart, ObjPartRendersAsTheCliWithPart) {
+  ServerProcess server;  // the default body limit: the bunny is 2.4 MB
+  auto client = server.client();
+  const std::string bunny = "/usr/share/glmark2/models/bunny.obj";  // Debian's glmark2-data
+  const std::string scene_path = kSource + "/examples/bunny.json";
+  httplib::MultipartFormDataItems items = {
+      {"scene", read_file(scene_path), "bunny.json", "application/json"},
+      {"bunny", read_file(bunny), "bunny.obj", "text/plain"}};
+  ASSERT_GT(items[1].content.size(), 1000000u) << "install glmark2-data";
+  auto r = client->Post("/v1/render", items);
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const std::string out = "/tmp/lightcast-server-test-bunny.png";
+  const std::string command = std::string(LIGHTCAST_CLI) + " render " + scene_path + " --part bunny=" +
+                              bunny + " -o " + out;
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  EXPECT_EQ(r->body, read_file(out));
+  std::remove(out.c_str());
+}
+
 TEST_F(ServerTest, MetricsMoveWithTraffic) {
   auto before = client->Get("/metrics");
   ASSERT_TRUE(before);
