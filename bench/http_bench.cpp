@@ -5,6 +5,8 @@
 //   build/release/bench/http_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <httplib.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <cstdio>
 #include <memory>
@@ -129,6 +131,21 @@ void BM_Health_Http(benchmark::State& state) {
 BENCHMARK(BM_Health_Http)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 void BM_Render256_InProcess(benchmark::State& s) { in_process(s, kSphere256, true); }
+// The same, but each request handed to a fixed arena under a task group, as the server does.
+void BM_Render256_InArena(benchmark::State& state) {
+  static tbb::task_arena arena(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  for (auto _ : state) {
+    api::Answer a;
+    arena.execute([&] {
+      tbb::task_group_context context;
+      tbb::task_group group(context);
+      group.run_and_wait([&] { a = api::render_request(kSphere256, Limits{}); });
+    });
+    benchmark::DoNotOptimize(a.body.data());
+  }
+}
+BENCHMARK(BM_Render256_InArena)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_Render256_Http(benchmark::State& s) { over_http(s, kSphere256, "/v1/render"); }
 void BM_VertexColors10k_InProcess(benchmark::State& s) { in_process(s, vertices10k(), false); }
 void BM_VertexColors10k_Http(benchmark::State& s) { over_http(s, vertices10k(), "/v1/vertex-colors"); }
