@@ -143,6 +143,10 @@ def check_deployment(doc, where):
         if not grace > sleep_s + drain_ms / 1000:
             error(f"{where}/spec/template/spec/terminationGracePeriodSeconds",
                   f"{grace} s is not longer than preStop {sleep_s} s + drain {drain_ms / 1000} s")
+    if pod.get("enableServiceLinks", True) is not False:
+        error(f"{where}/spec/template/spec/enableServiceLinks",
+              "must be false: a Service named lightcast would inject LIGHTCAST_PORT=tcp://..., "
+              "which the server refuses")
     return labels, {port.get("name") for c in containers for port in c.get("ports") or []}
 
 

@@ -23,6 +23,10 @@ spec:
       # > preStop sleep (5 s) + the server's drain timeout (25 s): the kubelet sends SIGKILL
       # only after this, so in-flight renders finish.
       terminationGracePeriodSeconds: 40
+      # The Service is named lightcast: with service links Kubernetes would inject
+      # LIGHTCAST_PORT=tcp://... and LIGHTCAST_SERVICE_HOST, which the server refuses (it rejects
+      # unknown or malformed LIGHTCAST_* settings) -- a crash loop.
+      enableServiceLinks: false
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001
