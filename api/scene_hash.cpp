@@ -1,9 +1,9 @@
 #include "api/scene_hash.h"
 
+#include <xxhash.h>
+
 #include <cstdio>
 #include <type_traits>
-
-#include <xxhash.h>
 
 namespace lightcast::api {
 namespace {
@@ -23,10 +23,8 @@ class Hasher {
   void bytes(const void* data, size_t size) { XXH3_128bits_update(state_, data, size); }
 
   template <class T>
-    requires std::is_arithmetic_v<T> || std::is_enum_v<T>
-  void operator()(T value) {
-    bytes(&value, sizeof value);
-  }
+  requires std::is_arithmetic_v<T> || std::is_enum_v<T>
+  void operator()(T value) { bytes(&value, sizeof value); }
   void operator()(bool value) {
     const unsigned char b = value ? 1 : 0;
     bytes(&b, 1);
@@ -56,7 +54,8 @@ class Hasher {
   std::string hex() {
     const XXH128_hash_t h = XXH3_128bits_digest(state_);
     char buffer[33];
-    std::snprintf(buffer, sizeof buffer, "%016llx%016llx", static_cast<unsigned long long>(h.high64),
+    std::snprintf(buffer, sizeof buffer, "%016llx%016llx",
+                  static_cast<unsigned long long>(h.high64),
                   static_cast<unsigned long long>(h.low64));
     return buffer;
   }
@@ -129,8 +128,10 @@ void hash(Hasher& h, const Object& o) {
   h(o.model);
   hash(h, o.material);
   hash(h, o.back_material);
-  h(o.normals.mode), h(o.normals.weighting), h(o.normals.crease_angle), h(o.normals.smoothing_groups);
-  h(o.color_material), h(o.shading), h(o.interpolation), h(o.flat_color), h(o.front_face), h(o.cull);
+  h(o.normals.mode), h(o.normals.weighting), h(o.normals.crease_angle),
+      h(o.normals.smoothing_groups);
+  h(o.color_material), h(o.shading), h(o.interpolation), h(o.flat_color), h(o.front_face),
+      h(o.cull);
 }
 
 }  // namespace
@@ -142,7 +143,8 @@ std::string scene_hash(const Scene& scene, const std::string& salt) {
   const auto& image = scene.image;
   h(image.width), h(image.height), h(image.background), h(image.samples);
   h(image.region.has_value());
-  if (image.region) h(image.region->x0), h(image.region->y0), h(image.region->x1), h(image.region->y1);
+  if (image.region)
+    h(image.region->x0), h(image.region->y0), h(image.region->x1), h(image.region->y1);
   h(scene.output.format), h(scene.output.bit_depth);
   h(scene.lighting.model), h(scene.lighting.ambient), h(scene.lighting.local_viewer);
   h(scene.lighting.two_side), h(scene.lighting.separate_specular);

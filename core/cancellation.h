@@ -5,9 +5,9 @@
 // vertex buffers) never reaches Embree or an encoder.
 #pragma once
 
-#include <stdexcept>
-
 #include <tbb/task_group.h>
+
+#include <stdexcept>
 
 namespace lightcast {
 

@@ -35,21 +35,33 @@ std::optional<unsigned long long> parse_bytes(std::string text) {
   unsigned long long scale = 1;
   if (!text.empty()) {
     switch (text.back()) {
-      case 'k': case 'K': scale = 1ull << 10; break;
-      case 'm': case 'M': scale = 1ull << 20; break;
-      case 'g': case 'G': scale = 1ull << 30; break;
-      default: break;
+      case 'k':
+      case 'K':
+        scale = 1ull << 10;
+        break;
+      case 'm':
+      case 'M':
+        scale = 1ull << 20;
+        break;
+      case 'g':
+      case 'G':
+        scale = 1ull << 30;
+        break;
+      default:
+        break;
     }
     if (scale != 1) text.pop_back();
   }
   auto value = parse_unsigned(text);
-  if (!value || *value > std::numeric_limits<unsigned long long>::max() / scale) return std::nullopt;
+  if (!value || *value > std::numeric_limits<unsigned long long>::max() / scale)
+    return std::nullopt;
   return *value * scale;
 }
 
 template <class T>
-std::function<std::string(ServerConfig&, const std::string&)> integer(
-    T ServerConfig::*field, unsigned long long lo, unsigned long long hi) {
+std::function<std::string(ServerConfig&, const std::string&)> integer(T ServerConfig::*field,
+                                                                      unsigned long long lo,
+                                                                      unsigned long long hi) {
   return [=](ServerConfig& c, const std::string& text) -> std::string {
     auto v = parse_unsigned(text);
     if (!v || *v < lo || *v > hi)
@@ -61,7 +73,7 @@ std::function<std::string(ServerConfig&, const std::string&)> integer(
 
 template <class T>
 std::function<std::string(ServerConfig&, const std::string&)> limit(T Limits::*field,
-                                                                   unsigned long long hi) {
+                                                                    unsigned long long hi) {
   return [=](ServerConfig& c, const std::string& text) -> std::string {
     auto v = parse_bytes(text);
     if (!v || *v < 1 || *v > hi) return "must be an integer from 1 to " + std::to_string(hi);
@@ -100,7 +112,8 @@ std::string set_cors(ServerConfig& c, const std::string& text) {
     if (origin.empty()) continue;
     if (origin != "*" && origin.find("://") == std::string::npos)
       return "each origin must be * or scheme://host[:port], got \"" + origin + "\"";
-    if (origin.back() == '/') return "an origin has no path (drop the trailing /): \"" + origin + "\"";
+    if (origin.back() == '/')
+      return "an origin has no path (drop the trailing /): \"" + origin + "\"";
     c.cors_origins.push_back(origin);
   }
   if (c.cors_origins.size() > 1) {
@@ -111,11 +124,16 @@ std::string set_cors(ServerConfig& c, const std::string& text) {
 }
 
 std::string set_log_level(ServerConfig& c, const std::string& text) {
-  if (text == "debug") c.log_level = LogLevel::debug;
-  else if (text == "info") c.log_level = LogLevel::info;
-  else if (text == "warn") c.log_level = LogLevel::warn;
-  else if (text == "error") c.log_level = LogLevel::error;
-  else return "must be one of debug, info, warn, error";
+  if (text == "debug")
+    c.log_level = LogLevel::debug;
+  else if (text == "info")
+    c.log_level = LogLevel::info;
+  else if (text == "warn")
+    c.log_level = LogLevel::warn;
+  else if (text == "error")
+    c.log_level = LogLevel::error;
+  else
+    return "must be one of debug, info, warn, error";
   return "";
 }
 
@@ -125,7 +143,9 @@ std::string join(const std::vector<std::string>& v) {
   return s.empty() ? "none" : s;
 }
 
-std::string num(unsigned long long v) { return std::to_string(v); }
+std::string num(unsigned long long v) {
+  return std::to_string(v);
+}
 
 const std::vector<Option>& options() {
   static const std::vector<Option> table = {
@@ -148,7 +168,8 @@ const std::vector<Option>& options() {
        [](const ServerConfig& c) { return num(c.render_threads); }},
       {"queue", "LIGHTCAST_QUEUE", "N",
        "requests that may wait for a worker; beyond that: 503 with Retry-After",
-       integer(&ServerConfig::queue, 0, 100000), [](const ServerConfig& c) { return num(c.queue); }},
+       integer(&ServerConfig::queue, 0, 100000),
+       [](const ServerConfig& c) { return num(c.queue); }},
       {"max-body-bytes", "LIGHTCAST_MAX_BODY_BYTES", "BYTES",
        "largest request body (suffix k, M, G allowed); larger: 413 before it is read",
        [](ServerConfig& c, const std::string& t) -> std::string {
@@ -159,7 +180,8 @@ const std::vector<Option>& options() {
        },
        [](const ServerConfig& c) { return num(c.max_body_bytes); }},
       {"max-width", "LIGHTCAST_MAX_WIDTH", "N", "largest image width",
-       limit(&Limits::max_width, 1 << 20), [](const ServerConfig& c) { return num(c.limits.max_width); }},
+       limit(&Limits::max_width, 1 << 20),
+       [](const ServerConfig& c) { return num(c.limits.max_width); }},
       {"max-height", "LIGHTCAST_MAX_HEIGHT", "N", "largest image height",
        limit(&Limits::max_height, 1 << 20),
        [](const ServerConfig& c) { return num(c.limits.max_height); }},
@@ -167,9 +189,11 @@ const std::vector<Option>& options() {
        limit(&Limits::max_pixels, 1ull << 32),
        [](const ServerConfig& c) { return num(c.limits.max_pixels); }},
       {"max-samples", "LIGHTCAST_MAX_SAMPLES", "N", "most samples per pixel (at most 64)",
-       limit(&Limits::max_samples, 64), [](const ServerConfig& c) { return num(c.limits.max_samples); }},
+       limit(&Limits::max_samples, 64),
+       [](const ServerConfig& c) { return num(c.limits.max_samples); }},
       {"max-lights", "LIGHTCAST_MAX_LIGHTS", "N", "most lights in a scene",
-       limit(&Limits::max_lights, 4096), [](const ServerConfig& c) { return num(c.limits.max_lights); }},
+       limit(&Limits::max_lights, 4096),
+       [](const ServerConfig& c) { return num(c.limits.max_lights); }},
       {"max-vertices", "LIGHTCAST_MAX_VERTICES", "N", "most input vertices, all objects together",
        limit(&Limits::max_vertices, 1ull << 31),
        [](const ServerConfig& c) { return num(c.limits.max_vertices); }},
@@ -206,10 +230,14 @@ const std::vector<Option>& options() {
 
 const char* log_level_name(LogLevel level) {
   switch (level) {
-    case LogLevel::debug: return "debug";
-    case LogLevel::info: return "info";
-    case LogLevel::warn: return "warn";
-    case LogLevel::error: return "error";
+    case LogLevel::debug:
+      return "debug";
+    case LogLevel::info:
+      return "info";
+    case LogLevel::warn:
+      return "warn";
+    case LogLevel::error:
+      return "error";
   }
   return "info";
 }
@@ -296,7 +324,8 @@ std::string config_help() {
         << std::string(30, ' ') << o.env << ", default " << o.show(defaults) << "\n";
   }
   out << "  --health-check              GET /v1/health on --host/--port and exit 0 if it answers\n"
-         "                              (for container HEALTHCHECKs; 127.0.0.1 when host is 0.0.0.0)\n"
+         "                              (for container HEALTHCHECKs; 127.0.0.1 when host is "
+         "0.0.0.0)\n"
          "  --help                      this text\n"
          "  --version                   the version\n\n"
          "Signals: SIGTERM or SIGINT stop accepting connections, turn /v1/ready to 503, let\n"

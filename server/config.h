@@ -17,10 +17,10 @@ enum class LogLevel { debug, info, warn, error };
 
 struct ServerConfig {
   std::string host = "0.0.0.0";
-  int port = 8080;               // 0: an ephemeral port, printed in the "listening" log line
-  unsigned workers = 0;          // requests computed at once; 0: the CPU limit of the container
-  unsigned render_threads = 0;   // threads of the shared render arena; 0: the CPU limit
-  size_t queue = 64;             // requests waiting for a worker beyond those; more get 503
+  int port = 8080;              // 0: an ephemeral port, printed in the "listening" log line
+  unsigned workers = 0;         // requests computed at once; 0: the CPU limit of the container
+  unsigned render_threads = 0;  // threads of the shared render arena; 0: the CPU limit
+  size_t queue = 64;            // requests waiting for a worker beyond those; more get 503
   size_t max_body_bytes = size_t{256} << 20;
   Limits limits;
   std::chrono::milliseconds deadline{60000};       // a request still computing after this: 504

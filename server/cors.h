@@ -17,7 +17,8 @@ class Cors {
   bool any() const { return origins_.size() == 1 && origins_[0] == "*"; }
 
   static constexpr const char* kAllowMethods = "GET, POST, OPTIONS";
-  static constexpr const char* kAllowHeaders = "Content-Type, If-None-Match, X-Request-Id, Accept-Encoding";
+  static constexpr const char* kAllowHeaders =
+      "Content-Type, If-None-Match, X-Request-Id, Accept-Encoding";
   static constexpr const char* kExposeHeaders = "ETag, X-Request-Id, Retry-After, Content-Length";
   static constexpr const char* kMaxAge = "600";
 

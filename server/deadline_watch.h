@@ -4,14 +4,14 @@
 // about one such stretch.
 #pragma once
 
+#include <tbb/task_group.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <map>
 #include <mutex>
 #include <thread>
-
-#include <tbb/task_group.h>
 
 namespace lightcast::server {
 

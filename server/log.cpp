@@ -3,15 +3,15 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <random>
-
 #include <nlohmann/json.hpp>
+#include <random>
 
 namespace lightcast::server {
 
 std::string log_string(std::string_view text) {
   // Replace invalid UTF-8 rather than throw: a log line must never fail.
-  return nlohmann::json(std::string(text)).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return nlohmann::json(std::string(text))
+      .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string log_number(double value) {
@@ -21,12 +21,15 @@ std::string log_number(double value) {
   return buffer;
 }
 
-std::string log_number(long long value) { return std::to_string(value); }
+std::string log_number(long long value) {
+  return std::to_string(value);
+}
 
 std::string utc_timestamp() {
   const auto now = std::chrono::system_clock::now();
   const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()) % 1000;
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()) % 1000;
   std::tm tm{};
   gmtime_r(&seconds, &tm);
   char buffer[40];

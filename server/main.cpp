@@ -22,11 +22,14 @@ namespace {
 using namespace lightcast::server;
 
 // The container's CPU limit (cgroup v2 cpu.max or v1 CFS quota), else the cores.
-unsigned cpu_count() { return default_thread_count(); }
+unsigned cpu_count() {
+  return default_thread_count();
+}
 
 // GET /v1/health on the configured port: the container HEALTHCHECK, without curl in the image.
 int health_check(const ServerConfig& config) {
-  const std::string host = config.host == "0.0.0.0" || config.host == "::" ? "127.0.0.1" : config.host;
+  const std::string host =
+      config.host == "0.0.0.0" || config.host == "::" ? "127.0.0.1" : config.host;
   httplib::Client client(host, config.port == 0 ? 8080 : config.port);
   client.set_connection_timeout(2);
   client.set_read_timeout(2);
@@ -48,8 +51,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (!parsed.config) {
-    Log(LogLevel::error, stderr).write(LogLevel::error, "bad_configuration",
-                                      {{"message", log_string(parsed.error)}});
+    Log(LogLevel::error, stderr)
+        .write(LogLevel::error, "bad_configuration", {{"message", log_string(parsed.error)}});
     return 2;
   }
   ServerConfig config = std::move(*parsed.config);
@@ -71,13 +74,16 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
 
   Log log(config.log_level);
-  lightcast::api::set_parser_buffer_retention(std::min<size_t>(config.max_body_bytes, size_t{64} << 20));
+  lightcast::api::set_parser_buffer_retention(
+      std::min<size_t>(config.max_body_bytes, size_t{64} << 20));
   Service service(config, log);
   const int port = service.bind();
   if (port < 0) {
-    log.write(LogLevel::error, "bind_failed",
-              {{"host", log_string(config.host)}, {"port", log_number(static_cast<long long>(config.port))},
-               {"message", log_string("cannot listen there (in use, or not an address of this host)")}});
+    log.write(
+        LogLevel::error, "bind_failed",
+        {{"host", log_string(config.host)},
+         {"port", log_number(static_cast<long long>(config.port))},
+         {"message", log_string("cannot listen there (in use, or not an address of this host)")}});
     return 1;
   }
   log.write(LogLevel::info, "listening",
@@ -91,7 +97,8 @@ int main(int argc, char** argv) {
   std::thread signal_thread([&] {
     int signal = 0;
     sigwait(&signals, &signal);
-    log.write(LogLevel::info, "signal", {{"signal", log_string(signal == SIGTERM ? "SIGTERM" : "SIGINT")}});
+    log.write(LogLevel::info, "signal",
+              {{"signal", log_string(signal == SIGTERM ? "SIGTERM" : "SIGINT")}});
     service.stop();
   });
   const bool served = service.listen();

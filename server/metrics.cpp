@@ -79,7 +79,8 @@ Metrics::~Metrics() = default;
 
 void Metrics::request(const std::string& route, const std::string& method, int status,
                       double seconds, size_t bytes_in, size_t bytes_out) {
-  families_->requests.Add({{"route", route}, {"method", method}, {"status", std::to_string(status)}})
+  families_->requests
+      .Add({{"route", route}, {"method", method}, {"status", std::to_string(status)}})
       .Increment();
   families_->latency.Add({{"route", route}}, kLatencyBuckets).Observe(seconds);
   families_->bytes_in.Add({{"route", route}}).Increment(static_cast<double>(bytes_in));

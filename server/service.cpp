@@ -36,10 +36,10 @@ using Clock = std::chrono::steady_clock;
 // The routes and the methods each takes, for 405 answers and the metrics' route label.
 const std::map<std::string, std::string, std::less<>>& known_routes() {
   static const std::map<std::string, std::string, std::less<>> routes = {
-      {"/v1/render", "POST, OPTIONS"},   {"/v1/vertex-colors", "POST, OPTIONS"},
-      {"/v1/validate", "POST, OPTIONS"}, {"/v1/health", "GET, HEAD, OPTIONS"},
+      {"/v1/render", "POST, OPTIONS"},     {"/v1/vertex-colors", "POST, OPTIONS"},
+      {"/v1/validate", "POST, OPTIONS"},   {"/v1/health", "GET, HEAD, OPTIONS"},
       {"/v1/ready", "GET, HEAD, OPTIONS"}, {"/v1/info", "GET, HEAD, OPTIONS"},
-      {"/metrics", "GET, HEAD, OPTIONS"}, {"/openapi.json", "GET, HEAD, OPTIONS"},
+      {"/metrics", "GET, HEAD, OPTIONS"},  {"/openapi.json", "GET, HEAD, OPTIONS"},
   };
   return routes;
 }
@@ -131,7 +131,9 @@ Service::Service(ServerConfig config, Log& log)
   // metrics) and idle keep-alive connections, so that those answer while renders run.
   const size_t connection_threads =
       std::clamp<size_t>(config_.workers + config_.queue + 16, 8, 512);
-  http_->new_task_queue = [connection_threads] { return new httplib::ThreadPool(connection_threads); };
+  http_->new_task_queue = [connection_threads] {
+    return new httplib::ThreadPool(connection_threads);
+  };
   http_->set_payload_max_length(config_.max_body_bytes);
   http_->set_keep_alive_timeout(config_.keep_alive_timeout.count());
   http_->set_read_timeout(config_.read_timeout.count());
@@ -195,37 +197,39 @@ void Service::install_routes() {
 
   // Answers of cpp-httplib itself (404, 413 on a body over the limit, 400 on a broken request)
   // become JSON errors too; a known path with the wrong method is a 405.
-  http.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request& req,
-                                                                    httplib::Response& res) {
-    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-    auto route = known_routes().find(req.path);
-    // A body-less POST/PUT/PATCH to a GET route fails in cpp-httplib's body reader with a 400
-    // before routing; the method is what is wrong.
-    const bool wrong_method = route != known_routes().end() &&
-                              route->second.find(req.method) == std::string::npos;
-    if ((res.status == 404 || res.status == 400) && wrong_method) {
-      res.set_header("Allow", route->second);
-      send_error(res, 405, "method_not_allowed",
-                 req.method + " is not allowed on " + req.path + "; allowed: " + route->second);
-    } else if (res.status == 404) {
-      send_error(res, 404, "not_found", "no route " + req.path + " (see GET /openapi.json)");
-    } else if (res.status == 413) {
-      send_error(res, 413, "too_large",
-                 "the body is over the limit of " + std::to_string(config_.max_body_bytes) + " bytes");
-    } else if (res.status == 400) {
-      send_error(res, 400, "bad_request", "the HTTP request is malformed");
-    } else {
-      send_error(res, res.status, "http_error", "HTTP status " + std::to_string(res.status));
-    }
-    return httplib::Server::HandlerResponse::Handled;
-  }));
+  http.set_error_handler(httplib::Server::HandlerWithResponse(
+      [this](const httplib::Request& req, httplib::Response& res) {
+        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+        auto route = known_routes().find(req.path);
+        // A body-less POST/PUT/PATCH to a GET route fails in cpp-httplib's body reader with a 400
+        // before routing; the method is what is wrong.
+        const bool wrong_method =
+            route != known_routes().end() && route->second.find(req.method) == std::string::npos;
+        if ((res.status == 404 || res.status == 400) && wrong_method) {
+          res.set_header("Allow", route->second);
+          send_error(res, 405, "method_not_allowed",
+                     req.method + " is not allowed on " + req.path + "; allowed: " + route->second);
+        } else if (res.status == 404) {
+          send_error(res, 404, "not_found", "no route " + req.path + " (see GET /openapi.json)");
+        } else if (res.status == 413) {
+          send_error(
+              res, 413, "too_large",
+              "the body is over the limit of " + std::to_string(config_.max_body_bytes) + " bytes");
+        } else if (res.status == 400) {
+          send_error(res, 400, "bad_request", "the HTTP request is malformed");
+        } else {
+          send_error(res, res.status, "http_error", "HTTP status " + std::to_string(res.status));
+        }
+        return httplib::Server::HandlerResponse::Handled;
+      }));
 
   http.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
     const auto now = Clock::now();
     const auto start = t_clock.request == &req ? t_clock.start : now;
     const double seconds = std::chrono::duration<double>(now - start).count();
-    const size_t bytes_in = req.body.empty() ? size_t(req.get_header_value<uint64_t>("Content-Length"))
-                                             : req.body.size();
+    const size_t bytes_in = req.body.empty()
+                                ? size_t(req.get_header_value<uint64_t>("Content-Length"))
+                                : req.body.size();
     size_t bytes_out = res.body.size();
     if (res.has_header("Content-Length") && res.body.empty())
       bytes_out = size_t(res.get_header_value<uint64_t>("Content-Length"));
@@ -282,7 +286,8 @@ void Service::install_routes() {
     }
     res.status = 204;
     res.set_header("Allow", route->second);
-    if (req.has_header("Access-Control-Request-Method") && res.has_header("Access-Control-Allow-Origin")) {
+    if (req.has_header("Access-Control-Request-Method") &&
+        res.has_header("Access-Control-Allow-Origin")) {
       res.set_header("Access-Control-Allow-Methods", Cors::kAllowMethods);
       res.set_header("Access-Control-Allow-Headers", Cors::kAllowHeaders);
       res.set_header("Access-Control-Max-Age", Cors::kMaxAge);
@@ -305,14 +310,17 @@ void Service::install_routes() {
 
   // Everything else: 405 on a known path, 404 elsewhere, for every method cpp-httplib routes
   // (without these, some methods end in a bare 400).
-  const httplib::Server::Handler unrouted = [this](const httplib::Request& req, httplib::Response& res) {
+  const httplib::Server::Handler unrouted = [this](const httplib::Request& req,
+                                                   httplib::Response& res) {
     auto route = known_routes().find(req.path);
     if (route != known_routes().end()) {
       res.set_header("Allow", route->second);
-      return send_error(res, 405, "method_not_allowed",
-                        req.method + " is not allowed on " + req.path + "; allowed: " + route->second);
+      return send_error(
+          res, 405, "method_not_allowed",
+          req.method + " is not allowed on " + req.path + "; allowed: " + route->second);
     }
-    send_error(res, 404, "not_found", "no route " + req.method + " " + req.path + " (see GET /openapi.json)");
+    send_error(res, 404, "not_found",
+               "no route " + req.method + " " + req.path + " (see GET /openapi.json)");
   };
   http.Get(".*", unrouted);
   http.Post(".*", unrouted);
@@ -407,9 +415,11 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
   }
   if (!read_ok) {
     res.set_header("Connection", "close");
-    if (duplicate_part) return send_error(res, 400, "malformed_multipart", "a multipart part name appears twice");
-    return send_error(res, 400, multipart ? "malformed_multipart" : "bad_request",
-                      multipart ? "the multipart/form-data body is malformed" : "the body could not be read");
+    if (duplicate_part)
+      return send_error(res, 400, "malformed_multipart", "a multipart part name appears twice");
+    return send_error(
+        res, 400, multipart ? "malformed_multipart" : "bad_request",
+        multipart ? "the multipart/form-data body is malformed" : "the body could not be read");
   }
   if (multipart) {
     auto scene_part = parts.find("scene");
@@ -439,7 +449,8 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
     Scene& scene = std::get<Scene>(parsed);
     switch (kind) {
       case Kind::render:
-        etag = "\"" + api::scene_hash(scene, std::string("lightcast " LIGHTCAST_VERSION " render")) + "\"";
+        etag = "\"" +
+               api::scene_hash(scene, std::string("lightcast " LIGHTCAST_VERSION " render")) + "\"";
         if (etag_matches(if_none_match, etag)) {
           not_modified = true;
           return;
@@ -489,10 +500,11 @@ bool Service::listen() {
 void Service::stop() {
   if (stopping_.exchange(true)) return;
   admission_->start_draining();
-  log_.write(LogLevel::info, "draining",
-             {{"in_flight", log_number(static_cast<long long>(admission_->running()))},
-              {"queued", log_number(static_cast<long long>(admission_->waiting()))},
-              {"drain_timeout_ms", log_number(static_cast<long long>(config_.drain_timeout.count()))}});
+  log_.write(
+      LogLevel::info, "draining",
+      {{"in_flight", log_number(static_cast<long long>(admission_->running()))},
+       {"queued", log_number(static_cast<long long>(admission_->waiting()))},
+       {"drain_timeout_ms", log_number(static_cast<long long>(config_.drain_timeout.count()))}});
   // cpp-httplib's stop() does nothing until listen() runs: a signal right after start must wait
   // for it (or for listen() to see stopping_ and return at once).
   for (int i = 0; i < 5000 && !http_->is_running(); ++i)

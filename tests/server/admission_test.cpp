@@ -10,7 +10,9 @@ namespace lightcast::server {
 namespace {
 
 using namespace std::chrono_literals;
-auto soon() { return std::chrono::steady_clock::now() + 5s; }
+auto soon() {
+  return std::chrono::steady_clock::now() + 5s;
+}
 
 TEST(Admission, WorkersThenQueueThenRefusal) {
   Admission a(2, 1);

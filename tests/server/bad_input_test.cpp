@@ -17,17 +17,21 @@ const std::string kCorpus = std::string(LIGHTCAST_SOURCE_DIR) + "/tests/bad-inpu
 TEST(BadInputCorpus, EveryCaseGetsItsErrorAndTheServerSurvives) {
   const json manifest = json::parse(read_file(kCorpus + "cases.json"));
   ASSERT_GE(manifest["cases"].size(), 40u);
-  ServerProcess server({"--max-body-bytes", std::to_string(manifest["max_body_bytes"].get<size_t>())});
+  ServerProcess server(
+      {"--max-body-bytes", std::to_string(manifest["max_body_bytes"].get<size_t>())});
   auto client = server.client();
   for (const auto& c : manifest["cases"]) {
     const std::string name = c["name"];
     std::string body;
     if (c.contains("generate"))
-      body.assign(c["generate"]["count"].get<size_t>(), c["generate"]["byte"].get<std::string>()[0]);
+      body.assign(c["generate"]["count"].get<size_t>(),
+                  c["generate"]["byte"].get<std::string>()[0]);
     else
       body = read_file(kCorpus + c["file"].get<std::string>());
-    auto r = client->Post(c["endpoint"].get<std::string>(), body, c["content_type"].get<std::string>());
-    ASSERT_TRUE(r) << name << ": no answer (" << httplib::to_string(r.error()) << ")\n" << server.log();
+    auto r =
+        client->Post(c["endpoint"].get<std::string>(), body, c["content_type"].get<std::string>());
+    ASSERT_TRUE(r) << name << ": no answer (" << httplib::to_string(r.error()) << ")\n"
+                   << server.log();
     if (c.contains("status")) {
       EXPECT_EQ(r->status, c["status"].get<int>()) << name << ": " << r->body;
     } else {
@@ -40,9 +44,11 @@ TEST(BadInputCorpus, EveryCaseGetsItsErrorAndTheServerSurvives) {
     if (c.contains("code")) {
       EXPECT_EQ(error["code"], c["code"]) << name << ": " << r->body;
     }
-    EXPECT_TRUE(error["message"].is_string() && !error["message"].get<std::string>().empty()) << name;
+    EXPECT_TRUE(error["message"].is_string() && !error["message"].get<std::string>().empty())
+        << name;
     if (c.contains("path")) {
-      EXPECT_EQ(error.value("path", std::string()), c["path"].get<std::string>()) << name << ": " << r->body;
+      EXPECT_EQ(error.value("path", std::string()), c["path"].get<std::string>())
+          << name << ": " << r->body;
     }
     // Still alive after each one, on a fresh connection.
     auto health = server.client()->Get("/v1/health");

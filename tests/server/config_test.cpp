@@ -34,10 +34,11 @@ TEST(ServerConfig, FlagsWinOverEnvironment) {
 }
 
 TEST(ServerConfig, EveryLimitIsSettable) {
-  auto r = parse({"--max-body-bytes", "2M", "--max-pixels", "1000000", "--max-width", "2000",
-                  "--max-height", "1000", "--max-samples", "4", "--max-lights", "8",
-                  "--max-vertices", "1000", "--max-triangles", "2000", "--max-objects", "3",
-                  "--deadline-ms", "1500", "--drain-timeout-ms", "700"});
+  auto r =
+      parse({"--max-body-bytes", "2M",   "--max-pixels",       "1000000", "--max-width",   "2000",
+             "--max-height",     "1000", "--max-samples",      "4",       "--max-lights",  "8",
+             "--max-vertices",   "1000", "--max-triangles",    "2000",    "--max-objects", "3",
+             "--deadline-ms",    "1500", "--drain-timeout-ms", "700"});
   ASSERT_TRUE(r.config) << r.error;
   const auto& c = *r.config;
   EXPECT_EQ(c.max_body_bytes, size_t{2} << 20);
@@ -98,10 +99,10 @@ TEST(ServerConfig, BadValuesAreRefusedNamingTheFlagOrVariable) {
 
 TEST(ServerConfig, HelpNamesEveryFlagAndVariable) {
   const std::string help = config_help();
-  for (const char* name : {"--host", "LIGHTCAST_HOST", "--port", "LIGHTCAST_PORT", "--workers",
-                           "--render-threads", "--queue", "--max-body-bytes", "--max-pixels",
-                           "--max-triangles", "--max-lights", "--max-samples", "--deadline-ms",
-                           "--drain-timeout-ms", "--cors-origins", "--log-level"})
+  for (const char* name :
+       {"--host", "LIGHTCAST_HOST", "--port", "LIGHTCAST_PORT", "--workers", "--render-threads",
+        "--queue", "--max-body-bytes", "--max-pixels", "--max-triangles", "--max-lights",
+        "--max-samples", "--deadline-ms", "--drain-timeout-ms", "--cors-origins", "--log-level"})
     EXPECT_NE(help.find(name), std::string::npos) << name;
   EXPECT_TRUE(parse({"--help"}).help);
 }

@@ -7,10 +7,9 @@
 #include <atomic>
 #include <chrono>
 #include <future>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "server_process.h"
 
@@ -25,13 +24,15 @@ const std::string kSource = LIGHTCAST_SOURCE_DIR;
 std::string slow_scene() {
   json lights = json::array();
   for (int i = 0; i < 8; ++i)
-    lights.push_back({{"type", "point"}, {"position", {i - 4.0, 2.0, 3.0}},
+    lights.push_back({{"type", "point"},
+                      {"position", {i - 4.0, 2.0, 3.0}},
                       {"attenuation", {{"quadratic", 0.1}}}});
   return json{{"image", {{"width", 2048}, {"height", 2048}, {"samples", 16}}},
               {"shading", "phong"},
               {"lights", lights},
-              {"objects", {{{"primitive", {{"type", "sphere"}, {"segments", 512}, {"rings", 256}}},
-                            {"material", {{"specular", {1, 1, 1}}, {"shininess", 40}}}}}}}
+              {"objects",
+               {{{"primitive", {{"type", "sphere"}, {"segments", 512}, {"rings", 256}}},
+                 {"material", {{"specular", {1, 1, 1}}, {"shininess", 40}}}}}}}
       .dump();
 }
 
@@ -155,7 +156,8 @@ TEST_F(ServerTest, VertexColorsAnswersJsonAndGzipWhenAsked) {
   EXPECT_NEAR(answer["objects"][0]["colors"][3].get<double>(), 1.0, 1e-6);
 
   // Compression: an answer big enough to be worth it (a few kB).
-  const std::string big = R"({"lights":[{}],"objects":[{"primitive":{"type":"sphere","segments":16,"rings":8}}]})";
+  const std::string big =
+      R"({"lights":[{}],"objects":[{"primitive":{"type":"sphere","segments":16,"rings":8}}]})";
   httplib::Headers headers = {{"Accept-Encoding", "gzip"}};
   httplib::Client raw("127.0.0.1", server_->port());
   raw.set_decompress(false);
@@ -229,7 +231,8 @@ TEST_F(ServerTest, ETagAndIfNoneMatch) {
   // Any change of the scene changes the tag, and renders.
   json other = json::parse(kTiny);
   other["image"]["background"] = {0, 0, 1};
-  auto changed = client->Post("/v1/render", {{"If-None-Match", etag}}, other.dump(), "application/json");
+  auto changed =
+      client->Post("/v1/render", {{"If-None-Match", etag}}, other.dump(), "application/json");
   ASSERT_TRUE(changed);
   EXPECT_EQ(changed->status, 200);
   EXPECT_NE(changed->get_header_value("ETag"), etag);
@@ -276,7 +279,8 @@ TEST_F(ServerTest, ErrorStatuses) {
   EXPECT_EQ(r->status, 413);
   EXPECT_EQ(error_of(r)["code"], "too_large");
   // 413: an image over the pixel limit.
-  r = client->Post("/v1/render", R"({"image":{"width":16384,"height":16384,"samples":64},"objects":[]})",
+  r = client->Post("/v1/render",
+                   R"({"image":{"width":16384,"height":16384,"samples":64},"objects":[]})",
                    "application/json");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 413) << r->body;
@@ -286,7 +290,8 @@ TEST_F(ServerTest, ErrorStatuses) {
   EXPECT_EQ(r->status, 415);
   EXPECT_EQ(error_of(r)["code"], "unsupported_media_type");
   // 422 with the path.
-  r = client->Post("/v1/render", R"({"objects":[],"lights":[{"spot_cutoff":91}]})", "application/json");
+  r = client->Post("/v1/render", R"({"objects":[],"lights":[{"spot_cutoff":91}]})",
+                   "application/json");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 422);
   EXPECT_EQ(error_of(r)["path"], "/lights/0/spot_cutoff");
@@ -356,8 +361,8 @@ TEST(ServerMultipart, ObjPartRendersAsTheCliWithPart) {
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
   const std::string out = "/tmp/lightcast-server-test-bunny.png";
-  const std::string command = std::string(LIGHTCAST_CLI) + " render " + scene_path + " --part bunny=" +
-                              bunny + " -o " + out;
+  const std::string command = std::string(LIGHTCAST_CLI) + " render " + scene_path +
+                              " --part bunny=" + bunny + " -o " + out;
   ASSERT_EQ(std::system(command.c_str()), 0);
   EXPECT_EQ(r->body, read_file(out));
   std::remove(out.c_str());
@@ -368,21 +373,25 @@ TEST_F(ServerTest, MetricsMoveWithTraffic) {
   ASSERT_TRUE(before);
   ASSERT_EQ(before->status, 200);
   EXPECT_EQ(before->get_header_value("Content-Type"), "text/plain; version=0.0.4; charset=utf-8");
-  const std::string series = R"(lightcast_http_requests_total{method="POST",route="/v1/render",status="200"})";
+  const std::string series =
+      R"(lightcast_http_requests_total{method="POST",route="/v1/render",status="200"})";
   const double renders = metric(before->body, series);
   const double pixels = metric(before->body, "lightcast_pixels_shaded_total");
   const double not_found =
-      metric(before->body, R"(lightcast_http_requests_total{method="GET",route="unmatched",status="404"})");
+      metric(before->body,
+             R"(lightcast_http_requests_total{method="GET",route="unmatched",status="404"})");
   ASSERT_TRUE(client->Post("/v1/render", kTiny, "application/json"));
   ASSERT_TRUE(client->Get("/no/such/thing"));
   auto after = client->Get("/metrics");
   ASSERT_TRUE(after);
   EXPECT_EQ(metric(after->body, series), renders + 1);
   EXPECT_EQ(metric(after->body, "lightcast_pixels_shaded_total"), pixels + 32 * 24);
-  EXPECT_EQ(metric(after->body, R"(lightcast_http_requests_total{method="GET",route="unmatched",status="404"})"),
+  EXPECT_EQ(metric(after->body,
+                   R"(lightcast_http_requests_total{method="GET",route="unmatched",status="404"})"),
             not_found + 1);
-  EXPECT_GE(metric(after->body, R"(lightcast_http_request_duration_seconds_count{route="/v1/render"})"),
-            renders + 1);
+  EXPECT_GE(
+      metric(after->body, R"(lightcast_http_request_duration_seconds_count{route="/v1/render"})"),
+      renders + 1);
   EXPECT_EQ(metric(after->body, "lightcast_ready"), 1);
 }
 
@@ -407,7 +416,8 @@ TEST(ServerCors, PreflightAndHeadersForAllowedOriginsOnly) {
   EXPECT_EQ(r->status, 204);
   EXPECT_EQ(r->get_header_value("Access-Control-Allow-Origin"), "https://app.example.com");
   EXPECT_NE(r->get_header_value("Access-Control-Allow-Methods").find("POST"), std::string::npos);
-  EXPECT_NE(r->get_header_value("Access-Control-Allow-Headers").find("Content-Type"), std::string::npos);
+  EXPECT_NE(r->get_header_value("Access-Control-Allow-Headers").find("Content-Type"),
+            std::string::npos);
   EXPECT_EQ(r->get_header_value("Vary"), "Origin");
   // A simple request from an allowed origin carries the header; from another origin it does not.
   r = client->Post("/v1/render", {{"Origin", "http://localhost:3000"}}, kTiny, "application/json");
@@ -415,7 +425,8 @@ TEST(ServerCors, PreflightAndHeadersForAllowedOriginsOnly) {
   EXPECT_EQ(r->status, 200);
   EXPECT_EQ(r->get_header_value("Access-Control-Allow-Origin"), "http://localhost:3000");
   EXPECT_NE(r->get_header_value("Access-Control-Expose-Headers").find("ETag"), std::string::npos);
-  r = client->Options("/v1/render", {{"Origin", "https://evil.example"}, {"Access-Control-Request-Method", "POST"}});
+  r = client->Options("/v1/render", {{"Origin", "https://evil.example"},
+                                     {"Access-Control-Request-Method", "POST"}});
   ASSERT_TRUE(r);
   EXPECT_FALSE(r->has_header("Access-Control-Allow-Origin"));
   EXPECT_FALSE(r->has_header("Access-Control-Allow-Methods"));
@@ -488,7 +499,8 @@ TEST(ServerDeadline, ARequestPastItsDeadlineIs504AndFreesItsWorker) {
   auto client = server.client();
   const auto start = std::chrono::steady_clock::now();
   auto r = client->Post("/v1/render", slow_scene(), "application/json");
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 504);
   EXPECT_EQ(error_of(r)["code"], "deadline_exceeded");
@@ -533,17 +545,19 @@ TEST(ServerConfigErrors, BadConfigurationStopsBeforeListening) {
   EXPECT_EQ(run_server_binary({}, {"LIGHTCAST_WORKRES=4"}, out), 2);
   EXPECT_NE(out.find("LIGHTCAST_WORKRES"), std::string::npos) << out;
   EXPECT_EQ(run_server_binary({"--help"}, {}, out), 0);
-  for (const char* flag : {"--host", "--port", "--workers", "--render-threads", "--queue",
-                           "--max-body-bytes", "--max-pixels", "--max-triangles", "--max-lights",
-                           "--max-samples", "--deadline-ms", "--cors-origins", "--log-level",
-                           "LIGHTCAST_PORT", "LIGHTCAST_CORS_ORIGINS"})
+  for (const char* flag :
+       {"--host", "--port", "--workers", "--render-threads", "--queue", "--max-body-bytes",
+        "--max-pixels", "--max-triangles", "--max-lights", "--max-samples", "--deadline-ms",
+        "--cors-origins", "--log-level", "LIGHTCAST_PORT", "LIGHTCAST_CORS_ORIGINS"})
     EXPECT_NE(out.find(flag), std::string::npos) << flag;
 }
 
 TEST(ServerConfigErrors, HealthCheckMode) {
   ServerProcess server;
   std::string out;
-  EXPECT_EQ(run_server_binary({"--health-check", "--port", std::to_string(server.port())}, {}, out), 0) << out;
+  EXPECT_EQ(run_server_binary({"--health-check", "--port", std::to_string(server.port())}, {}, out),
+            0)
+      << out;
   // Nothing listens on the port of a stopped server.
   const int port = server.port();
   server.stop(SIGTERM);

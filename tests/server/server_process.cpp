@@ -121,7 +121,9 @@ int ServerProcess::stop(int signal, int timeout_ms) {
   return status;
 }
 
-std::string ServerProcess::log() const { return read_file(log_path_); }
+std::string ServerProcess::log() const {
+  return read_file(log_path_);
+}
 
 int run_server_binary(const std::vector<std::string>& args, const std::vector<std::string>& env,
                       std::string& output) {

@@ -1,13 +1,12 @@
 // The real lightcast-server binary as a child process on an ephemeral 127.0.0.1 port.
 #pragma once
 
+#include <httplib.h>
 #include <sys/types.h>
 
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <httplib.h>
 
 namespace lightcast::testing {
 
