@@ -169,6 +169,51 @@ Header read_header(std::string_view bytes) {
   return h;
 }
 
+// A binary value at p (host order, or byte-swapped).
+double load(Type t, const unsigned char* p, bool swap) {
+  unsigned char b[8];
+  const size_t n = type_size(t);
+  std::memcpy(b, p, n);
+  if (swap) std::reverse(b, b + n);
+  switch (t) {
+    case Type::i8:
+      return double(int8_t(b[0]));
+    case Type::u8:
+      return double(b[0]);
+    case Type::i16: {
+      int16_t v;
+      std::memcpy(&v, b, 2);
+      return v;
+    }
+    case Type::u16: {
+      uint16_t v;
+      std::memcpy(&v, b, 2);
+      return v;
+    }
+    case Type::i32: {
+      int32_t v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case Type::u32: {
+      uint32_t v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case Type::f32: {
+      float v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case Type::f64: {
+      double v;
+      std::memcpy(&v, b, 8);
+      return v;
+    }
+  }
+  return 0.0;
+}
+
 // Reads values from the body: binary (bounds-checked, byte-swapped as needed) or ASCII tokens.
 class Body {
  public:
@@ -181,48 +226,10 @@ class Body {
     if (bytes_.size() - pos_ < n) {
       throw FileError("the file ends in the middle of its data (truncated?)", at_byte(pos_));
     }
-    unsigned char b[8];
-    std::memcpy(b, bytes_.data() + pos_, n);
-    if ((format_ == Format::big) == (std::endian::native == std::endian::little))
-      std::reverse(b, b + n);
+    const bool swap = (format_ == Format::big) == (std::endian::native == std::endian::little);
+    const double v = load(t, reinterpret_cast<const unsigned char*>(bytes_.data()) + pos_, swap);
     pos_ += n;
-    switch (t) {
-      case Type::i8:
-        return double(int8_t(b[0]));
-      case Type::u8:
-        return double(b[0]);
-      case Type::i16: {
-        int16_t v;
-        std::memcpy(&v, b, 2);
-        return v;
-      }
-      case Type::u16: {
-        uint16_t v;
-        std::memcpy(&v, b, 2);
-        return v;
-      }
-      case Type::i32: {
-        int32_t v;
-        std::memcpy(&v, b, 4);
-        return v;
-      }
-      case Type::u32: {
-        uint32_t v;
-        std::memcpy(&v, b, 4);
-        return v;
-      }
-      case Type::f32: {
-        float v;
-        std::memcpy(&v, b, 4);
-        return v;
-      }
-      case Type::f64: {
-        double v;
-        std::memcpy(&v, b, 8);
-        return v;
-      }
-    }
-    return 0.0;
+    return v;
   }
 
   // A list count or index: an integer >= 0 (ASCII or binary).
@@ -284,50 +291,6 @@ class Body {
   size_t line_;
 };
 
-// A binary value at p (host order, or byte-swapped).
-double load(Type t, const unsigned char* p, bool swap) {
-  unsigned char b[8];
-  const size_t n = type_size(t);
-  std::memcpy(b, p, n);
-  if (swap) std::reverse(b, b + n);
-  switch (t) {
-    case Type::i8:
-      return double(int8_t(b[0]));
-    case Type::u8:
-      return double(b[0]);
-    case Type::i16: {
-      int16_t v;
-      std::memcpy(&v, b, 2);
-      return v;
-    }
-    case Type::u16: {
-      uint16_t v;
-      std::memcpy(&v, b, 2);
-      return v;
-    }
-    case Type::i32: {
-      int32_t v;
-      std::memcpy(&v, b, 4);
-      return v;
-    }
-    case Type::u32: {
-      uint32_t v;
-      std::memcpy(&v, b, 4);
-      return v;
-    }
-    case Type::f32: {
-      float v;
-      std::memcpy(&v, b, 4);
-      return v;
-    }
-    case Type::f64: {
-      double v;
-      std::memcpy(&v, b, 8);
-      return v;
-    }
-  }
-  return 0.0;
-}
 
 // Fewest bytes one row of the element can take: refuses counts the data cannot hold before
 // anything is allocated for them.

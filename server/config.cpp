@@ -305,7 +305,6 @@ ConfigResult parse_config(const std::vector<std::string>& args,
       return result;
     }
   }
-  if (config.limits.max_pixels < 1) config.limits.max_pixels = 1;
   result.config = std::move(config);
   return result;
 }

@@ -20,7 +20,7 @@
 
 namespace lightcast::server {
 
-std::string info_json(const ServerConfig& config, unsigned workers, unsigned render_threads) {
+std::string info_json(const ServerConfig& config) {
   using nlohmann::json;
   const auto& l = config.limits;
   json info = {
@@ -47,8 +47,8 @@ std::string info_json(const ServerConfig& config, unsigned workers, unsigned ren
         {"max_objects", l.max_objects},
         {"deadline_ms", config.deadline.count()}}},
       {"server",
-       {{"workers", workers},
-        {"render_threads", render_threads},
+       {{"workers", config.workers},
+        {"render_threads", config.render_threads},
         {"queue", config.queue},
         {"drain_timeout_ms", config.drain_timeout.count()},
         {"keep_alive_timeout_s", config.keep_alive_timeout.count()},

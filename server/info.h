@@ -7,6 +7,7 @@
 
 namespace lightcast::server {
 
-std::string info_json(const ServerConfig& config, unsigned workers, unsigned render_threads);
+// `config` with its thread counts resolved (non-zero).
+std::string info_json(const ServerConfig& config);
 
 }  // namespace lightcast::server

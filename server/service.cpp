@@ -126,7 +126,7 @@ Service::Service(ServerConfig config, Log& log)
       cors_(std::make_unique<Cors>(config_.cors_origins)),
       deadlines_(std::make_unique<DeadlineWatch>()),
       arena_(std::make_unique<Arena>(config_.render_threads)),
-      info_(info_json(config_, config_.workers, config_.render_threads)) {
+      info_(info_json(config_)) {
   // Connection threads: the compute workers, the queue, and room for cheap requests (health,
   // metrics) and idle keep-alive connections, so that those answer while renders run.
   const size_t connection_threads =
