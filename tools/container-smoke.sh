@@ -251,7 +251,15 @@ for j in 1 2 3; do
     --data-binary @"$work/slow.json" "http://127.0.0.1:$lb_port/v1/render" >> "$work/slow-codes" &
   curls+=($!)
 done
-sleep 0.5  # least_conn has given each replica one of the three by now
+# Kill replica 2 while it is computing one of them: wait (up to 20 s) until its /metrics shows a
+# request in flight, rather than guessing how long nginx and the replica take to get there.
+busy=""
+for _ in $(seq 1 200); do
+  if curl -s "http://127.0.0.1:${replica_ports[1]}/metrics" |
+    grep -Eq '^lightcast_requests_in_flight [1-9]'; then busy=yes; break; fi
+  sleep 0.1
+done
+[ -n "$busy" ] || fail "replica 2 never had a render in flight (least_conn gave it none of the three)"
 pm kill --signal KILL lightcast-replica-2 >/dev/null
 wait "${curls[@]}" || true
 cat "$work/slow-codes" | tr '\n' ' ' | sed 's/^/   slow renders with replica 2 killed: /'; echo
@@ -261,7 +269,7 @@ cmp -s "$work/slow-1.png" "$work/slow-2.png" && cmp -s "$work/slow-1.png" "$work
   fail "the retried render differs from the others"
 retried=$(grep '"uri":"/v1/render"' "$work/nginx/access.log" | grep -c '"upstream":"[^"]*, ' || true)
 echo "   requests nginx retried on another replica: $retried"
-[ "$retried" -ge 1 ] || fail "no request was retried (was replica 2 idle?)"
+[ "$retried" -ge 1 ] || fail "no request was retried on another replica"
 # And after the kill: everything still answers.
 for j in 1 2 3 4 5 6; do
   code=$(curl -s -o /dev/null -w '%{http_code}' -H 'Content-Type: application/json' \
