@@ -15,12 +15,15 @@ DeadlineWatch::~DeadlineWatch() {
 
 uint64_t DeadlineWatch::add(Context* context, Clock::time_point deadline) {
   uint64_t id;
+  bool earlier;
   {
     std::lock_guard lock(mutex_);
     id = next_id_++;
     entries_[id] = {context, deadline};
+    earlier = deadline < wake_at_;
+    if (earlier) wake_at_ = deadline;
   }
-  changed_.notify_all();
+  if (earlier) changed_.notify_all();
   return id;
 }
 
@@ -50,6 +53,8 @@ void DeadlineWatch::run() {
         ++it;
       }
     }
+    // A removed entry may leave wake_at_ earlier than needed: one spurious wake-up, no harm.
+    wake_at_ = next;
     if (next == Clock::time_point::max())
       changed_.wait(lock);
     else

@@ -42,6 +42,11 @@ class DeadlineWatch {
   std::condition_variable changed_;
   std::map<uint64_t, Entry> entries_;
   uint64_t next_id_ = 1;
+  // When the watcher wakes next (max: it waits for a change). add() wakes it only for an
+  // earlier deadline: with one configured deadline every new one is later than those watched,
+  // so a busy server's requests do not each wake this thread (a context switch on the cores
+  // the renders use).
+  Clock::time_point wake_at_ = Clock::time_point::max();
   bool stop_ = false;
   std::thread thread_;
 };
