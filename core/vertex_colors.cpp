@@ -1,13 +1,12 @@
 #include "core/vertex_colors.h"
 
-#include "core/cancellation.h"
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
 
 #include "core/camera.h"
+#include "core/cancellation.h"
 #include "core/error.h"
 #include "core/lighting.h"
 #include "core/lighting_batch.h"
@@ -116,6 +115,29 @@ void combine_block(const LightModel& model, const Material& material, ColorMater
 // One pass over the mesh in blocks: carry each block to eye space (kept on the stack, structure
 // of arrays, and written out once as the answer's eye-space positions and normals), light it
 // front (and back), combine. No mesh-sized temporaries.
+// Only the eye-space positions and normals of the mesh (no lighting).
+void eye_space_only(const glm::mat4& model_view, ObjectVertexColors& out) {
+  const ShadedMesh& mesh = out.mesh;
+  const size_t n = mesh.vertex_count();
+  reserve_prefaulted(out.eye_positions, 3 * n + 1);
+  reserve_prefaulted(out.eye_normals, 3 * n);
+  out.eye_positions.resize(3 * n + 1);
+  out.eye_normals.resize(3 * n);
+  const EyeTransform to_eye(model_view);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t i = r.begin(); i != r.end(); ++i) {
+                        const glm::vec3 e = to_eye.position(&mesh.positions[3 * i]);
+                        const glm::vec3 m = to_eye.normal(&mesh.normals[3 * i]);
+                        float* ep = &out.eye_positions[3 * i];
+                        ep[0] = e.x, ep[1] = e.y, ep[2] = e.z;
+                        float* en = &out.eye_normals[3 * i];
+                        en[0] = m.x, en[1] = m.y, en[2] = m.z;
+                      }
+                    });
+  throw_if_cancelled();
+}
+
 void light_object(const LightingContext& ctx, const Object& object, const glm::mat4& model_view,
                   ObjectVertexColors& out) {
   const ShadedMesh& mesh = out.mesh;
@@ -182,6 +204,11 @@ void light_object(const LightingContext& ctx, const Object& object, const glm::m
 }  // namespace
 
 std::vector<ObjectVertexColors> shade_vertices(const Scene& scene) {
+  return shade_vertices(scene, std::vector<bool>(scene.objects.size(), true));
+}
+
+std::vector<ObjectVertexColors> shade_vertices(const Scene& scene,
+                                               const std::vector<bool>& colors_needed) {
   const glm::mat4 view = view_matrix(scene.camera);
   const LightingContext ctx = prepare_lighting(scene.lighting, scene.lights, view);
   std::vector<ObjectVertexColors> result;
@@ -197,7 +224,10 @@ std::vector<ObjectVertexColors> shade_vertices(const Scene& scene) {
       throw SceneError(e.what(), "/objects/" + std::to_string(index) +
                                      (e.field().empty() ? "" : "/" + e.field()));
     }
-    light_object(ctx, object, view * object.model, out);
+    if (index < colors_needed.size() && !colors_needed[index])
+      eye_space_only(view * object.model, out);
+    else
+      light_object(ctx, object, view * object.model, out);
     result.push_back(std::move(out));
   }
   return result;

@@ -25,6 +25,12 @@ struct ObjectVertexColors {
 // Lights every vertex of every object. Throws SceneError for geometry that cannot be built.
 std::vector<ObjectVertexColors> shade_vertices(const Scene& scene);
 
+// As shade_vertices(), but objects whose entry of `colors_needed` is false get only their mesh
+// and eye-space vertices (colour arrays left empty): the renderer's Phong shading lights each
+// sample and never reads vertex colours, so lighting its vertices would be wasted work.
+std::vector<ObjectVertexColors> shade_vertices(const Scene& scene,
+                                               const std::vector<bool>& colors_needed);
+
 // Eye-space positions and unit normals of a shaded mesh under ModelView `model_view`
 // (normal matrix = inverse transpose of its upper-left 3x3), written structure-of-arrays and
 // zero-padded to padded_to_lanes(vertex count) for the lighting kernel.
