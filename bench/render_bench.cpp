@@ -599,7 +599,7 @@ void embree_section(tbb::task_arena& arena, const Scene& scene, int reps, bool q
       "%zu %s; %d threads; primary rays as core traces them (%d reps, medians):\n",
       p.objects[0].subset ? p.objects[0].prim_to_triangle.size() : p.lit[0].mesh.triangle_count(),
       p.lit[0].mesh.triangle_count(),
-      p.objects[0].quads ? p.objects[0].quad_pairs.size()
+      p.objects[0].quads ? p.objects[0].quad_list.size()
                          : (p.objects[0].subset ? p.objects[0].prim_to_triangle.size()
                                                 : p.lit[0].mesh.triangle_count()),
       p.objects[0].quads ? "quads" : "triangles", kThreads, reps);

@@ -8,3 +8,7 @@ target_compile_definitions(lightcast_core PUBLIC GLM_ENABLE_EXPERIMENTAL)
 # (target_clones in lighting_batch.cpp).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/lighting_batch.cpp PROPERTIES
   COMPILE_OPTIONS "-O3")
+# So is the Phong samples' interpolation; sqrt there never sees a negative number, and without
+# errno it is one instruction the loop can vectorise (the results are the same).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/render_phong.cpp PROPERTIES
+  COMPILE_OPTIONS "-O3;-fno-math-errno")

@@ -2,8 +2,6 @@
 // tiles in parallel: camera rays in packets, and each hit shaded flat, Gouraud or Phong.
 #include "core/render.h"
 
-#include "core/cancellation.h"
-
 #include <tbb/blocked_range2d.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -14,6 +12,7 @@
 #include <numeric>
 
 #include "core/camera.h"
+#include "core/cancellation.h"
 #include "core/embree_device.h"
 #include "core/lighting.h"
 #include "core/lighting_batch.h"
@@ -33,10 +32,12 @@ double ms_since(Clock::time_point t0) {
 
 constexpr int kTile = 16;
 
-// One camera sample's hit: object, triangle of its shaded mesh, barycentric weights.
+// One camera sample's hit: object, triangle of its shaded mesh, its vertices and barycentric
+// weights (carried here so that shading does not look the triangle up again).
 struct Hit {
   uint32_t object;  // RTC_INVALID_GEOMETRY_ID: background
   uint32_t triangle;
+  uint32_t v[3];
   glm::vec3 weights;  // hit point = weights.x v0 + weights.y v1 + weights.z v2
 };
 
@@ -206,8 +207,9 @@ class Renderer {
     const int x0 = tx * kTile, y0 = ty * kTile;
     const int w = std::min(kTile, image.width - x0), h = std::min(kTile, image.height - y0);
     const int samples = static_cast<int>(offsets_.size());
-    buf.hits.assign(static_cast<size_t>(kTile) * kTile * samples,
-                    Hit{RTC_INVALID_GEOMETRY_ID, 0, glm::vec3(0.0f)});
+    // Not cleared: the trace below writes every slot of the tile's w x h pixels, hit or miss,
+    // and nothing else is read (clearing the whole buffer per tile cost more than the writes).
+    buf.hits.resize(static_cast<size_t>(kTile) * kTile * samples);
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -240,12 +242,14 @@ class Renderer {
           rays_.make<N>(wx, wy, rh.ray);
           Shape::intersect(valid, bvh_, &context, &rh);
           for (int lane = 0; lane < N; ++lane) {
-            if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
+            if (!valid[lane]) continue;
             const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
+            Hit& hit = buf.hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s];
             const uint32_t g = rh.hit.geomID[lane];
+            hit.object = g;
+            if (g == RTC_INVALID_GEOMETRY_ID) continue;
             const MeshHit m = objects_[g].hit(rh.hit.primID[lane], rh.hit.u[lane], rh.hit.v[lane]);
-            buf.hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s] =
-                Hit{g, m.triangle, m.weights};
+            hit = Hit{g, m.triangle, {m.v[0], m.v[1], m.v[2]}, m.weights};
           }
         }
     }
@@ -297,7 +301,7 @@ class Renderer {
                     TileBuffers& buf) {
     const RenderObject& ro = objects_[hit.object];
     const ObjectVertexColors& lit = *ro.lit;
-    const uint32_t* v = &lit.mesh.indices[3 * hit.triangle];
+    const uint32_t* v = hit.v;
     // Which colour set: GL lights back faces with the back material only under two-sided lighting.
     const bool back = scene_.lighting.two_side && !ro.is_front(hit.triangle);
     glm::vec3 bary = hit.weights;
@@ -331,21 +335,15 @@ class Renderer {
         }
         break;
       case Shading::phong: {
-        const glm::vec3 p =
-            lerp3(vec3_at(lit.eye_positions, v[0]), vec3_at(lit.eye_positions, v[1]),
-                  vec3_at(lit.eye_positions, v[2]), bary);
-        glm::vec3 n = lerp3(vec3_at(lit.eye_normals, v[0]), vec3_at(lit.eye_normals, v[1]),
-                            vec3_at(lit.eye_normals, v[2]), bary);
-        const float len2 = glm::dot(n, n);
-        n = len2 > 0.0f ? n / std::sqrt(len2) : glm::vec3(0.0f);
-        // The back side's -n is applied by the batch (normal_sign). The mesh colour only matters
+        // Positions and normals are interpolated later, a block at a time (render_phong.h); the
+        // back side's -n is applied by the batch (normal_sign). The mesh colour only matters
         // where color_material tracks it.
+        buf.phong.add(hit.object * 2 + (back ? 1 : 0), slot, v, bary);
         const auto& mc = lit.mesh.colors;
-        const Color vertex_color =
-            mc.empty() || ro.object->color_material == ColorMaterial::none
-                ? Color(1.0f)
-                : lerp3(color_at(mc, v[0]), color_at(mc, v[1]), color_at(mc, v[2]), bary);
-        buf.phong.add(hit.object * 2 + (back ? 1 : 0), slot, p, n, vertex_color);
+        if (ro.object->color_material != ColorMaterial::none)
+          buf.phong.set_vertex_color(
+              mc.empty() ? Color(1.0f)
+                         : lerp3(color_at(mc, v[0]), color_at(mc, v[1]), color_at(mc, v[2]), bary));
         break;
       }
     }
@@ -369,7 +367,11 @@ Image render(const Scene& scene, RenderStats* stats) {
   RenderStats& st = stats ? *stats : local;
 
   auto t = Clock::now();
-  const std::vector<ObjectVertexColors> lit = shade_vertices(scene);
+  // Phong shading lights every sample: its objects need eye-space vertices, not colours.
+  std::vector<bool> colors_needed(scene.objects.size());
+  for (size_t i = 0; i < scene.objects.size(); ++i)
+    colors_needed[i] = scene.objects[i].shading.value_or(scene.shading) != Shading::phong;
+  const std::vector<ObjectVertexColors> lit = shade_vertices(scene, colors_needed);
   st.vertex_ms = ms_since(t);
 
   t = Clock::now();

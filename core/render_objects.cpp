@@ -1,13 +1,12 @@
 #include "core/render_objects.h"
 
-#include "core/cancellation.h"
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <stdexcept>
 
+#include "core/cancellation.h"
 #include "core/prefault.h"
 
 namespace lightcast {
@@ -83,22 +82,22 @@ bool make_quads(RenderObject& ro, const uint32_t* kept, size_t count) {
   // count = 2 * paired quads + lone triangles, quads = paired quads + lone triangles.
   if (4 * (count - quads) < count) return false;
   ro.quads = true;
-  reserve_prefaulted(ro.quad_pairs, quads);
-  reserve_prefaulted(ro.quad_indices, 4 * quads);
-  ro.quad_pairs.resize(quads);
-  ro.quad_indices.resize(4 * quads);
+  reserve_prefaulted(ro.quad_list, quads);
+  ro.quad_list.resize(quads);
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t c = r.begin(); c != r.end(); ++c) {
           size_t out = quads_in[c];
           walk(c, [&](const QuadPair& q) {
             const uint32_t* a = &idx[3 * q.first];
-            uint32_t* v = &ro.quad_indices[4 * out];
+            Quad& quad = ro.quad_list[out++];
+            uint32_t* v = quad.v;
             v[0] = a[q.first_rotation];
             v[1] = a[(q.first_rotation + 1) % 3];
             v[3] = a[(q.first_rotation + 2) % 3];
             v[2] = q.second == kNoTriangle ? v[3] : idx[3 * q.second + q.second_rotation];
-            ro.quad_pairs[out++] = q;
+            quad.pair = q;
+            quad.padding[0] = 0;
           });
         }
       });
@@ -192,8 +191,7 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
 
   ro.prim_to_triangle.clear();
   ro.kept_indices.clear();
-  ro.quad_pairs.clear();
-  ro.quad_indices.clear();
+  ro.quad_list.clear();
   ro.quads = false;
   ro.subset = total != t;
   if (ro.subset) {
@@ -236,8 +234,7 @@ RTCGeometry new_embree_geometry(RTCDevice device, const RenderObject& ro) {
                              3 * sizeof(float), vertices);
   if (ro.quads) {
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4,
-                               ro.quad_indices.data(), 0, 4 * sizeof(uint32_t),
-                               ro.quad_pairs.size());
+                               ro.quad_list.data(), 0, sizeof(Quad), ro.quad_list.size());
   } else {
     const std::vector<uint32_t>& indices = ro.subset ? ro.kept_indices : mesh.indices;
     const size_t triangles = indices.size() / 3;

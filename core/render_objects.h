@@ -23,12 +23,22 @@ struct QuadPair {
   uint8_t first_rotation, second_rotation;
 };
 
-// What a camera ray hit: a triangle of the shaded mesh and the barycentric weights of its
-// vertices 0, 1, 2.
+// What a camera ray hit: a triangle of the shaded mesh, its vertices in the mesh's order and
+// their barycentric weights.
 struct MeshHit {
   uint32_t triangle;
+  uint32_t v[3];
   glm::vec3 weights;
 };
+
+// One quad as Embree reads it (its four vertex indices, 16 bytes of a 32-byte stride) with the
+// two triangles it stands for next to them, so that mapping a hit back reads one record.
+struct Quad {
+  uint32_t v[4];
+  QuadPair pair;
+  uint32_t padding[1];
+};
+static_assert(sizeof(Quad) == 32);
 
 struct RenderObject {
   const Object* object = nullptr;
@@ -50,29 +60,33 @@ struct RenderObject {
   // With `quads`, Embree sees quads instead: pairs of neighbouring triangles (grid-like meshes),
   // half the primitives for the BVH build and for the ray traversal.
   bool quads = false;
-  std::vector<uint32_t> quad_indices;  // v0 v1 v2 v3 per quad
-  std::vector<QuadPair> quad_pairs;
+  std::vector<Quad> quad_list;
 
   uint32_t triangle(uint32_t prim) const { return subset ? prim_to_triangle[prim] : prim; }
 
-  // The mesh triangle and weights of Embree's hit (u, v) on primitive `prim`.
+  // The mesh triangle, its vertices and weights of Embree's hit (u, v) on primitive `prim`.
   MeshHit hit(uint32_t prim, float u, float v) const {
-    if (!quads) return {triangle(prim), glm::vec3(1.0f - u - v, u, v)};
-    const QuadPair& q = quad_pairs[prim];
-    // Embree reports the quad's own parametrisation: (u, v) in the first triangle where
-    // u + v <= 1, else (1 - u', 1 - v') of the second triangle's (u', v'). Along the shared
-    // diagonal both readings give the same point.
-    if (q.second == kNoTriangle || u + v <= 1.0f)
-      return {q.first, unrotated(glm::vec3(1.0f - u - v, u, v), q.first_rotation)};
-    const float u2 = 1.0f - u, v2 = 1.0f - v;
-    return {q.second, unrotated(glm::vec3(1.0f - u2 - v2, u2, v2), q.second_rotation)};
-  }
-
- private:
-  // Weights of a triangle's vertices 0, 1, 2 from those of its vertex list rotated by r (vertex k
-  // of the rotated list is vertex (k + r) % 3).
-  static glm::vec3 unrotated(glm::vec3 w, int r) {
-    return r == 0 ? w : r == 1 ? glm::vec3(w.z, w.x, w.y) : glm::vec3(w.y, w.z, w.x);
+    if (!quads) {
+      const uint32_t t = triangle(prim);
+      const uint32_t* idx = &lit->mesh.indices[3 * size_t(t)];
+      return {t, {idx[0], idx[1], idx[2]}, glm::vec3(1.0f - u - v, u, v)};
+    }
+    const Quad& q = quad_list[prim];
+    // Embree reports the quad's own parametrisation: (u, v) in the first triangle (v0, v1, v3)
+    // where u + v <= 1, else (1 - u', 1 - v') of the second triangle's (v2, v3, v1). Along the
+    // shared diagonal both readings give the same point. Selects, not branches: which triangle
+    // a ray hits is a coin toss the branch predictor loses.
+    const bool second = q.pair.second != kNoTriangle && u + v > 1.0f;
+    const float su = second ? 1.0f - u : u, sv = second ? 1.0f - v : v;
+    const uint32_t rotated[3] = {second ? q.v[2] : q.v[0], second ? q.v[3] : q.v[1],
+                                 second ? q.v[1] : q.v[3]};
+    const float w[3] = {1.0f - su - sv, su, sv};
+    // Vertex k of the triangle is vertex (k - r) mod 3 of its list rotated by r.
+    static constexpr uint8_t kFrom[3][3] = {{0, 1, 2}, {2, 0, 1}, {1, 2, 0}};
+    const uint8_t* f = kFrom[second ? q.pair.second_rotation : q.pair.first_rotation];
+    return {second ? q.pair.second : q.pair.first,
+            {rotated[f[0]], rotated[f[1]], rotated[f[2]]},
+            glm::vec3(w[f[0]], w[f[1]], w[f[2]])};
   }
 
  public:

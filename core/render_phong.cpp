@@ -1,6 +1,8 @@
 #include "core/render_phong.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <numeric>
 
 #include "core/lighting_batch.h"
@@ -10,12 +12,10 @@ namespace lightcast {
 void PhongSamples::reset(size_t capacity) {
   count_ = 0;
   one_key_ = true;
-  // The kernel reads whole lane groups: a block at the end reads up to kLightLanes - 1 samples
-  // past the last one, which must be finite (zeros here; earlier tiles' samples later on).
-  const size_t n = capacity + kLightLanes;
-  if (px_.size() >= n) return;
-  key_.resize(n), slot_.resize(n), vertex_color_.resize(n);
-  for (auto* a : {&px_, &py_, &pz_, &nx_, &ny_, &nz_}) a->assign(n, 0.0f);
+  if (key_.size() >= capacity) return;
+  for (auto* a : {&key_, &slot_, &i0_, &i1_, &i2_}) a->resize(capacity);
+  for (auto* a : {&w0_, &w1_, &w2_}) a->resize(capacity);
+  vertex_color_.resize(capacity);
 }
 
 void PhongSamples::shade(const LightingContext& ctx, const std::vector<RenderObject>& objects,
@@ -24,48 +24,54 @@ void PhongSamples::shade(const LightingContext& ctx, const std::vector<RenderObj
   if (one_key_) {
     // The common case: the arrays already are the kernel's blocks.
     const RenderObject& ro = objects[key_[0] / 2];
-    for (size_t i = 0; i < count_; i += kLightBlock) {
-      const float* const p[6] = {&px_[i], &py_[i], &pz_[i], &nx_[i], &ny_[i], &nz_[i]};
-      shade_block(ctx, ro, key_[0] & 1, &slot_[i], &vertex_color_[i], p,
-                  std::min(kLightBlock, count_ - i), colors);
-    }
+    for (size_t i = 0; i < count_; i += kLightBlock)
+      shade_block(ctx, ro, key_[0] & 1, nullptr, i, std::min(kLightBlock, count_ - i), colors);
     return;
   }
-  // Several objects or sides (silhouettes, folds): gather each key's samples into blocks, in the
-  // order they were traced.
+  // Several objects or sides (silhouettes, folds): each key's samples in blocks, in the order
+  // they were traced.
   order_.resize(count_);
   std::iota(order_.begin(), order_.end(), 0u);
   std::stable_sort(order_.begin(), order_.end(),
                    [&](uint32_t a, uint32_t b) { return key_[a] < key_[b]; });
-  alignas(64) float px[kLightBlock], py[kLightBlock], pz[kLightBlock], nx[kLightBlock],
-      ny[kLightBlock], nz[kLightBlock];
-  uint32_t slots[kLightBlock];
-  Color vertex_colors[kLightBlock];
   size_t i = 0;
   while (i < count_) {
     const uint32_t key = key_[order_[i]];
     size_t count = 0;
-    for (; i + count < count_ && count < kLightBlock && key_[order_[i + count]] == key; ++count) {
-      const uint32_t s = order_[i + count];
-      px[count] = px_[s], py[count] = py_[s], pz[count] = pz_[s];
-      nx[count] = nx_[s], ny[count] = ny_[s], nz[count] = nz_[s];
-      slots[count] = slot_[s], vertex_colors[count] = vertex_color_[s];
-    }
-    for (size_t j = count; j < padded_to_lanes(count); ++j)
-      px[j] = py[j] = pz[j] = nx[j] = ny[j] = nz[j] = 0.0f;
-    const float* const p[6] = {px, py, pz, nx, ny, nz};
-    shade_block(ctx, objects[key / 2], key & 1, slots, vertex_colors, p, count, colors);
+    while (i + count < count_ && count < kLightBlock && key_[order_[i + count]] == key) ++count;
+    shade_block(ctx, objects[key / 2], key & 1, order_.data(), i, count, colors);
     i += count;
   }
 }
 
 void PhongSamples::shade_block(const LightingContext& ctx, const RenderObject& ro, bool back,
-                               const uint32_t* slots, const Color* vertex_colors,
-                               const float* const p[6], size_t count, Color* colors) {
+                               const uint32_t* order, size_t from, size_t count, Color* colors) {
+  const uint32_t *i0 = &i0_[from], *i1 = &i1_[from], *i2 = &i2_[from], *slots = &slot_[from];
+  const float *w0 = &w0_[from], *w1 = &w1_[from], *w2 = &w2_[from];
+  const Color* vertex_colors = &vertex_color_[from];
+  alignas(64) uint32_t gi0[kLightBlock], gi1[kLightBlock], gi2[kLightBlock], gslots[kLightBlock];
+  alignas(64) float gw0[kLightBlock], gw1[kLightBlock], gw2[kLightBlock];
+  Color gcolors[kLightBlock];
+  if (order) {
+    const bool color_material = ro.object->color_material != ColorMaterial::none;
+    for (size_t j = 0; j < count; ++j) {
+      const uint32_t s = order[from + j];
+      gi0[j] = i0_[s], gi1[j] = i1_[s], gi2[j] = i2_[s], gslots[j] = slot_[s];
+      gw0[j] = w0_[s], gw1[j] = w1_[s], gw2[j] = w2_[s];
+      if (color_material) gcolors[j] = vertex_color_[s];
+    }
+    i0 = gi0, i1 = gi1, i2 = gi2, slots = gslots, w0 = gw0, w1 = gw1, w2 = gw2;
+    vertex_colors = gcolors;
+  }
+  alignas(64) float px[kLightBlock], py[kLightBlock], pz[kLightBlock], nx[kLightBlock],
+      ny[kLightBlock], nz[kLightBlock];
+  interpolate_eye_samples(ro.lit->eye_positions.data(), ro.lit->eye_normals.data(),
+                          ro.lit->mesh.vertex_count(), i0, i1, i2, w0, w1, w2, count, px, py, pz,
+                          nx, ny, nz);
   const Material& material = back ? ro.object->back_material : ro.object->material;
   LightSumsBlock sums;
-  light_sums_block(ctx, material.shininess, {p[0], p[1], p[2], p[3], p[4], p[5], count},
-                   back ? -1.0f : 1.0f, sums);
+  light_sums_block(ctx, material.shininess, {px, py, pz, nx, ny, nz, count}, back ? -1.0f : 1.0f,
+                   sums);
   if (ro.object->color_material != ColorMaterial::none) {
     // The material differs per sample: combine() one by one.
     for (size_t j = 0; j < count; ++j) {
@@ -106,6 +112,53 @@ void PhongSamples::shade_block(const LightingContext& ctx, const RenderObject& r
   }
   for (size_t j = 0; j < count; ++j)
     colors[slots[j]] = Color(out[0][j], out[1][j], out[2][j], alpha);
+}
+
+namespace {
+
+// The body of interpolate_eye_samples() for an offset type: 32-bit offsets let the loop vectorise
+// (GCC 12 does not vectorise it with 64-bit ones); meshes of 2^32 / 3 vertices or more take
+// 64-bit ones.
+template <class Offset>
+[[gnu::always_inline]] inline void interpolate(
+    const float* __restrict positions, const float* __restrict normals,
+    const uint32_t* __restrict i0, const uint32_t* __restrict i1, const uint32_t* __restrict i2,
+    const float* __restrict w0, const float* __restrict w1, const float* __restrict w2,
+    size_t count, float* __restrict px, float* __restrict py, float* __restrict pz,
+    float* __restrict nx, float* __restrict ny, float* __restrict nz) {
+  for (size_t j = 0; j < count; ++j) {
+    const Offset a = 3 * Offset(i0[j]), b = 3 * Offset(i1[j]), c = 3 * Offset(i2[j]);
+    const float u = w0[j], v = w1[j], w = w2[j];
+    px[j] = positions[a] * u + positions[b] * v + positions[c] * w;
+    py[j] = positions[a + 1] * u + positions[b + 1] * v + positions[c + 1] * w;
+    pz[j] = positions[a + 2] * u + positions[b + 2] * v + positions[c + 2] * w;
+    const float x = normals[a] * u + normals[b] * v + normals[c] * w;
+    const float y = normals[a + 1] * u + normals[b + 1] * v + normals[c + 1] * w;
+    const float z = normals[a + 2] * u + normals[b + 2] * v + normals[c + 2] * w;
+    const float len2 = x * x + y * y + z * z;
+    const float len = std::sqrt(len2);
+    const bool unit = len2 > 0.0f;
+    nx[j] = unit ? x / len : 0.0f;
+    ny[j] = unit ? y / len : 0.0f;
+    nz[j] = unit ? z / len : 0.0f;
+  }
+  for (size_t j = count; j < padded_to_lanes(count); ++j)
+    px[j] = py[j] = pz[j] = nx[j] = ny[j] = nz[j] = 0.0f;
+}
+
+}  // namespace
+
+// Compiled for AVX-512, AVX2 and baseline x86-64 like the lighting kernel.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
+interpolate_eye_samples(const float* positions, const float* normals, size_t vertices,
+                        const uint32_t* i0, const uint32_t* i1, const uint32_t* i2, const float* w0,
+                        const float* w1, const float* w2, size_t count, float* px, float* py,
+                        float* pz, float* nx, float* ny, float* nz) {
+  if (vertices <= UINT32_MAX / 3)
+    interpolate<uint32_t>(positions, normals, i0, i1, i2, w0, w1, w2, count, px, py, pz, nx, ny,
+                          nz);
+  else
+    interpolate<size_t>(positions, normals, i0, i1, i2, w0, w1, w2, count, px, py, pz, nx, ny, nz);
 }
 
 }  // namespace lightcast

@@ -61,13 +61,13 @@ TEST(RenderObjects, NeighbouringTrianglesBecomeQuads) {
   TestObject t = square_row();
   prepare_render_object(t.ro, glm::mat4(1.0f), RenderNeeds{}, false);
   ASSERT_TRUE(t.ro.quads);
-  ASSERT_EQ(t.ro.quad_pairs.size(), 4u);  // three squares, one lone triangle
+  ASSERT_EQ(t.ro.quad_list.size(), 4u);  // three squares, one lone triangle
   for (uint32_t q = 0; q < 3; ++q) {
-    EXPECT_EQ(t.ro.quad_pairs[q].first, 2 * q);
-    EXPECT_EQ(t.ro.quad_pairs[q].second, 2 * q + 1);
+    EXPECT_EQ(t.ro.quad_list[q].pair.first, 2 * q);
+    EXPECT_EQ(t.ro.quad_list[q].pair.second, 2 * q + 1);
   }
-  EXPECT_EQ(t.ro.quad_pairs[3].first, 6u);
-  EXPECT_EQ(t.ro.quad_pairs[3].second, kNoTriangle);
+  EXPECT_EQ(t.ro.quad_list[3].pair.first, 6u);
+  EXPECT_EQ(t.ro.quad_list[3].pair.second, kNoTriangle);
 }
 
 // A ray straight down -z through a point of each triangle: Embree's hit, mapped back, names that
@@ -92,6 +92,7 @@ TEST(RenderObjects, QuadHitsMapBackToTheTriangleAndItsWeights) {
       ASSERT_EQ(rh.hit.geomID, 0u) << "triangle " << tri;
       const MeshHit hit = t.ro.hit(rh.hit.primID, rh.hit.u, rh.hit.v);
       EXPECT_EQ(hit.triangle, tri);
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(hit.v[k], v[k]) << "triangle " << tri;
       for (int k = 0; k < 3; ++k) EXPECT_NEAR(hit.weights[k], w[k], 2e-6f) << "triangle " << tri;
     }
   rtcReleaseScene(scene);
@@ -105,7 +106,9 @@ TEST(RenderObjects, TrianglesThatDoNotPairStayTriangles) {
   prepare_render_object(t.ro, glm::mat4(1.0f), RenderNeeds{}, false);
   EXPECT_FALSE(t.ro.quads);
   EXPECT_FALSE(t.ro.subset);
-  EXPECT_EQ(t.ro.hit(1, 0.25f, 0.5f).triangle, 1u);
+  const MeshHit hit = t.ro.hit(1, 0.25f, 0.5f);
+  EXPECT_EQ(hit.triangle, 1u);
+  EXPECT_EQ(std::vector<uint32_t>(hit.v, hit.v + 3), (std::vector<uint32_t>{3, 4, 5}));
 }
 
 TEST(RenderObjects, FrustumCullingKeepsWhatRaysCanHit) {
@@ -132,7 +135,9 @@ TEST(RenderObjects, FrustumCullingKeepsWhatRaysCanHit) {
   EXPECT_FALSE(t.ro.quads);
   EXPECT_EQ(t.ro.prim_to_triangle, (std::vector<uint32_t>{0, 2}));
   EXPECT_EQ(t.ro.kept_indices, (std::vector<uint32_t>{0, 1, 2, 6, 7, 8}));
-  EXPECT_EQ(t.ro.hit(1, 0.25f, 0.5f).triangle, 2u);
+  const MeshHit hit = t.ro.hit(1, 0.25f, 0.5f);
+  EXPECT_EQ(hit.triangle, 2u);
+  EXPECT_EQ(std::vector<uint32_t>(hit.v, hit.v + 3), (std::vector<uint32_t>{6, 7, 8}));
 }
 
 }  // namespace
