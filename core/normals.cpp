@@ -21,6 +21,9 @@
 // the hot one, and its memory is what a large mesh costs.
 #include "core/normals.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -28,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "core/cancellation.h"
 #include "core/error.h"
 #include "core/mesh_indices.h"
 #include "core/prefault.h"
@@ -172,10 +176,15 @@ ShadedMesh given_normals(const Mesh& mesh, std::vector<uint32_t> indices) {
   }
   ShadedMesh out = same_vertices(mesh, std::move(indices));
   out.normals = prefaulted_vector<float>(3 * n);
-  for (size_t v = 0; v < n; ++v) {
-    const float* q = &mesh.normals[3 * v];
-    store(out.normals, v, unit_or_zero(glm::dvec3(q[0], q[1], q[2]), 0.0));
-  }
+  // Each vertex on its own: in parallel, the same result for any split.
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16384),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t v = r.begin(); v != r.end(); ++v) {
+                        const float* q = &mesh.normals[3 * v];
+                        store(out.normals, v, unit_or_zero(glm::dvec3(q[0], q[1], q[2]), 0.0));
+                      }
+                    });
+  throw_if_cancelled();
   return out;
 }
 

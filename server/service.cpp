@@ -151,17 +151,27 @@ void Service::send_error(httplib::Response& res, int status, const std::string& 
   res.set_content(api::error_json({status, code, message, path}), "application/json");
 }
 
-void Service::send_body(httplib::Response& res, const std::string& body, const std::string& type) {
+namespace {
+// res.set_content() without its copy: cpp-httplib 0.11 has no overload taking the string by
+// value, so the body is moved in and the header set as set_content() sets it.
+void move_content(httplib::Response& res, std::string body, const std::string& type) {
+  res.body = std::move(body);
+  res.headers.erase("Content-Type");
+  res.set_header("Content-Type", type);
+}
+}  // namespace
+
+void Service::send_body(httplib::Response& res, std::string body, const std::string& type) {
   // Not a content provider, although that would save a copy: cpp-httplib stops writing provider
   // content once the server is stopping, which would cut the answers a drain must deliver.
   const bool text = type == "application/json" || type.rfind("text/", 0) == 0;
-  if (!text) return res.set_content(body, type);
+  if (!text) return move_content(res, std::move(body), type);
   res.set_header("Vary", res.has_header("Vary") ? "Origin, Accept-Encoding" : "Accept-Encoding");
   if (t_clock.accepts_gzip && body.size() >= kCompressMinBytes && body.size() < (size_t{1} << 31)) {
     res.set_header("Content-Encoding", "gzip");
-    return res.set_content(gzip(body), type);
+    return move_content(res, gzip(body), type);
   }
-  res.set_content(body, type);
+  move_content(res, std::move(body), type);
 }
 
 void Service::install_routes() {
@@ -484,7 +494,7 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
   }
   metrics_->shaded(answer.pixels, answer.samples, answer.vertices, answer.triangles);
   res.status = 200;
-  send_body(res, answer.body, answer.content_type);
+  send_body(res, std::move(answer.body), answer.content_type);
 }
 
 int Service::bind() {

@@ -50,7 +50,8 @@ class Service {
   void compute(Kind kind, const httplib::Request& req, httplib::Response& res,
                const httplib::ContentReader& reader);
   // A 200 answer; JSON and text gzip-compressed when the client accepts it.
-  void send_body(httplib::Response& res, const std::string& body, const std::string& type);
+  // Moves `body` into the answer (gzip-compressed when the client accepts it and it is text).
+  void send_body(httplib::Response& res, std::string body, const std::string& type);
   void send_error(httplib::Response& res, int status, const std::string& code,
                   const std::string& message, const std::string& path = "");
 
