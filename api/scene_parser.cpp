@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <new>
+#include <vector>
 
 #include "api/json_number_fallback.h"
 #include "api/json_objects.h"
@@ -62,28 +64,76 @@ Scene read_scene(const JsonValue& root, const Limits& limits) {
   return scene;
 }
 
-// Each thread keeps its parser, and with it the buffers of the largest body it has parsed (a
-// padded copy of the body, the string buffer, the tape): fresh buffers must be page-faulted in,
-// which costs more than the parse itself (measured on the development VM: 260 ms of 270 ms for a
-// fresh parser on a 48 MB base64 body, 11 ms warm; 1.2 s cold against 95 ms warm for 71 MB of
-// JSON arrays). Bodies above the retention limit get a parser of their own that is freed after,
-// so what a thread keeps stays bounded (about 2x the body for base64 meshes, 4x for JSON arrays).
+// Parsers are kept between calls, and with them the buffers of the largest body each has parsed
+// (a padded copy of the body, the string buffer, the tape): fresh buffers must be page-faulted
+// in, which costs more than the parse itself (measured on the development VM: 260 ms of 270 ms
+// for a fresh parser on a 48 MB base64 body, 11 ms warm; 1.2 s cold against 95 ms warm for 71 MB
+// of JSON arrays). They wait in one pool, most recently used first, so that any thread takes a
+// warm one: a server's connections land on many threads (one per connection), and parsers kept
+// per thread were cold for most of them. The pool holds at most as many parsers as have parsed
+// at once (the server's workers). Bodies above the retention limit get a parser of their own
+// that is freed after, so what is kept stays bounded (about 2x the body for base64 meshes, 4x
+// for JSON arrays).
 std::atomic<size_t> g_retain_bytes{size_t{64} << 20};
-thread_local std::unique_ptr<simdjson::dom::parser> t_parser;
 
-simdjson::dom::parser& parser_for(size_t size, std::unique_ptr<simdjson::dom::parser>& one_off) {
-  if (size > g_retain_bytes.load(std::memory_order_relaxed)) {
-    one_off = std::make_unique<simdjson::dom::parser>();
-    return *one_off;
+class ParserPool {
+ public:
+  std::unique_ptr<simdjson::dom::parser> take() {
+    {
+      std::lock_guard lock(mutex_);
+      if (!idle_.empty()) {
+        auto parser = std::move(idle_.back());
+        idle_.pop_back();
+        return parser;
+      }
+    }
+    return std::make_unique<simdjson::dom::parser>();
   }
-  if (!t_parser) t_parser = std::make_unique<simdjson::dom::parser>();
-  return *t_parser;
+  void give(std::unique_ptr<simdjson::dom::parser> parser) {
+    std::lock_guard lock(mutex_);
+    idle_.push_back(std::move(parser));
+  }
+  void clear() {
+    std::vector<std::unique_ptr<simdjson::dom::parser>> idle;
+    {
+      std::lock_guard lock(mutex_);
+      idle.swap(idle_);
+    }
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<simdjson::dom::parser>> idle_;
+};
+
+ParserPool& parser_pool() {
+  static ParserPool pool;
+  return pool;
 }
+
+// A parser for one call: from the pool, and back to it afterwards unless it must not be kept.
+class ParserLease {
+ public:
+  explicit ParserLease(size_t body_size)
+      : keep_(body_size <= g_retain_bytes.load(std::memory_order_relaxed)),
+        parser_(keep_ ? parser_pool().take() : std::make_unique<simdjson::dom::parser>()) {}
+  ~ParserLease() {
+    if (keep_ && parser_) parser_pool().give(std::move(parser_));
+  }
+  ParserLease(const ParserLease&) = delete;
+  ParserLease& operator=(const ParserLease&) = delete;
+  simdjson::dom::parser& operator*() { return *parser_; }
+  void discard() { keep_ = false; }  // its buffers could not be allocated
+
+ private:
+  bool keep_;
+  std::unique_ptr<simdjson::dom::parser> parser_;
+};
 
 }  // namespace
 
 void release_parser_buffers() {
-  t_parser.reset();
+  parser_pool().clear();
 }
 
 void set_parser_buffer_retention(size_t max_body_bytes) {
@@ -95,13 +145,13 @@ static_assert(simdjson::SIMDJSON_PADDING == 64, "api::kBodyPadding must equal SI
 std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits,
                                           bool body_is_padded) {
   try {
-    std::unique_ptr<simdjson::dom::parser> one_off;
-    simdjson::dom::parser& parser = parser_for(body.size(), one_off);
+    ParserLease lease(body.size());
+    simdjson::dom::parser& parser = *lease;
     // Buffers only grow (simdjson keeps the larger capacity); the depth limit is set each time.
     const size_t capacity = std::max({body.size(), parser.capacity(), size_t{64}});
     if (capacity != parser.capacity() || parser.max_depth() != kMaxDepth) {
       if (const auto error = parser.allocate(capacity, kMaxDepth)) {
-        t_parser.reset();
+        lease.discard();
         return parse_error(error, body);
       }
     }

@@ -22,17 +22,18 @@ namespace lightcast::api {
 // A number that does not fit a double or a 64-bit integer (1e400) is a 422 at its path, even if
 // the JSON is also malformed after it.
 //
-// Each calling thread keeps its JSON parser's buffers between calls, sized by the largest body
-// it has parsed up to the retention limit (resident: about 2x that body for base64 meshes, 4x
-// for JSON arrays of numbers), because faulting fresh buffers in costs more than parsing; bodies
-// over the limit use buffers that are freed on return.
+// JSON parsers and their buffers are kept between calls in one pool shared by all threads (at
+// most as many as have parsed at once), each sized by the largest body it has parsed up to the
+// retention limit (resident: about 2x that body for base64 meshes, 4x for JSON arrays of
+// numbers), because faulting fresh buffers in costs more than parsing; bodies over the limit use
+// buffers that are freed on return.
 std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits,
                                           bool body_is_padded = false);
 
-// Largest body whose parser buffers a thread keeps (default 64 MB; 0: never keep). Process-wide.
+// Largest body whose parser buffers are kept (default 64 MB; 0: never keep). Process-wide.
 void set_parser_buffer_retention(size_t max_body_bytes);
 
-// Frees the calling thread's parser buffers (e.g. a worker going idle after a huge request).
+// Frees the kept parsers' buffers (e.g. after a huge request); parsers in use are unaffected.
 void release_parser_buffers();
 
 }  // namespace lightcast::api

@@ -18,6 +18,7 @@
 #include "api/scene_hash.h"
 #include "server/admission.h"
 #include "server/compression.h"
+#include "server/connection_pool.h"
 #include "server/cors.h"
 #include "server/deadline_watch.h"
 #include "server/info.h"
@@ -131,9 +132,7 @@ Service::Service(ServerConfig config, Log& log)
   // metrics) and idle keep-alive connections, so that those answer while renders run.
   const size_t connection_threads =
       std::clamp<size_t>(config_.workers + config_.queue + 16, 8, 512);
-  http_->new_task_queue = [connection_threads] {
-    return new httplib::ThreadPool(connection_threads);
-  };
+  http_->new_task_queue = [connection_threads] { return new ConnectionPool(connection_threads); };
   http_->set_payload_max_length(config_.max_body_bytes);
   http_->set_keep_alive_timeout(config_.keep_alive_timeout.count());
   http_->set_read_timeout(config_.read_timeout.count());

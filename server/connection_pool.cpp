@@ -1,0 +1,66 @@
+#include "server/connection_pool.h"
+
+#include <algorithm>
+#include <utility>
+
+namespace lightcast::server {
+
+ConnectionPool::ConnectionPool(size_t threads) {
+  workers_.reserve(threads);
+  for (size_t i = 0; i < threads; ++i) workers_.push_back(std::make_unique<Worker>());
+  threads_.reserve(threads);
+  for (auto& w : workers_) threads_.emplace_back([this, w = w.get()] { run(*w); });
+}
+
+ConnectionPool::~ConnectionPool() {
+  shutdown();
+}
+
+void ConnectionPool::enqueue(std::function<void()> fn) {
+  std::unique_lock lock(mutex_);
+  if (idle_.empty()) {
+    queued_.push_back(std::move(fn));
+    return;
+  }
+  Worker* w = idle_.back();
+  idle_.pop_back();
+  w->job = std::move(fn);
+  lock.unlock();
+  w->wake.notify_one();
+}
+
+void ConnectionPool::shutdown() {
+  {
+    std::lock_guard lock(mutex_);
+    if (shutdown_) return;
+    shutdown_ = true;
+  }
+  for (auto& w : workers_) w->wake.notify_one();
+  for (auto& t : threads_) t.join();
+}
+
+void ConnectionPool::run(Worker& w) {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    std::function<void()> fn;
+    if (w.job) {
+      fn = std::exchange(w.job, nullptr);
+    } else if (!queued_.empty()) {
+      fn = std::move(queued_.front());
+      queued_.pop_front();
+    } else if (shutdown_) {
+      return;
+    } else {
+      idle_.push_back(&w);
+      w.wake.wait(lock, [&] { return w.job || shutdown_; });
+      // Woken for the shutdown with no job: still listed as idle.
+      if (!w.job) idle_.erase(std::find(idle_.begin(), idle_.end(), &w));
+      continue;
+    }
+    lock.unlock();
+    fn();
+    lock.lock();
+  }
+}
+
+}  // namespace lightcast::server

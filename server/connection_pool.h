@@ -1,0 +1,51 @@
+// The threads that serve cpp-httplib's connections, handing each new connection to the thread
+// that went idle last. Why: cpp-httplib's own ThreadPool wakes whichever thread a condition
+// variable picks, which in practice rotates through all of them (the pool has workers + queue +
+// 16 threads), so a client opening a connection per request (curl in a loop) met a thread whose
+// caches, TBB arena slot and allocator arena had gone cold: 4.5 ms for a 256x256 render that
+// takes 2.5 ms on a kept-alive connection. Most recently idle first keeps the same few threads
+// busy and warm, and the rest asleep.
+#pragma once
+
+#include <httplib.h>
+
+#include <condition_variable>
+#include <cstddef>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace lightcast::server {
+
+class ConnectionPool final : public httplib::TaskQueue {
+ public:
+  explicit ConnectionPool(size_t threads);
+  ~ConnectionPool() override;
+  ConnectionPool(const ConnectionPool&) = delete;
+  ConnectionPool& operator=(const ConnectionPool&) = delete;
+
+  // Runs `fn` on the most recently idle thread, or, when every thread is busy, queues it for
+  // the first to finish (first come, first served).
+  void enqueue(std::function<void()> fn) override;
+  // Runs what is queued, then joins every thread. Idempotent.
+  void shutdown() override;
+
+ private:
+  struct Worker {
+    std::condition_variable wake;
+    std::function<void()> job;  // handed over by enqueue() while the worker was idle
+  };
+  void run(Worker& worker);
+
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Worker>> workers_;
+  std::vector<Worker*> idle_;  // the most recently idle last
+  std::deque<std::function<void()>> queued_;
+  bool shutdown_ = false;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace lightcast::server
