@@ -118,7 +118,12 @@ class ParserLease {
       : keep_(body_size <= g_retain_bytes.load(std::memory_order_relaxed)),
         parser_(keep_ ? parser_pool().take() : std::make_unique<simdjson::dom::parser>()) {}
   ~ParserLease() {
-    if (keep_ && parser_) parser_pool().give(std::move(parser_));
+    if (!keep_ || !parser_) return;
+    try {
+      parser_pool().give(std::move(parser_));
+    } catch (...) {
+      // No memory to list it in the pool: it is freed instead (a destructor must not throw).
+    }
   }
   ParserLease(const ParserLease&) = delete;
   ParserLease& operator=(const ParserLease&) = delete;

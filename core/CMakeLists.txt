@@ -9,6 +9,7 @@ target_compile_definitions(lightcast_core PUBLIC GLM_ENABLE_EXPERIMENTAL)
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/lighting_batch.cpp PROPERTIES
   COMPILE_OPTIONS "-O3")
 # So is the Phong samples' interpolation; sqrt there never sees a negative number, and without
-# errno it is one instruction the loop can vectorise (the results are the same).
+# errno it is one instruction the loop can vectorise (the results are the same). No FMA
+# contraction: every clone computes exactly what the scalar interpolation did, on any CPU.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/render_phong.cpp PROPERTIES
-  COMPILE_OPTIONS "-O3;-fno-math-errno")
+  COMPILE_OPTIONS "-O3;-fno-math-errno;-ffp-contract=off")

@@ -17,7 +17,15 @@ ConnectionPool::~ConnectionPool() {
 }
 
 void ConnectionPool::enqueue(std::function<void()> fn) {
+  if (!fn) return;  // an empty job would leave its worker waiting for good
   std::unique_lock lock(mutex_);
+  if (shutdown_) {
+    // cpp-httplib enqueues and shuts down from its one listening thread, so this does not
+    // happen; should it, the job (a connection to close) runs here rather than being dropped.
+    lock.unlock();
+    fn();
+    return;
+  }
   if (idle_.empty()) {
     queued_.push_back(std::move(fn));
     return;
@@ -27,6 +35,11 @@ void ConnectionPool::enqueue(std::function<void()> fn) {
   w->job = std::move(fn);
   lock.unlock();
   w->wake.notify_one();
+}
+
+size_t ConnectionPool::idle_threads() {
+  std::lock_guard lock(mutex_);
+  return idle_.size();
 }
 
 void ConnectionPool::shutdown() {

@@ -32,6 +32,8 @@ class ConnectionPool final : public httplib::TaskQueue {
   void enqueue(std::function<void()> fn) override;
   // Runs what is queued, then joins every thread. Idempotent.
   void shutdown() override;
+  // Threads waiting for a job now.
+  size_t idle_threads();
 
  private:
   struct Worker {

@@ -28,15 +28,22 @@ TEST(ConnectionPool, RunsEveryJobOnceEvenWithMoreJobsThanThreads) {
   EXPECT_EQ(ran.load(), 200);
 }
 
+// Waits until all `n` threads of the pool wait for work (as between two connections).
+void wait_all_idle(ConnectionPool& pool, size_t n) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (pool.idle_threads() != n && std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  ASSERT_EQ(pool.idle_threads(), n);
+}
+
 TEST(ConnectionPool, JobsOneAfterAnotherRunOnTheThreadThatWentIdleLast) {
   ConnectionPool pool(16);
   std::set<std::thread::id> threads;
   for (int i = 0; i < 50; ++i) {
+    wait_all_idle(pool, 16);
     std::promise<std::thread::id> id;
     pool.enqueue([&] { id.set_value(std::this_thread::get_id()); });
     threads.insert(id.get_future().get());
-    // Let the worker get back to idle before the next job, as between two connections.
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   // cpp-httplib's ThreadPool spreads such a sequence over all 16 threads.
   EXPECT_EQ(threads.size(), 1u);
