@@ -44,6 +44,19 @@ struct EyeTransform {
   bool affine;
 };
 
+// f(i, eye-space position, eye-space unit normal) for every vertex of the mesh, in parallel.
+template <class F>
+void for_each_eye_vertex(const ShadedMesh& mesh, const glm::mat4& model_view, F&& f) {
+  const EyeTransform to_eye(model_view);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.vertex_count(), 4096),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t i = r.begin(); i != r.end(); ++i)
+                        f(i, to_eye.position(&mesh.positions[3 * i]),
+                          to_eye.normal(&mesh.normals[3 * i]));
+                    });
+  throw_if_cancelled();
+}
+
 }  // namespace
 
 EyeSpaceVertices to_eye_space(const ShadedMesh& mesh, const glm::mat4& model_view) {
@@ -53,17 +66,10 @@ EyeSpaceVertices to_eye_space(const ShadedMesh& mesh, const glm::mat4& model_vie
   const size_t padded = padded_to_lanes(n);
   eye.px.resize(padded), eye.py.resize(padded), eye.pz.resize(padded);
   eye.nx.resize(padded), eye.ny.resize(padded), eye.nz.resize(padded);
-  const EyeTransform to_eye(model_view);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        const glm::vec3 e = to_eye.position(&mesh.positions[3 * i]);
-                        const glm::vec3 m = to_eye.normal(&mesh.normals[3 * i]);
-                        eye.px[i] = e.x, eye.py[i] = e.y, eye.pz[i] = e.z;
-                        eye.nx[i] = m.x, eye.ny[i] = m.y, eye.nz[i] = m.z;
-                      }
-                    });
-  throw_if_cancelled();
+  for_each_eye_vertex(mesh, model_view, [&](size_t i, glm::vec3 e, glm::vec3 m) {
+    eye.px[i] = e.x, eye.py[i] = e.y, eye.pz[i] = e.z;
+    eye.nx[i] = m.x, eye.ny[i] = m.y, eye.nz[i] = m.z;
+  });
   return eye;
 }
 
@@ -112,31 +118,24 @@ void combine_block(const LightModel& model, const Material& material, ColorMater
   }
 }
 
-// One pass over the mesh in blocks: carry each block to eye space (kept on the stack, structure
-// of arrays, and written out once as the answer's eye-space positions and normals), light it
-// front (and back), combine. No mesh-sized temporaries.
 // Only the eye-space positions and normals of the mesh (no lighting).
 void eye_space_only(const glm::mat4& model_view, ObjectVertexColors& out) {
-  const ShadedMesh& mesh = out.mesh;
-  const size_t n = mesh.vertex_count();
+  const size_t n = out.mesh.vertex_count();
   reserve_prefaulted(out.eye_positions, 3 * n + 1);
   reserve_prefaulted(out.eye_normals, 3 * n);
   out.eye_positions.resize(3 * n + 1);
   out.eye_normals.resize(3 * n);
-  const EyeTransform to_eye(model_view);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        const glm::vec3 e = to_eye.position(&mesh.positions[3 * i]);
-                        const glm::vec3 m = to_eye.normal(&mesh.normals[3 * i]);
-                        float* ep = &out.eye_positions[3 * i];
-                        ep[0] = e.x, ep[1] = e.y, ep[2] = e.z;
-                        float* en = &out.eye_normals[3 * i];
-                        en[0] = m.x, en[1] = m.y, en[2] = m.z;
-                      }
-                    });
-  throw_if_cancelled();
+  for_each_eye_vertex(out.mesh, model_view, [&](size_t i, glm::vec3 e, glm::vec3 m) {
+    float* ep = &out.eye_positions[3 * i];
+    ep[0] = e.x, ep[1] = e.y, ep[2] = e.z;
+    float* en = &out.eye_normals[3 * i];
+    en[0] = m.x, en[1] = m.y, en[2] = m.z;
+  });
 }
+
+// One pass over the mesh in blocks: carry each block to eye space (kept on the stack, structure
+// of arrays, and written out once as the answer's eye-space positions and normals), light it
+// front (and back), combine. No mesh-sized temporaries.
 
 void light_object(const LightingContext& ctx, const Object& object, const glm::mat4& model_view,
                   ObjectVertexColors& out) {
