@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "api/api_error.h"
@@ -914,6 +915,38 @@ TEST(SceneParser, BufferRetentionDoesNotChangeResults) {
   release_parser_buffers();
   EXPECT_EQ(std::get<Mesh>(parse_ok(body).objects[0].geometry).positions.size(), 9u);
   EXPECT_EQ(std::get<Mesh>(parse_ok(body).objects[0].geometry).positions.size(), 9u);
+}
+
+// The parsers are shared by all threads (a pool): threads parsing different bodies at once each
+// get their own scene, whatever parser they are handed, and a parser that last parsed a large
+// body parses a small one correctly.
+TEST(SceneParser, ThreadsParsingAtOnceGetTheirOwnScenes) {
+  constexpr int kThreads = 4, kRounds = 60;
+  std::vector<std::string> bodies;
+  for (int t = 0; t < kThreads; ++t) {
+    std::string positions;
+    const int vertices = 3 * (1 + 40 * t);  // bodies of different sizes
+    for (int v = 0; v < vertices; ++v)
+      positions += (v ? "," : "") + std::to_string(t) + "," + std::to_string(v) + ",0";
+    bodies.push_back(with_object(R"("mesh":{"positions":[)" + positions + "]}"));
+  }
+  std::vector<int> wrong(kThreads, 0);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t)
+    threads.emplace_back([&, t] {
+      for (int r = 0; r < kRounds; ++r) {
+        const int which = (t + r) % kThreads;
+        auto parsed = parse_scene(bodies[which], Limits{});
+        const Scene* scene = std::get_if<Scene>(&parsed);
+        const auto* mesh = scene ? std::get_if<Mesh>(&scene->objects[0].geometry) : nullptr;
+        if (!mesh || mesh->positions.size() != size_t(9 * (1 + 40 * which)) ||
+            mesh->positions[0] != float(which) || mesh->positions.back() != 0.0f ||
+            mesh->positions[mesh->positions.size() - 2] != float(3 * (1 + 40 * which) - 1))
+          ++wrong[t];
+      }
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < kThreads; ++t) EXPECT_EQ(wrong[t], 0) << "thread " << t;
 }
 
 TEST(ErrorJson, Shape) {
