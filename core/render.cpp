@@ -287,7 +287,8 @@ class Renderer {
         float* out = image.pixel(x0 + lx, y0 + ly);
         // Unassociated colour: the alpha-weighted mean; where every sample has alpha 0 the colour
         // still counts (a transparent background keeps its RGB): the plain mean.
-        glm::vec3 rgb = premultiplied / alpha;
+        // x / 1 is x: opaque pixels (the common case) skip the three divisions.
+        glm::vec3 rgb = alpha == 1.0f ? premultiplied : premultiplied / alpha;
         if (!(alpha > 0.0f)) {
           rgb = glm::vec3(0.0f);
           for (int s = 0; s < samples; ++s) rgb += glm::vec3(buf.colors[base + s]);
