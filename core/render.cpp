@@ -32,6 +32,11 @@ double ms_since(Clock::time_point t0) {
 
 constexpr int kTile = 16;
 
+// The object's own shading, else the scene's.
+Shading shading_of(const Scene& scene, const Object& object) {
+  return object.shading.value_or(scene.shading);
+}
+
 // One camera sample's hit: object, triangle of its shaded mesh, its vertices and barycentric
 // weights (carried here so that shading does not look the triangle up again).
 struct Hit {
@@ -371,7 +376,7 @@ Image render(const Scene& scene, RenderStats* stats) {
   // Phong shading lights every sample: its objects need eye-space vertices, not colours.
   std::vector<bool> colors_needed(scene.objects.size());
   for (size_t i = 0; i < scene.objects.size(); ++i)
-    colors_needed[i] = scene.objects[i].shading.value_or(scene.shading) != Shading::phong;
+    colors_needed[i] = shading_of(scene, scene.objects[i]) != Shading::phong;
   const std::vector<ObjectVertexColors> lit = shade_vertices(scene, colors_needed);
   st.vertex_ms = ms_since(t);
 
@@ -384,7 +389,7 @@ Image render(const Scene& scene, RenderStats* stats) {
     RenderObject& ro = objects[i];
     ro.object = &scene.objects[i];
     ro.lit = &lit[i];
-    ro.shading = ro.object->shading.value_or(scene.shading);
+    ro.shading = shading_of(scene, *ro.object);
     ro.interpolation = ro.object->interpolation.value_or(scene.interpolation);
     RenderNeeds needs;
     needs.facing = scene.lighting.two_side;  // which colour set a hit takes

@@ -22,7 +22,7 @@ void PhongSamples::shade(const LightingContext& ctx, const std::vector<RenderObj
                          Color* colors) {
   if (count_ == 0) return;
   if (one_key_) {
-    // The common case: the arrays already are the kernel's blocks.
+    // The common case: consecutive samples are the blocks, no gather.
     const RenderObject& ro = objects[key_[0] / 2];
     for (size_t i = 0; i < count_; i += kLightBlock)
       shade_block(ctx, ro, key_[0] & 1, nullptr, i, std::min(kLightBlock, count_ - i), colors);

@@ -18,7 +18,8 @@ namespace lightcast {
 // loops, right before the block is lit.
 class PhongSamples {
  public:
-  // Room for `capacity` samples (plus the kernel's lane padding); forgets the previous tile's.
+  // Room for `capacity` samples; forgets the previous tile's. (The lighting kernel's lane
+  // padding is in the interpolated block, not here: see interpolate_eye_samples.)
   void reset(size_t capacity);
   // `key` = object * 2 + back; `slot` = where the colour goes; `v` the triangle's vertices and
   // `w` their weights. `vertex_color` (the interpolated mesh colour) is read only for objects

@@ -136,7 +136,6 @@ void eye_space_only(const glm::mat4& model_view, ObjectVertexColors& out) {
 // One pass over the mesh in blocks: carry each block to eye space (kept on the stack, structure
 // of arrays, and written out once as the answer's eye-space positions and normals), light it
 // front (and back), combine. No mesh-sized temporaries.
-
 void light_object(const LightingContext& ctx, const Object& object, const glm::mat4& model_view,
                   ObjectVertexColors& out) {
   const ShadedMesh& mesh = out.mesh;

@@ -94,6 +94,14 @@ struct RequestClock {
 };
 thread_local RequestClock t_clock;
 
+// res.set_content() without its copy: cpp-httplib 0.11 has no overload taking the string by
+// value, so the body is moved in and the header set as set_content() sets it.
+void move_content(httplib::Response& res, std::string body, const std::string& type) {
+  res.body = std::move(body);
+  res.headers.erase("Content-Type");
+  res.set_header("Content-Type", type);
+}
+
 }  // namespace
 
 // Every request computes in one fixed arena, so that concurrent requests share the cores
@@ -150,19 +158,9 @@ void Service::send_error(httplib::Response& res, int status, const std::string& 
   res.set_content(api::error_json({status, code, message, path}), "application/json");
 }
 
-namespace {
-// res.set_content() without its copy: cpp-httplib 0.11 has no overload taking the string by
-// value, so the body is moved in and the header set as set_content() sets it.
-void move_content(httplib::Response& res, std::string body, const std::string& type) {
-  res.body = std::move(body);
-  res.headers.erase("Content-Type");
-  res.set_header("Content-Type", type);
-}
-}  // namespace
-
 void Service::send_body(httplib::Response& res, std::string body, const std::string& type) {
-  // Not a content provider, although that would save a copy: cpp-httplib stops writing provider
-  // content once the server is stopping, which would cut the answers a drain must deliver.
+  // Moved in, not a content provider: cpp-httplib stops writing provider content once the server
+  // is stopping, which would cut the answers a drain must deliver.
   const bool text = type == "application/json" || type.rfind("text/", 0) == 0;
   if (!text) return move_content(res, std::move(body), type);
   res.set_header("Vary", res.has_header("Vary") ? "Origin, Accept-Encoding" : "Accept-Encoding");
@@ -488,7 +486,7 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
   }
   if (!answer.ok()) {
     res.status = answer.status;
-    res.set_content(answer.body, "application/json");
+    move_content(res, std::move(answer.body), "application/json");
     return;
   }
   metrics_->shaded(answer.pixels, answer.samples, answer.vertices, answer.triangles);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -64,6 +65,19 @@ TEST(RenderPhong, InterpolatesPositionsAndRenormalisesNormals) {
     for (const std::vector<float>* a : {&px, &py, &pz, &nx, &ny, &nz})
       EXPECT_EQ((*a)[j], 0.0f) << "padding lane " << j;
   }
+
+  // Meshes of 2^32 / 3 vertices or more take 64-bit offsets: told the mesh is that large (the
+  // indices used stay small), the same samples give the same values, bit for bit.
+  std::vector<float> qx(padded), qy(padded), qz(padded), mx(padded), my(padded), mz(padded);
+  interpolate_eye_samples(positions.data(), normals.data(), size_t{UINT32_MAX}, i0.data(),
+                          i1.data(), i2.data(), w0.data(), w1.data(), w2.data(), count, qx.data(),
+                          qy.data(), qz.data(), mx.data(), my.data(), mz.data());
+  EXPECT_EQ(qx, px);
+  EXPECT_EQ(qy, py);
+  EXPECT_EQ(qz, pz);
+  EXPECT_EQ(mx, nx);
+  EXPECT_EQ(my, ny);
+  EXPECT_EQ(mz, nz);
 }
 
 }  // namespace
