@@ -35,7 +35,7 @@ LightingContext prepare_lighting(const LightModel& model, const std::vector<Ligh
     }
     e.spot = light.spot_cutoff != 180.0f;
     e.spot_direction = safe_normalize(glm::mat3(mv) * light.spot_direction);
-    e.spot_exponent = light.spot_exponent;
+    e.spot_exponent = pow_exponent(light.spot_exponent);
     e.spot_cos_cutoff = e.spot ? std::cos(glm::radians(light.spot_cutoff)) : -1.0f;
     e.attenuation = light.attenuation;
     e.ambient = glm::vec3(light.ambient);
@@ -68,7 +68,7 @@ LightSums light_sums(const LightingContext& ctx, float shininess, glm::vec3 p, g
     if (light.spot) {
       // Angle between the spot direction and the ray from the light to the vertex.
       const float c = glm::dot(-l, light.spot_direction);
-      spot = c >= light.spot_cos_cutoff ? std::pow(std::max(c, 0.0f), light.spot_exponent) : 0.0f;
+      spot = c >= light.spot_cos_cutoff ? std::pow(std::max(c, 0.0f), light.spot_exponent.s) : 0.0f;
     }
     const float n_dot_l = glm::dot(n, l);
     const float diffuse = std::max(n_dot_l, 0.0f);

@@ -16,6 +16,7 @@
 
 #include <vector>
 
+#include "core/pow_exponent.h"
 #include "core/scene.h"
 
 namespace lightcast {
@@ -27,7 +28,7 @@ struct EyeLight {
   bool directional = true;
   glm::vec3 spot_direction{0.0f, 0.0f, -1.0f};  // unit, eye space
   bool spot = false;                            // spot_cutoff != 180
-  float spot_exponent = 0.0f;
+  PowExponent spot_exponent;                    // .s is the exponent
   float spot_cos_cutoff = -1.0f;
   Attenuation attenuation;
   glm::vec3 ambient{0.0f}, diffuse{0.0f}, specular{0.0f};

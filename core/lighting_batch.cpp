@@ -28,8 +28,9 @@ struct Group {
 
 // Adds one light's terms to the sums of a group.
 template <bool kDirectional, bool kSpot, bool kLecture>
-__attribute__((always_inline)) inline void add_light(const EyeLight& light, float shininess,
-                                                     const Group& g, Sums& o) {
+__attribute__((always_inline)) inline void add_light(const EyeLight& light,
+                                                     const PowExponent& shininess, const Group& g,
+                                                     Sums& o) {
   using simd::vf;
   const float kc = light.attenuation.constant, kl = light.attenuation.linear,
               kq = light.attenuation.quadratic;
@@ -97,7 +98,8 @@ __attribute__((always_inline)) inline void add_light(const EyeLight& light, floa
 // the block reloaded and stored the 9 sums for every light). Each lane still adds the lights in
 // their order from zero, so the sums are the same as light by light.
 template <bool kLocalViewer, bool kLecture>
-__attribute__((always_inline)) inline void all_lights(const LightingContext& ctx, float shininess,
+__attribute__((always_inline)) inline void all_lights(const LightingContext& ctx,
+                                                      const PowExponent& shininess,
                                                       const VertexBlock& b, float sign,
                                                       LightSumsBlock& o) {
   using simd::vf;
@@ -143,18 +145,19 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
   const size_t count = block.count < kLightBlock ? block.count : kLightBlock;
   const size_t n = padded_to_lanes(count);
   const VertexBlock b{block.px, block.py, block.pz, block.nx, block.ny, block.nz, n};
+  const PowExponent shin = pow_exponent(shininess);
   const bool local = ctx.model.local_viewer;
   const bool lecture = ctx.model.model == LightingModel::lecture;
   if (local) {
     if (lecture) {
-      all_lights<true, true>(ctx, shininess, b, normal_sign, out);
+      all_lights<true, true>(ctx, shin, b, normal_sign, out);
     } else {
-      all_lights<true, false>(ctx, shininess, b, normal_sign, out);
+      all_lights<true, false>(ctx, shin, b, normal_sign, out);
     }
   } else if (lecture) {
-    all_lights<false, true>(ctx, shininess, b, normal_sign, out);
+    all_lights<false, true>(ctx, shin, b, normal_sign, out);
   } else {
-    all_lights<false, false>(ctx, shininess, b, normal_sign, out);
+    all_lights<false, false>(ctx, shin, b, normal_sign, out);
   }
 }
 

@@ -8,12 +8,15 @@
 #include <cstdint>
 #include <cstring>
 
+#include "core/pow_exponent.h"
+
 namespace lightcast::simd {
 
 inline constexpr int kLanes = 16;
 typedef float vf __attribute__((vector_size(64)));
 typedef int32_t vi __attribute__((vector_size(64)));
 typedef uint32_t vu __attribute__((vector_size(64)));
+typedef double vd __attribute__((vector_size(128)));  // 16 doubles: two AVX-512 registers
 
 [[gnu::always_inline]] inline vf load(const float* p) {
   vf v;
@@ -85,6 +88,31 @@ typedef uint32_t vu __attribute__((vector_size(64)));
   const vf tiny = splat(1.17549435e-38f);
   const vf r = exp2_nonpositive(s * log2(select(x > tiny, x, tiny)));
   return select(x > 0.0f, r, splat(s == 0.0f ? 1.0f : 0.0f));
+}
+
+// x^n for x in [0, 1] and a whole n in [1, 128] by square-and-multiply in double precision: at
+// most 14 products whose rounding (2^-53 each) stays far below the final rounding to float, so
+// the result is the correctly rounded power but for ties (tests/simd_math_test.cpp). x below
+// `flush` gives x^n < 2^-126: 0, and no operand is ever subnormal.
+[[gnu::always_inline]] inline vf pow_whole(vf x, int n, float flush) {
+  const vi keep = x >= flush;
+  vd b = __builtin_convertvector(select(keep, x, splat(flush)), vd);
+  unsigned bits = static_cast<unsigned>(n);
+  while (!(bits & 1u)) b = b * b, bits >>= 1;
+  vd r = b;  // x^(the lowest set bit of n)
+  for (bits >>= 1; bits; bits >>= 1) {
+    b = b * b;
+    if (bits & 1u) r = r * b;
+  }
+  return select(keep, __builtin_convertvector(r, vf), splat(0.0f));
+}
+
+// x^s for a prepared exponent: whole exponents by pow_whole (the common case: GL's shininess and
+// spot exponents are usually whole numbers), others by pow01 above.
+[[gnu::always_inline]] inline vf pow01(vf x, const PowExponent& e) {
+  if (e.whole == 0) return splat(1.0f);  // x^0 = 1, 0^0 included (the spec)
+  if (e.whole > 0) return pow_whole(x, e.whole, e.flush);
+  return pow01(x, e.s);
 }
 
 }  // namespace lightcast::simd

@@ -468,12 +468,15 @@ TEST(LightingBatch, MatchesScalarForEveryKindOfLight) {
       if ((scene + i) % 2) {
         l.spot_direction = {u(rng), u(rng), u(rng)};
         l.spot_cutoff = 5 + 85 * pos(rng);
+        // Whole exponents in half the scenes: the kernel raises those by square-and-multiply.
         l.spot_exponent = 128 * pos(rng);
+        if (scene & 4) l.spot_exponent = std::round(l.spot_exponent);
       }
       l.attenuation = {pos(rng), pos(rng), pos(rng)};
       lights.push_back(l);
     }
-    const float shininess = scene % 5 == 0 ? 0.0f : 128 * pos(rng);
+    float shininess = scene % 5 == 0 ? 0.0f : 128 * pos(rng);
+    if (scene & 4) shininess = std::round(shininess);
     const LightingContext ctx = prepare_lighting(model, lights, glm::mat4(1.0f));
     std::vector<float> px(kLightBlock), py(kLightBlock), pz(kLightBlock), nx(kLightBlock),
         ny(kLightBlock), nz(kLightBlock);

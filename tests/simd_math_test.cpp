@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 namespace lightcast::simd {
 namespace {
@@ -43,6 +44,48 @@ TEST(SimdMath, Pow01SpecialValues) {
   EXPECT_LE(pow01_lane(1e-30f, 128.0f), 1.2e-38f);  // flushed to the smallest normal float
 }
 
+float pow_lane(float x, float s) {
+  return pow01(splat(x), pow_exponent(s))[5];
+}
+
+// Whole exponents go by square-and-multiply in double: the float nearest the exact power (within
+// half an ulp, plus the double products' rounding, ~1e-15 relative), or 0 where the power is below
+// the smallest normal float -- for every exponent GL allows and x down to subnormal floats.
+TEST(SimdMath, WholeExponentsAreCorrectlyRounded) {
+  std::vector<float> xs = {0.0f, 1e-45f, 1e-40f, 1.17549435e-38f, 1e-30f, 1e-10f, 0.5f, 1.0f};
+  for (int i = 1; i <= 4000; ++i) xs.push_back(std::pow(10.0f, -8.0f + 8.0f * i / 4000));
+  for (int i = 1; i <= 2000; ++i) xs.push_back(1.0f - i * 1e-6f);
+  for (int n = 1; n <= 128; ++n) {
+    ASSERT_EQ(pow_exponent(static_cast<float>(n)).whole, n);
+    for (float x : xs) {
+      const double exact = std::pow(static_cast<double>(x), n);
+      const float got = pow_lane(x, static_cast<float>(n));
+      if (exact < 1.17549435e-38) {
+        // Flushed below the normal range (x^n at most 2^-126 away from it), never a subnormal.
+        ASSERT_TRUE(got == 0.0f || got >= 1.17549435e-38f) << x << "^" << n << " = " << got;
+        ASSERT_LE(got, 1.2e-38f);
+        continue;
+      }
+      const double half_ulp = 0.5 * (std::nextafter(got, 2.0f) - got);
+      ASSERT_LE(std::abs(got - exact), half_ulp * (1 + 1e-12)) << x << "^" << n;
+    }
+  }
+}
+
+TEST(SimdMath, ExponentsTakeTheirPath) {
+  EXPECT_EQ(pow_exponent(0.0f).whole, 0);
+  EXPECT_EQ(pow_exponent(32.0f).whole, 32);
+  EXPECT_EQ(pow_exponent(127.9f).whole, -1);
+  EXPECT_EQ(pow_exponent(0.5f).whole, -1);
+  EXPECT_EQ(pow_lane(0.0f, 0.0f), 1.0f);  // 0^0 = 1, as GL's shininess 0
+  EXPECT_EQ(pow_lane(0.3f, 0.0f), 1.0f);
+  EXPECT_EQ(pow_lane(0.0f, 7.0f), 0.0f);
+  EXPECT_EQ(pow_lane(1.0f, 128.0f), 1.0f);
+  // Not whole: the exp2(s log2 x) path, the same value as pow01(x, s).
+  EXPECT_EQ(pow_lane(0.7f, 7.5f), pow01_lane(0.7f, 7.5f));
+  EXPECT_NEAR(pow_lane(0.25f, 0.5f), 0.5f, 1e-7f);
+}
+
 TEST(SimdMath, RsqrtToFloatPrecision) {
   double worst = 0;
   for (int i = -300; i <= 300; ++i) {
@@ -59,6 +102,8 @@ TEST(SimdMath, LanesAreIndependent) {
   for (int i = 0; i < kLanes; ++i) in[i] = (i + 1) / 17.0f;
   store(out, pow01(load(in), 7.5f));
   for (int i = 0; i < kLanes; ++i) EXPECT_EQ(out[i], pow01_lane(in[i], 7.5f)) << i;
+  store(out, pow01(load(in), pow_exponent(7.0f)));
+  for (int i = 0; i < kLanes; ++i) EXPECT_EQ(out[i], pow_lane(in[i], 7.0f)) << i;
 }
 
 }  // namespace

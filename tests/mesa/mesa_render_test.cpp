@@ -40,7 +40,7 @@ constexpr int kWidth = 320, kHeight = 240;  // small enough for llvmpipe to stay
 constexpr int kTolerance = 2;               // per channel, in 1/255
 // The interior must be a meaningful part of what GL drew, or the test would compare nothing.
 constexpr double kMinInteriorShare = 0.30;
-constexpr size_t kMinCompared = 1000;                // pixels, after the triangles left out
+constexpr size_t kMinCompared = 1000;                 // pixels, after the triangles left out
 constexpr bool kLeaveOutSaturatedColourSums = false;  // the bug it worked around is fixed
 
 int quantise(float v) {
@@ -629,6 +629,12 @@ class Rand {
   float uniformf(double a, double b) { return static_cast<float>(uniform(a, b)); }
   int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(g_); }
   bool chance(double p) { return uniform(0.0, 1.0) < p; }
+  // An exponent (shininess, spot exponent) in [a, b]: half the time a whole number, which the
+  // lighting kernel raises by square-and-multiply, otherwise through exp2(s log2 x).
+  float exponentf(double a, double b) {
+    const float s = uniformf(a, b);
+    return chance(0.5) ? std::round(s) : s;
+  }
   glm::vec3 unit() {
     std::normal_distribution<float> n;
     for (;;) {
@@ -650,7 +656,7 @@ Material random_material(Rand& r) {
   m.diffuse = r.color(0.0, 1.0, 0.1);  // alpha 0 has its own test: ZeroAlphaKeepsItsColour
   m.specular = r.color(0.0, 1.0);
   m.emission = r.color(0.0, 0.3);
-  m.shininess = r.chance(0.15) ? 0.0f : r.uniformf(1.0, r.chance(0.5) ? 10.0 : 128.0);
+  m.shininess = r.chance(0.15) ? 0.0f : r.exponentf(1.0, r.chance(0.5) ? 10.0 : 128.0);
   return m;
 }
 
@@ -721,7 +727,7 @@ Light random_light(Rand& r, glm::vec3 centre, float radius, const glm::mat4& vie
     const glm::vec3 p = glm::vec3(l.position) / l.position.w;
     l.spot_direction = glm::normalize(centre - p) + r.unit() * 0.3f;
     l.spot_cutoff = r.chance(0.1) ? 90.0f : r.uniformf(15.0, 60.0);
-    l.spot_exponent = r.chance(0.2) ? 0.0f : r.uniformf(0.0, 64.0);
+    l.spot_exponent = r.chance(0.2) ? 0.0f : r.exponentf(0.0, 64.0);
   }
   if (r.chance(0.3)) {  // fixed to the eye, where the world light would have been
     l.space = LightSpace::eye;

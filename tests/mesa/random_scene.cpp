@@ -15,6 +15,12 @@ class Rand {
   float uniformf(double a, double b) { return static_cast<float>(uniform(a, b)); }
   int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(g_); }
   bool chance(double p) { return uniform(0.0, 1.0) < p; }
+  // An exponent (shininess, spot exponent) in [a, b]: half the time a whole number, which the
+  // lighting kernel raises by square-and-multiply, otherwise through exp2(s log2 x).
+  float exponentf(double a, double b) {
+    const float s = uniformf(a, b);
+    return chance(0.5) ? std::round(s) : s;
+  }
   glm::dvec3 unit() {
     std::normal_distribution<double> n;
     for (;;) {
@@ -55,7 +61,7 @@ Light random_light(Rand& r, const glm::mat4& view, bool plain) {
     // Near the direction the light travels, so that the cone often holds the whole object.
     l.spot_direction = -glm::vec3(l.position) + glm::vec3(r.unit() * 0.5);
     l.spot_cutoff = r.uniformf(5.0, 90.0);
-    l.spot_exponent = r.chance(0.2) ? 0.0f : r.uniformf(0.0, 128.0);
+    l.spot_exponent = r.chance(0.2) ? 0.0f : r.exponentf(0.0, 128.0);
   }
   if (kind == 2) {
     // Aim near the object (at the world origin) so that the cone lights part of it.
@@ -63,7 +69,7 @@ Light random_light(Rand& r, const glm::mat4& view, bool plain) {
     const glm::vec3 p = glm::vec3(l.position) / l.position.w;
     l.spot_direction = (glm::normalize(at - p) + glm::vec3(r.unit() * 0.3)) * r.uniformf(0.5, 2.0);
     l.spot_cutoff = r.chance(0.1) ? 90.0f : r.uniformf(5.0, 90.0);
-    l.spot_exponent = r.chance(0.2) ? 0.0f : r.uniformf(0.0, 128.0);
+    l.spot_exponent = r.chance(0.2) ? 0.0f : r.exponentf(0.0, 128.0);
   }
   // Attenuation is drawn for directional lights too: GL ignores it there.
   if (!plain && r.chance(0.5)) {
@@ -87,7 +93,7 @@ Material random_material(Rand& r) {
   m.specular = r.color(0.0, 1.0);
   m.emission = r.color(0.0, 0.4);
   // Half the shininesses low, or highlights would be too narrow to show at random vertices.
-  m.shininess = r.chance(0.15) ? 0.0f : r.uniformf(0.0, r.chance(0.5) ? 10.0 : 128.0);
+  m.shininess = r.chance(0.15) ? 0.0f : r.exponentf(0.0, r.chance(0.5) ? 10.0 : 128.0);
   return m;
 }
 
