@@ -751,6 +751,22 @@ int run(int argc, char** argv) {
     std::printf("Mesa: mesh uploaded to VBOs in %.1f ms (once, not in the frame times)\n",
                 mesa->upload_ms());
   }
+  // The floor under any renderer built on Embree's primary rays: the BVH build and the trace of
+  // every pixel's ray exactly as core does them, nothing before (lighting) or after (shading,
+  // images), timed in the same loop as the frames.
+  Prepared floor_input;
+  if (mesa) arena.execute([&] { prepare(gouraud, floor_input); });
+  const auto floor_frame = [&] {
+    double ms = 0;
+    arena.execute([&] {
+      const Stopwatch sw;
+      RTCScene bvh = build_bvh(floor_input, kVariants[0]);
+      trace_with(native_packet_width(), bvh, gouraud);
+      ms = sw.wall();
+      rtcReleaseScene(bvh);
+    });
+    return ms;
+  };
   // Warm-up: Embree's device, TBB's threads, first-touch of the allocator's pages.
   LightcastFrame lg = lightcast_frame(arena, gouraud), lp = lightcast_frame(arena, phong);
   std::string mesa_png;
@@ -766,6 +782,7 @@ int run(int argc, char** argv) {
     lp = lightcast_frame(arena, phong);
     record_lightcast("p", lp);
     if (mesa) mesa_frame(arena, *mesa, false, &mesa_png);
+    if (mesa) record("floor", floor_frame());
   }
 
   std::printf("\nmedians of %d interleaved frames, ms unless marked (sum = summed over threads):\n",
@@ -788,6 +805,9 @@ int run(int argc, char** argv) {
   row("total: fastest of the runs", "ms", minimum("g.total"), minimum("p.total"),
       minimum("mesa.total"));
   row("total CPU (all threads, frame + PNG)", "ms", M("g.cpu"), M("p.cpu"), M("mesa.cpu"));
+  if (mesa)
+    std::printf("  %-40s %-6s %10.1f   (core's build + trace of every ray, nothing else)\n",
+                "Embree alone: BVH build + primary rays", "ms", M("floor"));
 
   std::printf("\nratios and targets:\n");
   if (mesa) {
@@ -800,6 +820,9 @@ int run(int argc, char** argv) {
     ratio("phong total / (Mesa frame + PNG), CPU time", M("p.cpu") / M("mesa.cpu"), "-", true);
     ratio("gouraud render() / Mesa frame (no PNG on either side)", M("g.render") / M("mesa.frame"),
           "-", true);
+    // Even with lighting, shading and the image free, a frame costs the build and the trace.
+    ratio("floor: (Embree alone + PNG) / (Mesa frame + PNG)", (M("floor") + M("g.png")) / ref, "-",
+          true);
   }
   ratio("phong shading ms (summed over threads)", M("p.shade"), "< 30", M("p.shade") < 30);
   ratio("phong shading ms (wall share: sum / threads)", M("p.shade") / kThreads, "< 30",
