@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <span>
 
 #include "api/base64.h"
 
@@ -21,7 +22,7 @@ class AnswerWriter {
     out_ += "\":";
   }
 
-  void floats(const char* name, const std::vector<float>& values) {
+  void floats(const char* name, std::span<const float> values) {
     out_ += ',';
     key(name);
     if (encoding_ == VertexEncoding::base64_f32) {

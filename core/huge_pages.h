@@ -14,8 +14,8 @@ void advise_huge_pages(void* data, size_t bytes);
 // reserve(n), then the hint above, before anything touches the memory. Why: on the VMs we run
 // on a page fault costs several microseconds, and first-touching 4 KB pages was ~85% of the
 // time to tessellate a 1024 x 512 sphere (95 ms; 15 ms with huge pages).
-template <class T>
-void reserve_huge(std::vector<T>& v, size_t n) {
+template <class T, class A>
+void reserve_huge(std::vector<T, A>& v, size_t n) {
   const bool fresh = v.capacity() < n;
   v.reserve(n);
   if (fresh) advise_huge_pages(v.data(), n * sizeof(T));

@@ -16,8 +16,8 @@ namespace lightcast {
 void prefault(void* data, size_t bytes);
 
 // reserve_huge(v, n) (huge_pages.h), then prefault the new storage.
-template <class T>
-void reserve_prefaulted(std::vector<T>& v, size_t n) {
+template <class T, class A>
+void reserve_prefaulted(std::vector<T, A>& v, size_t n) {
   const bool fresh = v.capacity() < n;
   reserve_huge(v, n);
   if (fresh) prefault(v.data(), n * sizeof(T));

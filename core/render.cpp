@@ -105,10 +105,12 @@ T lerp3(const T& a, const T& b, const T& c, glm::vec3 w) {
   return a * w.x + b * w.y + c * w.z;
 }
 
-glm::vec3 vec3_at(const std::vector<float>& a, uint32_t i) {
+template <class Floats>
+glm::vec3 vec3_at(const Floats& a, uint32_t i) {
   return glm::vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]);
 }
-Color color_at(const std::vector<float>& a, uint32_t i) {
+template <class Floats>
+Color color_at(const Floats& a, uint32_t i) {
   return Color(a[4 * i], a[4 * i + 1], a[4 * i + 2], a[4 * i + 3]);
 }
 
@@ -317,7 +319,7 @@ class Renderer {
                         2.0f * wy / scene_.image.height - 1.0f);
       bary = screen_barycentrics(ro, v, q, bary);
     }
-    const std::vector<float>& colors = back ? lit.back_colors : lit.colors;
+    const Buffer<float>& colors = back ? lit.back_colors : lit.colors;
     switch (ro.shading) {
       case Shading::flat:
         if (ro.object->flat_color == FlatColor::provoking) {

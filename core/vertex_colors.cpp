@@ -124,6 +124,7 @@ void eye_space_only(const glm::mat4& model_view, ObjectVertexColors& out) {
   reserve_prefaulted(out.eye_positions, 3 * n + 1);
   reserve_prefaulted(out.eye_normals, 3 * n);
   out.eye_positions.resize(3 * n + 1);
+  out.eye_positions[3 * n] = 0.0f;  // the padding: not a vertex, never written below
   out.eye_normals.resize(3 * n);
   for_each_eye_vertex(out.mesh, model_view, [&](size_t i, glm::vec3 e, glm::vec3 m) {
     float* ep = &out.eye_positions[3 * i];
@@ -146,6 +147,7 @@ void light_object(const LightingContext& ctx, const Object& object, const glm::m
   reserve_prefaulted(out.eye_normals, 3 * n);
   reserve_prefaulted(out.colors, 4 * n);
   out.eye_positions.resize(3 * n + 1);
+  out.eye_positions[3 * n] = 0.0f;  // the padding: not a vertex, never written below
   out.eye_normals.resize(3 * n);
   out.colors.resize(4 * n);
   if (two_side) {
@@ -158,8 +160,8 @@ void light_object(const LightingContext& ctx, const Object& object, const glm::m
     out.secondary.resize(3 * n);
     if (two_side) out.back_primary.resize(4 * n), out.back_secondary.resize(3 * n);
   }
-  const auto side = [&](std::vector<float>& colors, std::vector<float>& primary,
-                        std::vector<float>& secondary, size_t first) {
+  const auto side = [&](Buffer<float>& colors, Buffer<float>& primary, Buffer<float>& secondary,
+                        size_t first) {
     return SideOutput{&colors[4 * first], parts ? &primary[4 * first] : nullptr,
                       parts ? &secondary[3 * first] : nullptr};
   };

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/buffer.h"
 #include "core/scene.h"
 #include "core/shaded_mesh.h"
 
@@ -11,15 +12,16 @@ namespace lightcast {
 
 struct ObjectVertexColors {
   std::string name;
-  ShadedMesh mesh;                   // object-space geometry that was lit
-  std::vector<float> eye_positions;  // xyz per vertex, eye space, plus one float of padding
-                                     // (Embree reads 16 bytes at the last vertex)
-  std::vector<float> eye_normals;    // xyz per vertex, unit, eye space
-  std::vector<float> colors;         // RGBA per vertex, clamped
-  std::vector<float> back_colors;    // RGBA per vertex, only with two_side
+  ShadedMesh mesh;  // object-space geometry that was lit
+  // Written in full once sized (Buffer: sizing does not zero-fill them first).
+  Buffer<float> eye_positions;  // xyz per vertex, eye space, plus one float of padding
+                                // (Embree reads 16 bytes at the last vertex)
+  Buffer<float> eye_normals;    // xyz per vertex, unit, eye space
+  Buffer<float> colors;         // RGBA per vertex, clamped
+  Buffer<float> back_colors;    // RGBA per vertex, only with two_side
   // With separate_specular only: GL's two colours before their sum (lighting.h ColorParts),
   // which Gouraud shading interpolates apart. primary RGBA, secondary RGB per vertex.
-  std::vector<float> primary, secondary, back_primary, back_secondary;
+  Buffer<float> primary, secondary, back_primary, back_secondary;
 };
 
 // Lights every vertex of every object. Throws SceneError for geometry that cannot be built.

@@ -20,7 +20,7 @@ struct TestObject {
   TestObject(std::vector<float> positions, std::vector<uint32_t> indices) {
     lit.mesh.positions = positions;
     lit.mesh.indices = std::move(indices);
-    lit.eye_positions = positions;
+    lit.eye_positions.assign(positions.begin(), positions.end());
     lit.eye_positions.push_back(0.0f);  // Embree's 16-byte read at the last vertex
     ro.object = &object;
     ro.lit = &lit;

@@ -114,7 +114,7 @@ Scene to_scene(const MesaScene& s) {
   return scene;
 }
 
-Color rgba_at(const std::vector<float>& v, size_t i) {
+Color rgba_at(const Buffer<float>& v, size_t i) {
   return Color(v[4 * i], v[4 * i + 1], v[4 * i + 2], v[4 * i + 3]);
 }
 
