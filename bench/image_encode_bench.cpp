@@ -45,7 +45,7 @@ Image render_frame(int width, int height, const Camera& camera, bool faceted) {
   sphere.shininess = 48.0f;
   const glm::vec3 centre{0.0f, 1.0f, 0.0f};
 
-  Image image{width, height, std::vector<float>(4 * size_t(width) * height)};
+  Image image{width, height, Buffer<float>(4 * size_t(width) * height, 0.0f)};
   const float tan_half = std::tan(glm::radians(camera.fov_y) / 2);
   const float aspect = float(width) / height;
   const glm::vec3 eye = camera.position;
@@ -104,7 +104,7 @@ Image render_frame(int width, int height, const Camera& camera, bool faceted) {
 // down, its colour varying across it, so that no two neighbouring pixels are alike (Blinn-Phong
 // with two lights, evaluated directly).
 Image heightfield_frame(int width, int height) {
-  Image image{width, height, std::vector<float>(4 * size_t(width) * height)};
+  Image image{width, height, Buffer<float>(4 * size_t(width) * height, 0.0f)};
   const glm::vec3 to_light[2] = {glm::normalize(glm::vec3(0.5f, 0.5f, 0.7f)),
                                  glm::normalize(glm::vec3(-0.6f, 0.2f, 0.77f))};
   const glm::vec3 light[2] = {{1.0f, 0.9f, 0.8f}, {0.3f, 0.4f, 0.6f}};

@@ -36,7 +36,7 @@ uint32_t expected(float v, int bits) {
 // Deterministic values of every kind: smooth gradients, hash noise in and out of [0,1], and the
 // special pixels at the start of row 0.
 Image test_image(int width, int height) {
-  Image image{width, height, std::vector<float>(4 * static_cast<size_t>(width) * height)};
+  Image image{width, height, Buffer<float>(4 * static_cast<size_t>(width) * height, 0.0f)};
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       float* p = image.pixel(x, y);
@@ -215,7 +215,7 @@ TEST(EncodeImage, QuantisesHalfWayPointsLikeStdRound) {
   const int width = 512;
   const int height = static_cast<int>((values.size() / 4 + width - 1) / width);
   values.resize(4 * static_cast<size_t>(width) * height, 0.25f);
-  const Image image{width, height, values};
+  const Image image{width, height, Buffer<float>(values.begin(), values.end())};
   for (int bits : {8, 16}) {
     expect_quantised(image, encode_image(image, output(ImageFormat::png, bits)), "x.png", bits);
     expect_quantised(image, encode_image(image, output(ImageFormat::tiff, bits)), "x.tif", bits);
@@ -247,7 +247,7 @@ TEST(EncodeImage, Tiff8And16RoundTripAndDeclareUnassociatedAlpha) {
 
 TEST(EncodeImage, JpegIsRgbQuality95WithoutSubsampling) {
   // JPEG is lossy: a smooth image, every sample within a few levels of the quantised value.
-  Image image{256, 128, std::vector<float>(4 * 256 * 128)};
+  Image image{256, 128, Buffer<float>(4 * 256 * 128, 0.0f)};
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x) {
       float* p = image.pixel(x, y);
@@ -334,7 +334,7 @@ TEST(EncodeImage, RejectsEmptyOrMalformedImages) {
   for (ImageFormat f : {ImageFormat::png, ImageFormat::jpeg, ImageFormat::tiff}) {
     EXPECT_THROW(encode_image(Image{}, output(f, 8)), std::runtime_error);
     EXPECT_THROW(encode_image(Image{0, 5, {}}, output(f, 8)), std::runtime_error);
-    EXPECT_THROW(encode_image(Image{2, 2, std::vector<float>(15)}, output(f, 8)),
+    EXPECT_THROW(encode_image(Image{2, 2, Buffer<float>(15, 0.0f)}, output(f, 8)),
                  std::runtime_error);
   }
   EXPECT_THROW(encode_image(Image{}, output(ImageFormat::exr, 32)), std::runtime_error);
