@@ -751,9 +751,9 @@ int run(int argc, char** argv) {
     std::printf("Mesa: mesh uploaded to VBOs in %.1f ms (once, not in the frame times)\n",
                 mesa->upload_ms());
   }
-  // The floor under any renderer built on Embree's primary rays: the BVH build and the trace of
-  // every pixel's ray exactly as core does them, nothing before (lighting) or after (shading,
-  // images), timed in the same loop as the frames.
+  // The floor under this renderer's design: core's BVH build (over the same culled, quad-paired
+  // geometry) and the trace of every pixel's ray as core does them, nothing before (lighting,
+  // culling, pairing) or after (shading, images), timed in the same loop as the frames.
   Prepared floor_input;
   if (mesa) arena.execute([&] { prepare(gouraud, floor_input); });
   const auto floor_frame = [&] {

@@ -5,7 +5,7 @@ target_include_directories(lightcast_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lightcast_core PUBLIC glm::glm TBB::tbb embree PRIVATE muparser::muparser)
 target_compile_definitions(lightcast_core PUBLIC GLM_ENABLE_EXPERIMENTAL)
 # The batched lighting kernel is written in 16-lane GCC vectors and compiled once per ISA
-# (target_clones in lighting_batch.cpp).
+# (once per instruction set under #pragma GCC target in lighting_batch.cpp).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/lighting_batch.cpp PROPERTIES
   COMPILE_OPTIONS "-O3")
 # So is the Phong samples' interpolation; sqrt there never sees a negative number, and without

@@ -1,10 +1,12 @@
 // The vectorised form of light_sums() (lighting.cpp). Each group of 16 vertices goes through
 // every light with the light's kind fixed at compile time in its branch (one well-predicted
 // branch per light and group); the body is written in 16-lane vectors (simd_math.h) and compiled
-// for AVX-512, AVX2 and baseline x86-64 (target_clones, chosen at run time). Inputs are finite (the
+// for AVX-512, AVX2 and baseline x86-64 (chosen at run time). Inputs are finite (the
 // parser rejects non-finite numbers) and the zero-length cases are handled by selects, not by
 // inf/NaN.
 #include "core/lighting_batch.h"
+
+#include <immintrin.h>
 
 #include <cfloat>
 #include <cmath>
@@ -16,149 +18,110 @@ namespace {
 
 static_assert(kLightLanes == simd::kLanes);
 
-// The 9 sums of one group of kLanes vertices, kept in registers across the lights.
-struct Sums {
-  simd::vf ar{}, ag{}, ab{}, dr{}, dg{}, db{}, sr{}, sg{}, sb{};
-};
+using simd::vf;
 
-// One group of kLanes vertices: position, sign-applied normal, direction to the viewer.
-struct Group {
-  simd::vf x, y, z, nx, ny, nz, ex, ey, ez;
-};
-
-// Adds one light's terms to the sums of a group.
-template <bool kDirectional, bool kSpot, bool kLecture>
-__attribute__((always_inline)) inline void add_light(const EyeLight& light,
-                                                     const PowExponent& shininess, const Group& g,
-                                                     Sums& o) {
-  using simd::vf;
-  const float kc = light.attenuation.constant, kl = light.attenuation.linear,
-              kq = light.attenuation.quadratic;
-  const float cos_cutoff = light.spot_cos_cutoff;
-  vf lx, ly, lz, att;
-  if constexpr (kDirectional) {
-    lx = simd::splat(light.direction.x), ly = simd::splat(light.direction.y),
-    lz = simd::splat(light.direction.z);
-    att = simd::splat(1.0f);
-  } else {
-    const vf vx = light.position.x - g.x, vy = light.position.y - g.y, vz = light.position.z - g.z;
-    const vf d2 = vx * vx + vy * vy + vz * vz;
-    const vf r = simd::rsqrt(d2);
-    const vf d = d2 * r;
-    const vf inv = simd::select(d2 > 0.0f, r, simd::splat(0.0f));  // a light at the vertex: L = 0
-    lx = vx * inv, ly = vy * inv, lz = vz * inv;
-    const vf denom = kc + kl * d + kq * d2;
-    att = simd::select(denom > 0.0f, 1.0f / denom, simd::splat(FLT_MAX));
-  }
-
-  vf spot = simd::splat(1.0f);
-  if constexpr (kSpot) {
-    const vf c =
-        -(lx * light.spot_direction.x + ly * light.spot_direction.y + lz * light.spot_direction.z);
-    spot = simd::select(c >= cos_cutoff, simd::pow01(simd::max0(c), light.spot_exponent),
-                        simd::splat(0.0f));
-  }
-
-  const vf n_dot_l = g.nx * lx + g.ny * ly + g.nz * lz;
-  vf base;
-  if constexpr (kLecture) {
-    // Phong: the light reflected about n against the direction to the viewer.
-    const vf two = 2.0f * n_dot_l;
-    const vf rx = two * g.nx - lx, ry = two * g.ny - ly, rz = two * g.nz - lz;
-    base = rx * g.ex + ry * g.ey + rz * g.ez;
-  } else {
-    // Blinn: n against the half vector.
-    const vf hx = lx + g.ex, hy = ly + g.ey, hz = lz + g.ez;
-    const vf h2 = hx * hx + hy * hy + hz * hz;
-    const vf inv = simd::select(h2 > 0.0f, simd::rsqrt(h2), simd::splat(0.0f));
-    base = (g.nx * hx + g.ny * hy + g.nz * hz) * inv;
-  }
-  const auto lit = n_dot_l > 0.0f;  // f_i: no highlight on the unlit side
-  const vf specular =
-      simd::select(lit, simd::pow01(simd::max0(base), shininess), simd::splat(0.0f));
-  const vf diffuse = simd::max0(n_dot_l);
-
-  const vf k = att * spot;
-  const vf ka = kLecture ? simd::splat(1.0f) : k;
-  const vf kd = k * diffuse;
-  const vf ks = k * specular;
-  o.ar = o.ar + ka * light.ambient.r;
-  o.ag = o.ag + ka * light.ambient.g;
-  o.ab = o.ab + ka * light.ambient.b;
-  o.dr = o.dr + kd * light.diffuse.r;
-  o.dg = o.dg + kd * light.diffuse.g;
-  o.db = o.db + kd * light.diffuse.b;
-  o.sr = o.sr + ks * light.specular.r;
-  o.sg = o.sg + ks * light.specular.g;
-  o.sb = o.sb + ks * light.specular.b;
+// 1/sqrt per instruction set: the hardware estimate (AVX-512 14 bits, AVX 12 bits) and one
+// Newton step is as close as the baseline's bit-trick estimate after three steps (a float ulp or
+// two; the kernel test holds every variant to the scalar equation) for a fraction of the work. x
+// is raised to the smallest normal float first, so that 0 gives a large finite value and
+// x * rsqrt(x) is 0 there, as with simd::rsqrt.
+[[gnu::always_inline]] inline vf newton_rsqrt(vf x, vf y) {
+  return y * (1.5f - 0.5f * x * y * y);
 }
-
-// Every light over the block, one group of lanes at a time: the sums stay in registers across
-// the lights and the direction to the viewer is computed once per group (a pass per light over
-// the block reloaded and stored the 9 sums for every light). Each lane still adds the lights in
-// their order from zero, so the sums are the same as light by light.
-template <bool kLocalViewer, bool kLecture>
-__attribute__((always_inline)) inline void all_lights(const LightingContext& ctx,
-                                                      const PowExponent& shininess,
-                                                      const VertexBlock& b, float sign,
-                                                      LightSumsBlock& o) {
-  using simd::vf;
-  // Fixed groups of kLanes: every vertex goes through the same vector code whatever its position
-  // in the block (no scalar epilogue), so a result never depends on how vertices or pixels were
-  // grouped -- images stay identical for any region or thread count.
-  for (size_t i = 0; i < b.count; i += simd::kLanes) {
-    Group g;
-    g.x = simd::load(b.px + i), g.y = simd::load(b.py + i), g.z = simd::load(b.pz + i);
-    g.nx = sign * simd::load(b.nx + i), g.ny = sign * simd::load(b.ny + i),
-    g.nz = sign * simd::load(b.nz + i);
-    g.ex = simd::splat(0.0f), g.ey = simd::splat(0.0f), g.ez = simd::splat(1.0f);
-    if constexpr (kLocalViewer) {
-      const vf e2 = g.x * g.x + g.y * g.y + g.z * g.z;
-      const vf inv = simd::select(e2 > 0.0f, simd::rsqrt(e2), simd::splat(0.0f));
-      g.ex = -g.x * inv, g.ey = -g.y * inv, g.ez = -g.z * inv;
-    }
-    Sums s;
-    for (const EyeLight& light : ctx.lights) {
-      if (light.directional) {
-        if (light.spot) {
-          add_light<true, true, kLecture>(light, shininess, g, s);
-        } else {
-          add_light<true, false, kLecture>(light, shininess, g, s);
-        }
-      } else if (light.spot) {
-        add_light<false, true, kLecture>(light, shininess, g, s);
-      } else {
-        add_light<false, false, kLecture>(light, shininess, g, s);
-      }
-    }
-    simd::store(o.ar + i, s.ar), simd::store(o.ag + i, s.ag), simd::store(o.ab + i, s.ab);
-    simd::store(o.dr + i, s.dr), simd::store(o.dg + i, s.dg), simd::store(o.db + i, s.db);
-    simd::store(o.sr + i, s.sr), simd::store(o.sg + i, s.sg), simd::store(o.sb + i, s.sb);
-  }
+[[gnu::always_inline]] inline vf at_least_min_normal(vf x) {
+  return simd::select(x > FLT_MIN, x, simd::splat(FLT_MIN));
 }
 
 }  // namespace
 
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void light_sums_block(
-    const LightingContext& ctx, float shininess, const VertexBlock& block, float normal_sign,
-    LightSumsBlock& out) {
-  const size_t count = block.count < kLightBlock ? block.count : kLightBlock;
-  const size_t n = padded_to_lanes(count);
-  const VertexBlock b{block.px, block.py, block.pz, block.nx, block.ny, block.nz, n};
-  const PowExponent shin = pow_exponent(shininess);
-  const bool local = ctx.model.local_viewer;
-  const bool lecture = ctx.model.model == LightingModel::lecture;
-  if (local) {
-    if (lecture) {
-      all_lights<true, true>(ctx, shin, b, normal_sign, out);
-    } else {
-      all_lights<true, false>(ctx, shin, b, normal_sign, out);
-    }
-  } else if (lecture) {
-    all_lights<false, true>(ctx, shin, b, normal_sign, out);
-  } else {
-    all_lights<false, false>(ctx, shin, b, normal_sign, out);
+// Why not target_clones: its clones share one body, and the hardware estimates are instructions
+// only some of the clones may contain.
+#pragma GCC push_options
+#pragma GCC target("arch=x86-64-v4")
+namespace avx512 {
+namespace {
+[[gnu::always_inline]] inline vf rsqrt(vf x) {
+  const vf xc = at_least_min_normal(x);
+  return newton_rsqrt(xc, (vf)_mm512_maskz_rsqrt14_ps(0xFFFF, (__m512)xc));
+}
+}  // namespace
+#include "core/lighting_kernel.inc"
+}  // namespace avx512
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("arch=x86-64-v3")
+namespace avx2 {
+namespace {
+[[gnu::always_inline]] inline vf rsqrt(vf x) {
+  const vf xc = at_least_min_normal(x);
+  alignas(64) float v[simd::kLanes];
+  simd::store(v, xc);
+  _mm256_store_ps(v, _mm256_rsqrt_ps(_mm256_load_ps(v)));
+  _mm256_store_ps(v + 8, _mm256_rsqrt_ps(_mm256_load_ps(v + 8)));
+  return newton_rsqrt(xc, simd::load(v));
+}
+}  // namespace
+#include "core/lighting_kernel.inc"
+}  // namespace avx2
+#pragma GCC pop_options
+
+namespace baseline {
+namespace {
+[[gnu::always_inline]] inline vf rsqrt(vf x) {
+  return simd::rsqrt(x);
+}
+}  // namespace
+#include "core/lighting_kernel.inc"
+}  // namespace baseline
+
+namespace {
+
+using Kernel = void (*)(const LightingContext&, float, const VertexBlock&, float, LightSumsBlock&);
+
+Kernel kernel_for(KernelIsa isa) {
+  switch (isa) {
+    case KernelIsa::avx512:
+      return avx512::light_sums;
+    case KernelIsa::avx2:
+      return avx2::light_sums;
+    case KernelIsa::baseline:
+      break;
   }
+  return baseline::light_sums;
+}
+
+}  // namespace
+
+bool kernel_supported(KernelIsa isa) {
+  __builtin_cpu_init();
+  switch (isa) {
+    case KernelIsa::avx512:
+      return __builtin_cpu_supports("x86-64-v4");
+    case KernelIsa::avx2:
+      return __builtin_cpu_supports("x86-64-v3");
+    case KernelIsa::baseline:
+      break;
+  }
+  return true;
+}
+
+KernelIsa best_kernel_isa() {
+  static const KernelIsa best = kernel_supported(KernelIsa::avx512) ? KernelIsa::avx512
+                                : kernel_supported(KernelIsa::avx2) ? KernelIsa::avx2
+                                                                    : KernelIsa::baseline;
+  return best;
+}
+
+void light_sums_block(KernelIsa isa, const LightingContext& ctx, float shininess,
+                      const VertexBlock& block, float normal_sign, LightSumsBlock& out) {
+  kernel_for(isa)(ctx, shininess, block, normal_sign, out);
+}
+
+void light_sums_block(const LightingContext& ctx, float shininess, const VertexBlock& block,
+                      float normal_sign, LightSumsBlock& out) {
+  static const Kernel best = kernel_for(best_kernel_isa());
+  best(ctx, shininess, block, normal_sign, out);
 }
 
 }  // namespace lightcast

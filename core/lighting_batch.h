@@ -1,5 +1,5 @@
-// Lights many vertices at once: structure-of-arrays input, one pass per light over a block of
-// vertices, auto-vectorised and compiled for AVX-512, AVX2 and baseline x86-64 (chosen at run time).
+// Lights many vertices at once: structure-of-arrays input, 16-lane vectors, compiled for AVX-512,
+// AVX2 and baseline x86-64 (chosen at run time).
 // Computes the same sums as light_sums() in lighting.h.
 #pragma once
 
@@ -39,8 +39,17 @@ struct LightSumsBlock {
   alignas(64) float sr[kLightBlock], sg[kLightBlock], sb[kLightBlock];
 };
 
-// Fills `out` for the block. `normal_sign` is -1 for the back side of two-sided lighting.
+// Fills `out` for the block. `normal_sign` is -1 for the back side of two-sided lighting. Runs
+// the kernel compiled for the best instruction set this CPU has.
 void light_sums_block(const LightingContext& ctx, float shininess, const VertexBlock& block,
                       float normal_sign, LightSumsBlock& out);
+
+// The kernel is compiled for each of these (they differ in vector width and in how 1/sqrt is
+// estimated); tests run every one the CPU supports.
+enum class KernelIsa { baseline, avx2, avx512 };
+bool kernel_supported(KernelIsa isa);
+KernelIsa best_kernel_isa();
+void light_sums_block(KernelIsa isa, const LightingContext& ctx, float shininess,
+                      const VertexBlock& block, float normal_sign, LightSumsBlock& out);
 
 }  // namespace lightcast

@@ -30,9 +30,11 @@ typedef double vd __attribute__((vector_size(128)));  // 16 doubles: two AVX-512
   return vf{} + x;
 }
 
-// Comparisons give lane masks (-1 / 0); select picks a where the mask is set.
+// Comparisons give lane masks (-1 / 0); select picks a where the mask is set. Bitwise, not
+// `mask ? a : b`: GCC 12 splits the vector conditional into lane extracts in code compiled under
+// `#pragma GCC target` (lighting_batch.cpp), and the bitwise form is as cheap everywhere.
 [[gnu::always_inline]] inline vf select(vi mask, vf a, vf b) {
-  return mask ? a : b;
+  return (vf)(((vi)a & mask) | ((vi)b & ~mask));
 }
 [[gnu::always_inline]] inline vf max0(vf a) {
   return select(a > 0.0f, a, splat(0.0f));
@@ -91,10 +93,13 @@ typedef double vd __attribute__((vector_size(128)));  // 16 doubles: two AVX-512
 }
 
 // x^n for x in [0, 1] and a whole n in [1, 128] by square-and-multiply in double precision: at
-// most 14 products whose rounding (2^-53 each) stays far below the final rounding to float, so
-// the result is the correctly rounded power but for ties (tests/simd_math_test.cpp). x below
-// `flush` gives x^n < 2^-126: 0, and no operand is ever subnormal.
+// most 12 products (n = 127); each squaring doubles the relative error so far, so the double
+// result is within ~127 * 2^-53 (1.4e-14) of x^n, far below the final rounding to float: the
+// correctly rounded power except within ~2^-46 of a midpoint between two floats (none found over
+// all floats of [0.5, 1); tests/simd_math_test.cpp checks it for every n). x below `flush` gives
+// x^n < 2^-126: 0, and no operand is ever subnormal.
 [[gnu::always_inline]] inline vf pow_whole(vf x, int n, float flush) {
+  if (n <= 0) return splat(1.0f);  // x^0 = 1; callers pass n >= 1 (and the loop below needs it)
   const vi keep = x >= flush;
   vd b = __builtin_convertvector(select(keep, x, splat(flush)), vd);
   unsigned bits = static_cast<unsigned>(n);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <glm/gtc/matrix_transform.hpp>
 #include <random>
 
@@ -486,31 +487,74 @@ TEST(LightingBatch, MatchesScalarForEveryKindOfLight) {
           glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(0, 0, 1e-3f));
       nx[i] = n.x, ny[i] = n.y, nz[i] = n.z;
     }
-    for (float sign : {1.0f, -1.0f}) {
-      LightSumsBlock out;
-      light_sums_block(
-          ctx, shininess,
-          {px.data(), py.data(), pz.data(), nx.data(), ny.data(), nz.data(), kLightBlock - 3}, sign,
-          out);
-      for (size_t i = 0; i < kLightBlock - 3; ++i) {
-        const LightSums s = light_sums(ctx, shininess, {px[i], py[i], pz[i]},
-                                       sign * glm::vec3(nx[i], ny[i], nz[i]));
-        // simd::pow01 is within 4e-6 relative (tests/simd_math_test.cpp); a spot and a specular
-        // factor multiply two of them: ~8e-6, plus float sums over up to 6 lights.
-        const auto near = [](float a, float b) {
-          return std::abs(a - b) <= 2e-5f * (1 + std::abs(b));
-        };
-        ASSERT_TRUE(near(out.ar[i], s.ambient.r) && near(out.ag[i], s.ambient.g) &&
-                    near(out.ab[i], s.ambient.b))
-            << "scene " << scene << " vertex " << i;
-        ASSERT_TRUE(near(out.dr[i], s.diffuse.r) && near(out.dg[i], s.diffuse.g) &&
-                    near(out.db[i], s.diffuse.b))
-            << "scene " << scene << " vertex " << i;
-        ASSERT_TRUE(near(out.sr[i], s.specular.r) && near(out.sg[i], s.specular.g) &&
-                    near(out.sb[i], s.specular.b))
-            << "scene " << scene << " vertex " << i << ": " << out.sr[i] << " vs " << s.specular.r;
+    // Every compiled variant this CPU runs (they differ in width and in the 1/sqrt estimate).
+    for (const KernelIsa isa : {KernelIsa::baseline, KernelIsa::avx2, KernelIsa::avx512}) {
+      if (!kernel_supported(isa)) continue;
+      for (float sign : {1.0f, -1.0f}) {
+        LightSumsBlock out;
+        light_sums_block(
+            isa, ctx, shininess,
+            {px.data(), py.data(), pz.data(), nx.data(), ny.data(), nz.data(), kLightBlock - 3},
+            sign, out);
+        for (size_t i = 0; i < kLightBlock - 3; ++i) {
+          const LightSums s = light_sums(ctx, shininess, {px[i], py[i], pz[i]},
+                                         sign * glm::vec3(nx[i], ny[i], nz[i]));
+          // simd::pow01 is within 4e-6 relative (tests/simd_math_test.cpp); a spot and a specular
+          // factor multiply two of them: ~8e-6, plus float sums over up to 6 lights.
+          const auto near = [](float a, float b) {
+            return std::abs(a - b) <= 2e-5f * (1 + std::abs(b));
+          };
+          ASSERT_TRUE(near(out.ar[i], s.ambient.r) && near(out.ag[i], s.ambient.g) &&
+                      near(out.ab[i], s.ambient.b))
+              << "scene " << scene << " vertex " << i;
+          ASSERT_TRUE(near(out.dr[i], s.diffuse.r) && near(out.dg[i], s.diffuse.g) &&
+                      near(out.db[i], s.diffuse.b))
+              << "scene " << scene << " vertex " << i;
+          ASSERT_TRUE(near(out.sr[i], s.specular.r) && near(out.sg[i], s.specular.g) &&
+                      near(out.sb[i], s.specular.b))
+              << "scene " << scene << " vertex " << i << " kernel " << static_cast<int>(isa) << ": "
+              << out.sr[i] << " vs " << s.specular.r;
+        }
       }
     }
+  }
+}
+
+// The entry point without an instruction set runs the best one this CPU has, and a light at the
+// vertex itself (distance 0, where 1/sqrt has no value) gives finite sums in every variant.
+TEST(LightingBatch, DefaultIsTheBestVariantAndDistanceZeroStaysFinite) {
+  ASSERT_TRUE(kernel_supported(best_kernel_isa()));
+  ASSERT_TRUE(kernel_supported(KernelIsa::baseline));
+  Light l;
+  l.position = {0, 0, -2, 1};  // exactly at the first vertex
+  l.ambient = {0.5f, 0.5f, 0.5f, 1};
+  l.diffuse = {1, 1, 1, 1};
+  l.attenuation = {1, 0.5f, 0.25f};
+  const LightingContext ctx = prepare_lighting(LightModel{}, {l}, glm::mat4(1.0f));
+  std::vector<float> px(kLightLanes, 0.5f), py(kLightLanes, 0.0f), pz(kLightLanes, -2.0f),
+      nx(kLightLanes, 0.0f), ny(kLightLanes, 0.0f), nz(kLightLanes, 1.0f);
+  px[0] = 0.0f;
+  const VertexBlock block{px.data(), py.data(), pz.data(), nx.data(), ny.data(), nz.data(), 2};
+  LightSumsBlock best, chosen;
+  light_sums_block(ctx, 32.0f, block, 1.0f, best);
+  light_sums_block(best_kernel_isa(), ctx, 32.0f, block, 1.0f, chosen);
+  EXPECT_EQ(std::memcmp(best.dr, chosen.dr, kLightLanes * sizeof(float)), 0);  // the written lanes
+  EXPECT_EQ(std::memcmp(best.sr, chosen.sr, kLightLanes * sizeof(float)), 0);
+  for (const KernelIsa isa : {KernelIsa::baseline, KernelIsa::avx2, KernelIsa::avx512}) {
+    if (!kernel_supported(isa)) continue;
+    LightSumsBlock out;
+    light_sums_block(isa, ctx, 32.0f, block, 1.0f, out);
+    // GL: L = 0 at the light (no direction), so no diffuse, and the attenuation at distance 0 is
+    // 1 / k_c = 1 on the ambient term: 0.5 (a 1/sqrt of infinity there would make the distance
+    // NaN and the attenuation huge). The neighbour half a unit away: 1 / (1 + 0.25 + 0.0625) of
+    // it, and n.L = 0 (the light is in its plane): no diffuse.
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_TRUE(std::isfinite(out.dr[i]) && std::isfinite(out.sr[i]) && std::isfinite(out.ar[i]))
+          << static_cast<int>(isa) << " vertex " << i;
+      EXPECT_EQ(out.dr[i], 0.0f) << static_cast<int>(isa) << " vertex " << i;
+    }
+    EXPECT_NEAR(out.ar[0], 0.5f, 1e-6f) << static_cast<int>(isa);
+    EXPECT_NEAR(out.ar[1], 0.5f / 1.3125f, 1e-6f) << static_cast<int>(isa);
   }
 }
 

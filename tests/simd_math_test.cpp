@@ -48,27 +48,35 @@ float pow_lane(float x, float s) {
   return pow01(splat(x), pow_exponent(s))[5];
 }
 
-// Whole exponents go by square-and-multiply in double: the float nearest the exact power (within
-// half an ulp, plus the double products' rounding, ~1e-15 relative), or 0 where the power is below
-// the smallest normal float -- for every exponent GL allows and x down to subnormal floats.
+// Whole exponents go by square-and-multiply in double: the float nearest the exact power (as
+// long double's powl rounded to float), or 0 where the power is below the smallest normal float,
+// for every exponent GL allows, x down to subnormal floats, and x at each exponent's flush
+// threshold and just below it.
 TEST(SimdMath, WholeExponentsAreCorrectlyRounded) {
   std::vector<float> xs = {0.0f, 1e-45f, 1e-40f, 1.17549435e-38f, 1e-30f, 1e-10f, 0.5f, 1.0f};
   for (int i = 1; i <= 4000; ++i) xs.push_back(std::pow(10.0f, -8.0f + 8.0f * i / 4000));
   for (int i = 1; i <= 2000; ++i) xs.push_back(1.0f - i * 1e-6f);
+  for (int i = 0; i < 2000; ++i) xs.push_back(0.5f + i * 0.00025f);
+  const long double min_normal = std::ldexp(1.0L, -126);
   for (int n = 1; n <= 128; ++n) {
-    ASSERT_EQ(pow_exponent(static_cast<float>(n)).whole, n);
-    for (float x : xs) {
-      const double exact = std::pow(static_cast<double>(x), n);
+    const PowExponent e = pow_exponent(static_cast<float>(n));
+    ASSERT_EQ(e.whole, n);
+    std::vector<float> at = xs;
+    at.push_back(e.flush);
+    at.push_back(std::nextafter(e.flush, 0.0f));
+    for (float x : at) {
+      const long double exact = std::pow(static_cast<long double>(x), n);
       const float got = pow_lane(x, static_cast<float>(n));
-      if (exact < 1.17549435e-38) {
-        // Flushed below the normal range (x^n at most 2^-126 away from it), never a subnormal.
-        ASSERT_TRUE(got == 0.0f || got >= 1.17549435e-38f) << x << "^" << n << " = " << got;
-        ASSERT_LE(got, 1.2e-38f);
+      if (exact < min_normal) {
+        ASSERT_EQ(got, 0.0f) << x << "^" << n << ": below the normal range, flushed";
         continue;
       }
-      const double half_ulp = 0.5 * (std::nextafter(got, 2.0f) - got);
-      ASSERT_LE(std::abs(got - exact), half_ulp * (1 + 1e-12)) << x << "^" << n;
+      ASSERT_EQ(got, static_cast<float>(exact)) << x << "^" << n;
     }
+    // The threshold is the smallest float whose power is normal.
+    ASSERT_GE(std::pow(static_cast<long double>(e.flush), n), min_normal) << n;
+    ASSERT_LT(std::pow(static_cast<long double>(std::nextafter(e.flush, 0.0f)), n), min_normal)
+        << n;
   }
 }
 
