@@ -123,9 +123,8 @@ __attribute__((always_inline)) inline void all_lights(const LightingContext& ctx
   }
 }
 
-void light_sums(
-    const LightingContext& ctx, float shininess, const VertexBlock& block, float normal_sign,
-    LightSumsBlock& out) {
+void light_sums(const LightingContext& ctx, float shininess, const VertexBlock& block,
+                float normal_sign, LightSumsBlock& out) {
   const size_t count = block.count < kLightBlock ? block.count : kLightBlock;
   const size_t n = padded_to_lanes(count);
   const VertexBlock b{block.px, block.py, block.pz, block.nx, block.ny, block.nz, n};
@@ -144,4 +143,3 @@ void light_sums(
     all_lights<false, false>(ctx, shin, b, normal_sign, out);
   }
 }
-
