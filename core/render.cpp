@@ -44,7 +44,6 @@ struct Hit {
   uint32_t triangle;
   uint32_t v[3];
   glm::vec3 weights;  // hit point = weights.x v0 + weights.y v1 + weights.z v2
-  glm::vec3 eye;      // the hit point itself, eye space: ray origin + t * direction
 };
 
 // The camera: a window position (GL window coordinates of the full frame, y up) to an eye-space
@@ -257,11 +256,7 @@ class Renderer {
             hit.object = g;
             if (g == RTC_INVALID_GEOMETRY_ID) continue;
             const MeshHit m = objects_[g].hit(rh.hit.primID[lane], rh.hit.u[lane], rh.hit.v[lane]);
-            const float t = rh.ray.tfar[lane];
-            const glm::vec3 eye(rh.ray.org_x[lane] + t * rh.ray.dir_x[lane],
-                                rh.ray.org_y[lane] + t * rh.ray.dir_y[lane],
-                                rh.ray.org_z[lane] + t * rh.ray.dir_z[lane]);
-            hit = Hit{g, m.triangle, {m.v[0], m.v[1], m.v[2]}, m.weights, eye};
+            hit = Hit{g, m.triangle, {m.v[0], m.v[1], m.v[2]}, m.weights};
           }
         }
     }
@@ -348,17 +343,10 @@ class Renderer {
         }
         break;
       case Shading::phong: {
-        // The eye-space position: perspective-correct interpolation of the vertices' positions
-        // is the point where the ray meets the triangle's plane, which Embree gives (t); in
-        // window space (interpolation "screen") it is the affine mix. Normals are interpolated
-        // later, a block at a time (render_phong.h); the back side's -n is applied by the batch
-        // (normal_sign). The mesh colour only matters where color_material tracks it.
-        const auto& ep = lit.eye_positions;
-        const glm::vec3 eye =
-            ro.interpolation == Interpolation::screen
-                ? lerp3(vec3_at(ep, v[0]), vec3_at(ep, v[1]), vec3_at(ep, v[2]), bary)
-                : hit.eye;
-        buf.phong.add(hit.object * 2 + (back ? 1 : 0), slot, v, bary, eye);
+        // Positions and normals are interpolated later, a block at a time (render_phong.h); the
+        // back side's -n is applied by the batch (normal_sign). The mesh colour only matters
+        // where color_material tracks it.
+        buf.phong.add(hit.object * 2 + (back ? 1 : 0), slot, v, bary);
         const auto& mc = lit.mesh.colors;
         if (ro.object->color_material != ColorMaterial::none)
           buf.phong.set_vertex_color(

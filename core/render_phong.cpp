@@ -14,7 +14,7 @@ void PhongSamples::reset(size_t capacity) {
   one_key_ = true;
   if (key_.size() >= capacity) return;
   for (auto* a : {&key_, &slot_, &i0_, &i1_, &i2_}) a->resize(capacity);
-  for (auto* a : {&w0_, &w1_, &w2_, &px_, &py_, &pz_}) a->resize(capacity);
+  for (auto* a : {&w0_, &w1_, &w2_}) a->resize(capacity);
   vertex_color_.resize(capacity);
 }
 
@@ -65,13 +65,9 @@ void PhongSamples::shade_block(const LightingContext& ctx, const RenderObject& r
   }
   alignas(64) float px[kLightBlock], py[kLightBlock], pz[kLightBlock], nx[kLightBlock],
       ny[kLightBlock], nz[kLightBlock];
-  for (size_t j = 0; j < count; ++j) {
-    const size_t s = order ? order[from + j] : from + j;
-    px[j] = px_[s], py[j] = py_[s], pz[j] = pz_[s];
-  }
-  for (size_t j = count; j < padded_to_lanes(count); ++j) px[j] = py[j] = pz[j] = 0.0f;
-  interpolate_eye_normals(ro.lit->eye_normals.data(), ro.lit->mesh.vertex_count(), i0, i1, i2, w0,
-                          w1, w2, count, nx, ny, nz);
+  interpolate_eye_samples(ro.lit->eye_positions.data(), ro.lit->eye_normals.data(),
+                          ro.lit->mesh.vertex_count(), i0, i1, i2, w0, w1, w2, count, px, py, pz,
+                          nx, ny, nz);
   const Material& material = back ? ro.object->back_material : ro.object->material;
   LightSumsBlock sums;
   light_sums_block(ctx, material.shininess, {px, py, pz, nx, ny, nz, count}, back ? -1.0f : 1.0f,
@@ -120,18 +116,22 @@ void PhongSamples::shade_block(const LightingContext& ctx, const RenderObject& r
 
 namespace {
 
-// The body of interpolate_eye_normals() for an offset type: 32-bit offsets let the loop vectorise
+// The body of interpolate_eye_samples() for an offset type: 32-bit offsets let the loop vectorise
 // (GCC 12 does not vectorise it with 64-bit ones); meshes of 2^32 / 3 vertices or more take
 // 64-bit ones.
 template <class Offset>
 [[gnu::always_inline]] inline void interpolate(
-    const float* __restrict normals, const uint32_t* __restrict i0, const uint32_t* __restrict i1,
-    const uint32_t* __restrict i2, const float* __restrict w0, const float* __restrict w1,
-    const float* __restrict w2, size_t count, float* __restrict nx, float* __restrict ny,
-    float* __restrict nz) {
+    const float* __restrict positions, const float* __restrict normals,
+    const uint32_t* __restrict i0, const uint32_t* __restrict i1, const uint32_t* __restrict i2,
+    const float* __restrict w0, const float* __restrict w1, const float* __restrict w2,
+    size_t count, float* __restrict px, float* __restrict py, float* __restrict pz,
+    float* __restrict nx, float* __restrict ny, float* __restrict nz) {
   for (size_t j = 0; j < count; ++j) {
     const Offset a = 3 * Offset(i0[j]), b = 3 * Offset(i1[j]), c = 3 * Offset(i2[j]);
     const float u = w0[j], v = w1[j], w = w2[j];
+    px[j] = positions[a] * u + positions[b] * v + positions[c] * w;
+    py[j] = positions[a + 1] * u + positions[b + 1] * v + positions[c + 1] * w;
+    pz[j] = positions[a + 2] * u + positions[b + 2] * v + positions[c + 2] * w;
     const float x = normals[a] * u + normals[b] * v + normals[c] * w;
     const float y = normals[a + 1] * u + normals[b + 1] * v + normals[c + 1] * w;
     const float z = normals[a + 2] * u + normals[b + 2] * v + normals[c + 2] * w;
@@ -142,20 +142,23 @@ template <class Offset>
     ny[j] = unit ? y / len : 0.0f;
     nz[j] = unit ? z / len : 0.0f;
   }
-  for (size_t j = count; j < padded_to_lanes(count); ++j) nx[j] = ny[j] = nz[j] = 0.0f;
+  for (size_t j = count; j < padded_to_lanes(count); ++j)
+    px[j] = py[j] = pz[j] = nx[j] = ny[j] = nz[j] = 0.0f;
 }
 
 }  // namespace
 
 // Compiled for AVX-512, AVX2 and baseline x86-64 like the lighting kernel.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
-interpolate_eye_normals(const float* normals, size_t vertices, const uint32_t* i0,
-                        const uint32_t* i1, const uint32_t* i2, const float* w0, const float* w1,
-                        const float* w2, size_t count, float* nx, float* ny, float* nz) {
+interpolate_eye_samples(const float* positions, const float* normals, size_t vertices,
+                        const uint32_t* i0, const uint32_t* i1, const uint32_t* i2, const float* w0,
+                        const float* w1, const float* w2, size_t count, float* px, float* py,
+                        float* pz, float* nx, float* ny, float* nz) {
   if (vertices <= UINT32_MAX / 3)
-    interpolate<uint32_t>(normals, i0, i1, i2, w0, w1, w2, count, nx, ny, nz);
+    interpolate<uint32_t>(positions, normals, i0, i1, i2, w0, w1, w2, count, px, py, pz, nx, ny,
+                          nz);
   else
-    interpolate<size_t>(normals, i0, i1, i2, w0, w1, w2, count, nx, ny, nz);
+    interpolate<size_t>(positions, normals, i0, i1, i2, w0, w1, w2, count, px, py, pz, nx, ny, nz);
 }
 
 }  // namespace lightcast

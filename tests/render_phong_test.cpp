@@ -1,7 +1,6 @@
-// The Phong samples' vector interpolation of normals against the plain formula, written out here:
-// the weighted sum of three vertex normals, renormalised (a zero normal stays zero, as
-// GL_NORMALIZE), and the lanes past the count zero for the lighting kernel. (A sample's position
-// is the ray's hit point, or its window-space mix; the renderer's tests check the pixels.)
+// The Phong samples' vector interpolation against the plain formula, written out here: the
+// weighted sum of three vertices, the normal renormalised (a zero normal stays zero, as
+// GL_NORMALIZE), and the lanes past the count zero for the lighting kernel.
 #include "core/render_phong.h"
 
 #include <gtest/gtest.h>
@@ -16,11 +15,12 @@
 namespace lightcast {
 namespace {
 
-TEST(RenderPhong, InterpolatesAndRenormalisesNormals) {
+TEST(RenderPhong, InterpolatesPositionsAndRenormalisesNormals) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> coord(-5.0f, 5.0f), weight(0.0f, 1.0f);
   const size_t vertices = 40;
-  std::vector<float> normals(3 * vertices);
+  std::vector<float> positions(3 * vertices + 1), normals(3 * vertices);
+  for (float& x : positions) x = coord(rng);
   for (float& x : normals) x = coord(rng);
   // Vertices 0 and 1 have opposite normals: their midpoint's normal is zero.
   for (int k = 0; k < 3; ++k) normals[3 + k] = -normals[k];
@@ -37,18 +37,23 @@ TEST(RenderPhong, InterpolatesAndRenormalisesNormals) {
   i0[5] = 0, i1[5] = 1, i2[5] = 2, w0[5] = 0.5f, w1[5] = 0.5f, w2[5] = 0.0f;
 
   const size_t padded = padded_to_lanes(count);
-  std::vector<float> nx(padded, -1.0f), ny(padded, -1.0f), nz(padded, -1.0f);
-  interpolate_eye_normals(normals.data(), vertices, i0.data(), i1.data(), i2.data(), w0.data(),
-                          w1.data(), w2.data(), count, nx.data(), ny.data(), nz.data());
+  std::vector<float> px(padded, -1.0f), py(padded, -1.0f), pz(padded, -1.0f), nx(padded, -1.0f),
+      ny(padded, -1.0f), nz(padded, -1.0f);
+  interpolate_eye_samples(positions.data(), normals.data(), vertices, i0.data(), i1.data(),
+                          i2.data(), w0.data(), w1.data(), w2.data(), count, px.data(), py.data(),
+                          pz.data(), nx.data(), ny.data(), nz.data());
   for (size_t j = 0; j < count; ++j) {
-    double n[3], len2 = 0.0;
+    double p[3], n[3], len2 = 0.0;
     for (int k = 0; k < 3; ++k) {
+      p[k] = double(positions[3 * i0[j] + k]) * w0[j] + double(positions[3 * i1[j] + k]) * w1[j] +
+             double(positions[3 * i2[j] + k]) * w2[j];
       n[k] = double(normals[3 * i0[j] + k]) * w0[j] + double(normals[3 * i1[j] + k]) * w1[j] +
              double(normals[3 * i2[j] + k]) * w2[j];
       len2 += n[k] * n[k];
     }
-    const float got_n[3] = {nx[j], ny[j], nz[j]};
+    const float got_p[3] = {px[j], py[j], pz[j]}, got_n[3] = {nx[j], ny[j], nz[j]};
     for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(got_p[k], p[k], 1e-5) << "sample " << j;
       if (j == 5) {
         EXPECT_EQ(got_n[k], 0.0f) << "the zero normal stays zero";
       } else {
@@ -57,15 +62,19 @@ TEST(RenderPhong, InterpolatesAndRenormalisesNormals) {
     }
   }
   for (size_t j = count; j < padded; ++j) {
-    for (const std::vector<float>* a : {&nx, &ny, &nz})
+    for (const std::vector<float>* a : {&px, &py, &pz, &nx, &ny, &nz})
       EXPECT_EQ((*a)[j], 0.0f) << "padding lane " << j;
   }
 
   // Meshes of 2^32 / 3 vertices or more take 64-bit offsets: told the mesh is that large (the
   // indices used stay small), the same samples give the same values, bit for bit.
-  std::vector<float> mx(padded), my(padded), mz(padded);
-  interpolate_eye_normals(normals.data(), size_t{UINT32_MAX}, i0.data(), i1.data(), i2.data(),
-                          w0.data(), w1.data(), w2.data(), count, mx.data(), my.data(), mz.data());
+  std::vector<float> qx(padded), qy(padded), qz(padded), mx(padded), my(padded), mz(padded);
+  interpolate_eye_samples(positions.data(), normals.data(), size_t{UINT32_MAX}, i0.data(),
+                          i1.data(), i2.data(), w0.data(), w1.data(), w2.data(), count, qx.data(),
+                          qy.data(), qz.data(), mx.data(), my.data(), mz.data());
+  EXPECT_EQ(qx, px);
+  EXPECT_EQ(qy, py);
+  EXPECT_EQ(qz, pz);
   EXPECT_EQ(mx, nx);
   EXPECT_EQ(my, ny);
   EXPECT_EQ(mz, nz);
