@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "core/camera.h"
@@ -61,8 +63,10 @@ struct RayMaker {
   // The rays of N samples at window positions (wx, wy) into the packet. The same operations in
   // the same order as org = unproject(x, y, -1), dir = unproject(x, y, 1) - org with glm, lane by
   // lane in plain arrays so that the compiler vectorises it: the same rays, several at a time.
+  // Sets tfar (1: the far plane) and returns whether every lane's ray is one Embree accepts.
   template <int N, class Ray>
-  void make(const float* wx, const float* wy, Ray& ray) const {
+  bool make(const float* wx, const float* wy, Ray& ray) const {
+    bool usable = true;
     for (int l = 0; l < N; ++l) {
       const float x = 2.0f * wx[l] / width - 1.0f, y = 2.0f * wy[l] / height - 1.0f;
       float a[4], b[4];
@@ -75,7 +79,51 @@ struct RayMaker {
       ray.org_x[l] = ox, ray.org_y[l] = oy, ray.org_z[l] = oz;
       ray.dir_x[l] = b[0] / b[3] - ox, ray.dir_y[l] = b[1] / b[3] - oy,
       ray.dir_z[l] = b[2] / b[3] - oz;
+      ray.tfar[l] = 1.0f;
+      usable = usable && embree_accepts(ray, l);
     }
+    return usable;
+  }
+
+  // Lane l again for the rare rays the plain form above cannot give Embree: a far plane at float
+  // infinity or beyond (far / near around 1e8 and more, or GL's infinite perspective matrix: the
+  // far point's w rounds to 0 or below, so the far point is infinite) or coordinates beyond
+  // Embree's range (1.8e19). The same segment from the near point A = a / a.w towards the far
+  // point B = b / b.w, written without dividing by b.w: A + t (b.xyz - A b.w) for t in
+  // [0, 1 / b.w], no far limit where b.w <= 0, the direction scaled by a power of two into range.
+  // Returns false where no such ray exists (a non-finite near point): the lane sees nothing.
+  template <class Ray>
+  bool remake(float wxl, float wyl, Ray& ray, int l) const {
+    const double x = 2.0 * wxl / width - 1.0, y = 2.0 * wyl / height - 1.0;
+    double a[4], b[4];
+    for (int k = 0; k < 4; ++k) {
+      const double xy = double(inv[0][k]) * x + double(inv[1][k]) * y;
+      a[k] = xy - double(inv[2][k]) + double(inv[3][k]);
+      b[k] = xy + double(inv[2][k]) + double(inv[3][k]);
+    }
+    if (!(a[3] != 0.0)) return false;
+    const glm::dvec3 org(a[0] / a[3], a[1] / a[3], a[2] / a[3]);
+    glm::dvec3 dir = glm::dvec3(b[0], b[1], b[2]) - org * b[3];
+    double tfar = b[3] > 0.0 ? 1.0 / b[3] : std::numeric_limits<double>::infinity();
+    const double largest = std::max({std::abs(dir.x), std::abs(dir.y), std::abs(dir.z)});
+    if (!std::isfinite(largest) || largest == 0.0) return false;
+    const double scale = std::ldexp(1.0, -std::ilogb(largest));  // dir's largest to [1, 2)
+    dir *= scale;
+    tfar /= scale;
+    ray.org_x[l] = float(org.x), ray.org_y[l] = float(org.y), ray.org_z[l] = float(org.z);
+    ray.dir_x[l] = float(dir.x), ray.dir_y[l] = float(dir.y), ray.dir_z[l] = float(dir.z);
+    ray.tfar[l] = tfar < 3.0e38 ? float(tfar) : std::numeric_limits<float>::infinity();
+    return embree_accepts(ray, l);
+  }
+
+  // Embree's own check of a ray (its debug builds assert it: Debian's libembree3 aborts the
+  // process on a ray outside it): finite coordinates within 1.844e18, tfar not NaN.
+  template <class Ray>
+  static bool embree_accepts(const Ray& ray, int l) {
+    constexpr float kLarge = 1.844e18f;
+    const auto in = [](float v) { return std::abs(v) <= kLarge; };  // false for NaN too
+    return in(ray.org_x[l]) && in(ray.org_y[l]) && in(ray.org_z[l]) && in(ray.dir_x[l]) &&
+           in(ray.dir_y[l]) && in(ray.dir_z[l]) && ray.tfar[l] >= 0.0f;
   }
 
   glm::mat4 inv;
@@ -242,11 +290,21 @@ class Renderer {
             wx[lane] = static_cast<float>(region_.x0 + x0 + lx) + off.x;
             wy[lane] = static_cast<float>(scene_.image.height - (region_.y0 + y0 + ly) - 1) +
                        (1.0f - off.y);
-            rh.ray.tfar[lane] = 1.0f;
             rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
           }
-          rays_.make<N>(wx, wy, rh.ray);
+          if (!rays_.make<N>(wx, wy, rh.ray)) {
+            for (int lane = 0; lane < N; ++lane)
+              if (valid[lane] && !RayMaker::embree_accepts(rh.ray, lane) &&
+                  !rays_.remake(wx[lane], wy[lane], rh.ray, lane)) {
+                // No ray: the sample sees the background (an invalid lane is not traced).
+                valid[lane] = 0;
+                const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
+                if (lx < w && ly < h)
+                  buf.hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s].object =
+                      RTC_INVALID_GEOMETRY_ID;
+              }
+          }
           Shape::intersect(valid, bvh_, &context, &rh);
           for (int lane = 0; lane < N; ++lane) {
             if (!valid[lane]) continue;

@@ -278,6 +278,41 @@ TEST(Render, FarPlaneClips) {
   EXPECT_EQ(render(s).pixel(10, 10)[0], 1.0f);
 }
 
+// Far planes at or beyond float infinity: far / near of 1e9 and more rounds the far point's w
+// to 0 (its unprojection is infinite), and GL's infinite perspective matrix puts the far plane
+// there on purpose. Embree refuses such rays (Debian's build aborts the process), so the renderer
+// writes them without dividing by that w. The image is the one of an ordinary far plane.
+TEST(Render, FarPlaneAtInfinityStillSeesTheScene) {
+  Scene s = base_scene(65, 65);
+  s.shading = Shading::phong;
+  Light l;
+  l.position = {2, 3, 4, 1};
+  s.lights = {l};
+  Object o = object_with(Primitive{Sphere{}});
+  o.material.specular = Color(0.8f, 0.8f, 0.8f, 1);
+  o.material.shininess = 30;
+  s.objects = {o};
+  const Image reference = render(s);  // near 0.1, far 1000
+  const auto same = [&](const Image& img, const char* what) {
+    for (int y = 0; y < 65; y += 4)
+      for (int x = 0; x < 65; x += 4)
+        for (int c = 0; c < 4; ++c)
+          ASSERT_NEAR(img.pixel(x, y)[c], reference.pixel(x, y)[c], 2e-3f)
+              << what << " pixel " << x << "," << y;
+  };
+  for (float far : {1e6f, 1e9f, 1e30f}) {
+    Scene t = s;
+    t.camera.near = 1e-3f;
+    t.camera.far = far;
+    same(render(t), "far plane");
+  }
+  // glm::infinitePerspective is GL's: P[2][2] = -1, P[3][2] = -2 near.
+  Scene t = s;
+  t.camera.projection = ProjectionKind::matrix;
+  t.camera.projection_matrix = glm::infinitePerspective(glm::radians(s.camera.fov_y), 1.0f, 0.1f);
+  same(render(t), "infinite perspective");
+}
+
 TEST(Render, SupersamplingCoverageAlpha) {
   // An opaque quad whose edge x = -0.5 runs through the middle of pixel 0: with 4 samples in a
   // 2x2 grid, that pixel is half covered.
