@@ -80,7 +80,7 @@ struct RayMaker {
       ray.dir_x[l] = b[0] / b[3] - ox, ray.dir_y[l] = b[1] / b[3] - oy,
       ray.dir_z[l] = b[2] / b[3] - oz;
       ray.tfar[l] = 1.0f;
-      usable = usable && embree_accepts(ray, l);
+      usable &= embree_accepts(ray, l);
     }
     return usable;
   }
@@ -122,8 +122,9 @@ struct RayMaker {
   static bool embree_accepts(const Ray& ray, int l) {
     constexpr float kLarge = 1.844e18f;
     const auto in = [](float v) { return std::abs(v) <= kLarge; };  // false for NaN too
-    return in(ray.org_x[l]) && in(ray.org_y[l]) && in(ray.org_z[l]) && in(ray.dir_x[l]) &&
-           in(ray.dir_y[l]) && in(ray.dir_z[l]) && ray.tfar[l] >= 0.0f;
+    // & rather than &&: no branches, so that make()'s loop over the lanes stays vectorisable.
+    return in(ray.org_x[l]) & in(ray.org_y[l]) & in(ray.org_z[l]) & in(ray.dir_x[l]) &
+           in(ray.dir_y[l]) & in(ray.dir_z[l]) & (ray.tfar[l] >= 0.0f);
   }
 
   glm::mat4 inv;
@@ -297,12 +298,12 @@ class Renderer {
             for (int lane = 0; lane < N; ++lane)
               if (valid[lane] && !RayMaker::embree_accepts(rh.ray, lane) &&
                   !rays_.remake(wx[lane], wy[lane], rh.ray, lane)) {
-                // No ray: the sample sees the background (an invalid lane is not traced).
+                // No ray: the sample sees the background. The lane is not traced, so its slot
+                // (inside the tile: the lane was valid) is written here.
                 valid[lane] = 0;
                 const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
-                if (lx < w && ly < h)
-                  buf.hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s].object =
-                      RTC_INVALID_GEOMETRY_ID;
+                buf.hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s].object =
+                    RTC_INVALID_GEOMETRY_ID;
               }
           }
           Shape::intersect(valid, bvh_, &context, &rh);
