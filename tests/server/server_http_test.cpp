@@ -382,17 +382,29 @@ TEST_F(ServerTest, MetricsMoveWithTraffic) {
              R"(lightcast_http_requests_total{method="GET",route="unmatched",status="404"})");
   ASSERT_TRUE(client->Post("/v1/render", kTiny, "application/json"));
   ASSERT_TRUE(client->Get("/no/such/thing"));
-  auto after = client->Get("/metrics");
-  ASSERT_TRUE(after);
-  EXPECT_EQ(metric(after->body, series), renders + 1);
-  EXPECT_EQ(metric(after->body, "lightcast_pixels_shaded_total"), pixels + 32 * 24);
-  EXPECT_EQ(metric(after->body,
+  // A request is counted by cpp-httplib's logger hook, which runs after the answer has been
+  // written: the client can ask for /metrics before the last request is counted. Wait (bounded,
+  // 2 s) until both requests show, then check every series exactly.
+  std::string after;
+  for (int attempt = 0; attempt < 200; ++attempt) {
+    auto r = client->Get("/metrics");
+    ASSERT_TRUE(r);
+    after = r->body;
+    if (metric(after, series) > renders &&
+        metric(after,
+               R"(lightcast_http_requests_total{method="GET",route="unmatched",status="404"})") >
+            not_found)
+      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(metric(after, series), renders + 1);
+  EXPECT_EQ(metric(after, "lightcast_pixels_shaded_total"), pixels + 32 * 24);
+  EXPECT_EQ(metric(after,
                    R"(lightcast_http_requests_total{method="GET",route="unmatched",status="404"})"),
             not_found + 1);
-  EXPECT_GE(
-      metric(after->body, R"(lightcast_http_request_duration_seconds_count{route="/v1/render"})"),
-      renders + 1);
-  EXPECT_EQ(metric(after->body, "lightcast_ready"), 1);
+  EXPECT_GE(metric(after, R"(lightcast_http_request_duration_seconds_count{route="/v1/render"})"),
+            renders + 1);
+  EXPECT_EQ(metric(after, "lightcast_ready"), 1);
 }
 
 TEST_F(ServerTest, KeepAliveServesManyRequestsOnOneConnection) {
