@@ -15,6 +15,11 @@ struct Limits {
   size_t max_vertices = size_t{20} << 20;   // input vertices per request, all objects together
   size_t max_triangles = size_t{20} << 20;  // triangles per request, after tessellation
   size_t max_objects = 4096;
+  // What one request may make, all its buffers together (the parsed body, loaded files,
+  // tessellated and faceted vertices, normals, BVH, image and samples, answer), estimated before
+  // anything is allocated; over it: 413 too_large. The default lets two workers compute at once
+  // in a 4 GiB container with room for the bodies being received and the process itself.
+  size_t max_request_memory = size_t{1536} << 20;
 };
 
 }  // namespace lightcast

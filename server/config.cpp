@@ -203,6 +203,16 @@ const std::vector<Option>& options() {
       {"max-objects", "LIGHTCAST_MAX_OBJECTS", "N", "most objects in a scene",
        limit(&Limits::max_objects, 1ull << 20),
        [](const ServerConfig& c) { return num(c.limits.max_objects); }},
+      {"max-request-memory", "LIGHTCAST_MAX_REQUEST_MEMORY", "BYTES",
+       "most memory one request may use, estimated before it computes (suffix k, M, G); "
+       "over it: 413",
+       [](ServerConfig& c, const std::string& t) -> std::string {
+         auto v = parse_bytes(t);
+         if (!v || *v < (1ull << 20) || *v > (1ull << 40)) return "must be bytes from 1M to 1024G";
+         c.limits.max_request_memory = *v;
+         return "";
+       },
+       [](const ServerConfig& c) { return num(c.limits.max_request_memory); }},
       {"deadline-ms", "LIGHTCAST_DEADLINE_MS", "MS",
        "a request still computing after this is abandoned with 504",
        milliseconds(&ServerConfig::deadline),

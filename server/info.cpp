@@ -45,6 +45,7 @@ std::string info_json(const ServerConfig& config) {
         {"max_vertices", l.max_vertices},
         {"max_triangles", l.max_triangles},
         {"max_objects", l.max_objects},
+        {"max_request_memory", l.max_request_memory},
         {"deadline_ms", config.deadline.count()}}},
       {"server",
        {{"workers", config.workers},
