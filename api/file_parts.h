@@ -9,11 +9,13 @@
 
 #include "api/api_error.h"
 #include "core/scene.h"
+#include "core/shared_bytes.h"
 
 namespace lightcast::api {
 
 // Part name -> the part's bytes, as they arrived (no base64: multipart carries binary as it is).
-using FileParts = std::map<std::string, std::string, std::less<>>;
+// Every object naming a part shares its one buffer.
+using FileParts = std::map<std::string, SharedBytes, std::less<>>;
 
 // Fills FileGeometry::data of every object whose file names a `part`, and FileGeometry::mtl of
 // every OBJ naming an `mtl_part`. A name that is not among `parts` is 422 invalid_scene at

@@ -253,12 +253,12 @@ void write_file(Writer& w, const FileGeometry& f) {
   if (!f.part.empty()) {
     w.key("part").string(f.part);
   } else {
-    w.key("data").string(f.data);
+    w.key("data").string(f.data.view());
   }
   if (!f.mtl_part.empty()) {
     w.key("mtl_part").string(f.mtl_part);
   } else if (f.mtl_given) {
-    w.key("mtl").string(f.mtl);
+    w.key("mtl").string(f.mtl.view());
   }
   w.close('}');
 }

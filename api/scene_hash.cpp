@@ -36,10 +36,11 @@ class Hasher {
   void operator()(const glm::mat4& m) {
     for (int c = 0; c < 4; ++c) (*this)(m[c]);
   }
-  void operator()(const std::string& s) {
+  void operator()(std::string_view s) {
     (*this)(uint64_t{s.size()});
     bytes(s.data(), s.size());
   }
+  void operator()(const std::string& s) { (*this)(std::string_view(s)); }
   template <class T>
   void operator()(const std::vector<T>& v) {
     (*this)(uint64_t{v.size()});
@@ -112,7 +113,7 @@ void hash(Hasher& h, const Geometry& g) {
   } else {
     // The content, not where it came from (the part's names).
     const auto& file = std::get<FileGeometry>(g);
-    h(file.format), h(file.data), h(file.mtl), h(file.mtl_given);
+    h(file.format), h(file.data.view()), h(file.mtl.view()), h(file.mtl_given);
     h(file.loaded.has_value());
     if (file.loaded) {
       const auto& m = file.loaded->mesh;

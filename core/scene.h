@@ -10,6 +10,8 @@
 #include <variant>
 #include <vector>
 
+#include "core/shared_bytes.h"
+
 namespace lightcast {
 
 using Color = glm::vec4;  // RGBA, floats in [0,1] (not clamped on input: GL does not either)
@@ -169,9 +171,9 @@ struct FileGeometry {
   FileFormat format = FileFormat::obj;
   // Inline: as given (the file's text, or base64 of its bytes). From a part: the part's bytes,
   // filled in by api::attach_parts.
-  std::string data;
+  SharedBytes data;
   std::string part;        // multipart part name, when the data comes from one
-  std::string mtl;         // OBJ: the MTL library's text (inline, or the bytes of mtl_part)
+  SharedBytes mtl;         // OBJ: the MTL library's text (inline, or the bytes of mtl_part)
   std::string mtl_part;    // OBJ: multipart part holding the MTL
   bool mtl_given = false;  // an MTL was given (mtl or mtl_part), even an empty one
   std::optional<LoadedFileMesh> loaded;  // set by loading; shade_geometry needs it

@@ -227,6 +227,45 @@ const std::vector<Option>& options() {
       {"read-timeout", "LIGHTCAST_READ_TIMEOUT", "S",
        "seconds a client may pause while sending a request", seconds(&ServerConfig::read_timeout),
        [](const ServerConfig& c) { return num(c.read_timeout.count()); }},
+      {"header-timeout-ms", "LIGHTCAST_HEADER_TIMEOUT_MS", "MS",
+       "total time for a request's line and headers", milliseconds(&ServerConfig::header_timeout),
+       [](const ServerConfig& c) { return num(c.header_timeout.count()); }},
+      {"body-timeout-ms", "LIGHTCAST_BODY_TIMEOUT_MS", "MS",
+       "total time for a request's body; slower: 408", milliseconds(&ServerConfig::body_timeout),
+       [](const ServerConfig& c) { return num(c.body_timeout.count()); }},
+      {"answer-timeout-ms", "LIGHTCAST_ANSWER_TIMEOUT_MS", "MS", "total time for writing an answer",
+       milliseconds(&ServerConfig::answer_timeout),
+       [](const ServerConfig& c) { return num(c.answer_timeout.count()); }},
+      {"max-header-bytes", "LIGHTCAST_MAX_HEADER_BYTES", "BYTES",
+       "most bytes of a request's line and headers together",
+       [](ServerConfig& c, const std::string& t) -> std::string {
+         auto v = parse_bytes(t);
+         if (!v || *v < 1024 || *v > (16ull << 20)) return "must be bytes from 1024 to 16M";
+         c.max_header_bytes = *v;
+         return "";
+       },
+       [](const ServerConfig& c) { return num(c.max_header_bytes); }},
+      {"max-body-memory", "LIGHTCAST_MAX_BODY_MEMORY", "BYTES",
+       "most bytes of request bodies held at once, all requests together (at least "
+       "max-body-bytes); a body that does not fit: 503",
+       [](ServerConfig& c, const std::string& t) -> std::string {
+         auto v = parse_bytes(t);
+         if (!v || *v < 1024 || *v > (1ull << 40)) return "must be bytes from 1024 to 1024G";
+         c.max_body_memory = *v;
+         return "";
+       },
+       [](const ServerConfig& c) { return num(c.max_body_memory); }},
+      {"max-parts", "LIGHTCAST_MAX_PARTS", "N", "most parts of a multipart request",
+       integer(&ServerConfig::max_parts, 1, 1u << 20),
+       [](const ServerConfig& c) { return num(c.max_parts); }},
+      {"max-connections", "LIGHTCAST_MAX_CONNECTIONS", "N",
+       "connections served at once, one thread each (0: workers + queue + 64)",
+       integer(&ServerConfig::max_connections, 0, 768),
+       [](const ServerConfig& c) { return num(c.max_connections); }},
+      {"max-waiting-connections", "LIGHTCAST_MAX_WAITING_CONNECTIONS", "N",
+       "connections that may wait for a thread; more get 503 at once",
+       integer(&ServerConfig::max_waiting_connections, 0, 100000),
+       [](const ServerConfig& c) { return num(c.max_waiting_connections); }},
       {"cors-origins", "LIGHTCAST_CORS_ORIGINS", "LIST",
        "origins browsers may call from, comma-separated, or *", set_cors,
        [](const ServerConfig& c) { return join(c.cors_origins); }},
@@ -314,6 +353,25 @@ ConfigResult parse_config(const std::vector<std::string>& args,
       result.error = "--" + name + " \"" + value + "\": " + problem;
       return result;
     }
+  }
+  // Checks across options.
+  if (config.max_body_memory < config.max_body_bytes) {
+    result.error = "max-body-memory (" + std::to_string(config.max_body_memory) +
+                   ") must be at least max-body-bytes (" + std::to_string(config.max_body_bytes) +
+                   "), or a body at the limit could never be received";
+    return result;
+  }
+  // cpp-httplib refuses sockets numbered FD_SETSIZE (1024) or above with a 500: every
+  // connection, waiting or served, holds one.
+  const size_t connections =
+      config.max_connections == 0 ? config.workers + config.queue + 64 : config.max_connections;
+  if (connections + config.max_waiting_connections > 960) {
+    result.error = "max-connections (" + std::to_string(connections) +
+                   ") + max-waiting-connections (" +
+                   std::to_string(config.max_waiting_connections) +
+                   ") must be at most 960 (the HTTP library's socket limit, with room for the "
+                   "process's own files); with max-connections 0 it is workers + queue + 64";
+    return result;
   }
   result.config = std::move(config);
   return result;

@@ -27,6 +27,19 @@ struct ServerConfig {
   std::chrono::milliseconds drain_timeout{25000};  // SIGTERM: how long in-flight work may finish
   std::chrono::seconds keep_alive_timeout{5};
   std::chrono::seconds read_timeout{30};  // a client that stops sending for this long is dropped
+  // Totals, not per receive: a client trickling bytes is dropped when they run out.
+  std::chrono::milliseconds header_timeout{10000};  // request line and headers
+  std::chrono::milliseconds body_timeout{60000};    // the body (then 408)
+  std::chrono::milliseconds answer_timeout{60000};  // writing the answer
+  size_t max_header_bytes = 64 * 1024;              // request line and headers together
+  // Bytes of request bodies held at once, all connections together (received, waiting for a
+  // worker or computing); a body that does not fit gets 503. At least max_body_bytes.
+  size_t max_body_memory = size_t{512} << 20;
+  size_t max_parts = 1024;  // multipart parts per request
+  // Connections served at once (one thread each) and connections waiting for one; beyond
+  // those a connection gets 503 at once. 0: workers + queue + 64.
+  size_t max_connections = 0;
+  size_t max_waiting_connections = 256;
   std::vector<std::string> cors_origins;  // exact origins, or the single entry "*"
   LogLevel log_level = LogLevel::info;
   bool health_check = false;  // --health-check: GET /v1/health on host:port, exit 0 if it answers

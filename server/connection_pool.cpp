@@ -5,11 +5,20 @@
 
 namespace lightcast::server {
 
-ConnectionPool::ConnectionPool(size_t threads) {
+namespace {
+thread_local bool t_rejecting = false;
+}  // namespace
+
+bool ConnectionPool::rejecting() {
+  return t_rejecting;
+}
+
+ConnectionPool::ConnectionPool(size_t threads, size_t max_waiting) : max_waiting_(max_waiting) {
   workers_.reserve(threads);
   for (size_t i = 0; i < threads; ++i) workers_.push_back(std::make_unique<Worker>());
   threads_.reserve(threads);
   for (auto& w : workers_) threads_.emplace_back([this, w = w.get()] { run(*w); });
+  reject_thread_ = std::thread([this] { run_rejects(); });
 }
 
 ConnectionPool::~ConnectionPool() {
@@ -27,7 +36,14 @@ void ConnectionPool::enqueue(std::function<void()> fn) {
     return;
   }
   if (idle_.empty()) {
+    if (queued_.size() >= max_waiting_) {
+      rejects_.push_back(std::move(fn));
+      lock.unlock();
+      rejects_wake_.notify_one();
+      return;
+    }
     queued_.push_back(std::move(fn));
+    waiting_.store(queued_.size(), std::memory_order_relaxed);
     return;
   }
   Worker* w = idle_.back();
@@ -49,7 +65,23 @@ void ConnectionPool::shutdown() {
     shutdown_ = true;
   }
   for (auto& w : workers_) w->wake.notify_one();
+  rejects_wake_.notify_one();
   for (auto& t : threads_) t.join();
+  reject_thread_.join();
+}
+
+void ConnectionPool::run_rejects() {
+  t_rejecting = true;
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    rejects_wake_.wait(lock, [&] { return !rejects_.empty() || shutdown_; });
+    if (rejects_.empty()) return;  // shut down with nothing left to refuse
+    auto fn = std::move(rejects_.front());
+    rejects_.pop_front();
+    lock.unlock();
+    fn();
+    lock.lock();
+  }
 }
 
 void ConnectionPool::run(Worker& w) {
@@ -61,6 +93,7 @@ void ConnectionPool::run(Worker& w) {
     } else if (!queued_.empty()) {
       fn = std::move(queued_.front());
       queued_.pop_front();
+      waiting_.store(queued_.size(), std::memory_order_relaxed);
     } else if (shutdown_) {
       return;
     } else {

@@ -10,8 +10,10 @@
 
 #include <httplib.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <memory>
@@ -23,7 +25,9 @@ namespace lightcast::server {
 
 class ConnectionPool final : public httplib::TaskQueue {
  public:
-  explicit ConnectionPool(size_t threads);
+  // `max_waiting`: connections that may wait for a thread; beyond that each one is handed to a
+  // thread of its own that refuses it (rejecting() is true there) and closes it at once.
+  explicit ConnectionPool(size_t threads, size_t max_waiting = SIZE_MAX);
   ~ConnectionPool() override;
   ConnectionPool(const ConnectionPool&) = delete;
   ConnectionPool& operator=(const ConnectionPool&) = delete;
@@ -35,6 +39,10 @@ class ConnectionPool final : public httplib::TaskQueue {
   void shutdown() override;
   // Threads waiting for a job now.
   size_t idle_threads();
+  // Connections waiting for a thread now (lock-free: asked by every idle connection).
+  bool has_waiting() const { return waiting_.load(std::memory_order_relaxed) > 0; }
+  // True on the thread that runs refused connections' jobs.
+  static bool rejecting();
 
  private:
   struct Worker {
@@ -42,11 +50,17 @@ class ConnectionPool final : public httplib::TaskQueue {
     std::function<void()> job;  // handed over by enqueue() while the worker was idle
   };
   void run(Worker& worker);
+  void run_rejects();
 
   std::mutex mutex_;
   std::vector<std::unique_ptr<Worker>> workers_;
   std::vector<Worker*> idle_;  // the most recently idle last
   std::deque<std::function<void()>> queued_;
+  const size_t max_waiting_;
+  std::atomic<size_t> waiting_{0};
+  std::deque<std::function<void()>> rejects_;
+  std::condition_variable rejects_wake_;
+  std::thread reject_thread_;
   bool shutdown_ = false;
   std::vector<std::thread> threads_;
 };

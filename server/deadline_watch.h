@@ -28,6 +28,21 @@ class DeadlineWatch {
   // Cancels `context` at `deadline` unless remove()d first.
   uint64_t add(Context* context, Clock::time_point deadline);
   void remove(uint64_t id);
+
+  // add() for as long as it lives: however the computation ends (an exception included), the
+  // watch never keeps a context that has gone.
+  class Registration {
+   public:
+    Registration(DeadlineWatch& watch, Context* context, Clock::time_point deadline)
+        : watch_(watch), id_(watch.add(context, deadline)) {}
+    ~Registration() { watch_.remove(id_); }
+    Registration(const Registration&) = delete;
+    Registration& operator=(const Registration&) = delete;
+
+   private:
+    DeadlineWatch& watch_;
+    uint64_t id_;
+  };
   // Cancels everything watched now (the drain timeout ran out).
   void cancel_all();
 

@@ -77,10 +77,21 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
 
 Metrics::~Metrics() = default;
 
+std::string Metrics::method_label(std::string_view method) {
+  // A fixed set: a series per made-up method would let clients grow /metrics without bound.
+  for (const char* known : {"GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"})
+    if (method == known) return known;
+  return "other";
+}
+
+std::string Metrics::status_label(int status) {
+  return status >= 100 && status <= 599 ? std::to_string(status) : "other";
+}
+
 void Metrics::request(const std::string& route, const std::string& method, int status,
                       double seconds, size_t bytes_in, size_t bytes_out) {
   families_->requests
-      .Add({{"route", route}, {"method", method}, {"status", std::to_string(status)}})
+      .Add({{"route", route}, {"method", method_label(method)}, {"status", status_label(status)}})
       .Increment();
   families_->latency.Add({{"route", route}}, kLatencyBuckets).Observe(seconds);
   families_->bytes_in.Add({{"route", route}}).Increment(static_cast<double>(bytes_in));

@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 
 namespace prometheus {
 class Registry;
@@ -18,6 +19,10 @@ class Metrics {
 
   // One finished HTTP request. `route` is the matched route ("/v1/render"), or "unmatched" so
   // that random paths cannot blow up the label set.
+  // Labels from fixed sets, whatever the client sends: a known method or "other"; a status.
+  static std::string method_label(std::string_view method);
+  static std::string status_label(int status);
+
   void request(const std::string& route, const std::string& method, int status, double seconds,
                size_t bytes_in, size_t bytes_out);
   void shaded(size_t pixels, size_t samples, size_t vertices, size_t triangles);

@@ -16,11 +16,14 @@
 #include "api/openapi.h"
 #include "api/requests.h"
 #include "api/scene_hash.h"
+#include "core/cancellation.h"
 #include "server/admission.h"
+#include "server/body_memory.h"
 #include "server/compression.h"
 #include "server/connection_pool.h"
 #include "server/cors.h"
 #include "server/deadline_watch.h"
+#include "server/http_server.h"
 #include "server/info.h"
 #include "server/log.h"
 #include "server/metrics.h"
@@ -111,42 +114,75 @@ struct Service::Arena {
   explicit Arena(unsigned threads) : arena(static_cast<int>(threads)) {}
 
   // Runs `f` in the arena; false when the deadline cancelled it (its result is then garbage).
+  // Exceptions other than cancellation come out of here, after the watch has let go.
   template <class F>
   bool run(DeadlineWatch& watch, Clock::time_point deadline, F&& f) {
     bool cancelled = false;
     arena.execute([&] {
       tbb::task_group_context context;
-      const uint64_t id = watch.add(&context, deadline);
+      DeadlineWatch::Registration registration(watch, &context, deadline);
       tbb::task_group group(context);
-      // The status, not the context: wait() resets a cancelled context before it returns.
-      cancelled = group.run_and_wait([&] { f(); }) == tbb::task_group_status::canceled;
-      watch.remove(id);
+      try {
+        // The status, not the context: wait() resets a cancelled context before it returns.
+        cancelled = group.run_and_wait([&] { f(); }) == tbb::task_group_status::canceled;
+      } catch (const Cancelled&) {
+        cancelled = true;
+      }
     });
     return !cancelled;
   }
 };
 
+namespace {
+
+StreamLimits stream_limits(const ServerConfig& c) {
+  StreamLimits l;
+  l.pause = c.read_timeout;
+  l.header_timeout = c.header_timeout;
+  l.body_timeout = c.body_timeout;
+  l.answer_timeout = c.answer_timeout;
+  l.max_header_bytes = c.max_header_bytes;
+  l.max_body_bytes = c.max_body_bytes;
+  return l;
+}
+
+// Connection threads: the compute workers, the queue, and room for cheap requests (health,
+// metrics), uploads being received and idle keep-alive connections, so that those answer while
+// renders run; within the HTTP library's socket limit (config.cpp checks the configured one).
+size_t connection_threads(const ServerConfig& c) {
+  const size_t wanted = c.max_connections != 0 ? c.max_connections : c.workers + c.queue + 64;
+  return std::clamp<size_t>(wanted, 8, 960 - std::min<size_t>(c.max_waiting_connections, 900));
+}
+
+}  // namespace
+
 Service::Service(ServerConfig config, Log& log)
     : config_(std::move(config)),
       log_(log),
-      http_(std::make_unique<httplib::Server>()),
+      http_(std::make_unique<HttpServer>(stream_limits(config_))),
+      body_memory_(std::make_unique<BodyMemory>(config_.max_body_memory)),
       admission_(std::make_unique<Admission>(config_.workers, config_.queue)),
       metrics_(std::make_unique<Metrics>()),
       cors_(std::make_unique<Cors>(config_.cors_origins)),
       deadlines_(std::make_unique<DeadlineWatch>()),
       arena_(std::make_unique<Arena>(config_.render_threads)),
       info_(info_json(config_)) {
-  // Connection threads: the compute workers, the queue, and room for cheap requests (health,
-  // metrics) and idle keep-alive connections, so that those answer while renders run.
-  const size_t connection_threads =
-      std::clamp<size_t>(config_.workers + config_.queue + 16, 8, 512);
-  http_->new_task_queue = [connection_threads] { return new ConnectionPool(connection_threads); };
+  const size_t threads = connection_threads(config_);
+  const size_t waiting = config_.max_waiting_connections;
+  http_->new_task_queue = [this, threads, waiting] {
+    auto* pool = new ConnectionPool(threads, waiting);
+    http_->set_pool(pool);
+    return pool;
+  };
   http_->set_payload_max_length(config_.max_body_bytes);
-  http_->set_keep_alive_timeout(config_.keep_alive_timeout.count());
-  http_->set_read_timeout(config_.read_timeout.count());
-  http_->set_write_timeout(config_.read_timeout.count());
+  http_->set_keep_alive(1000, config_.keep_alive_timeout);
   http_->set_tcp_nodelay(true);
-  http_->set_keep_alive_max_count(1000);
+  // API answers are whole documents: a Range header is ignored (a list of ranges would make one
+  // answer many times its size), and so is an unreadable one.
+  http_->on_headers([](httplib::Request& req) {
+    req.ranges.clear();
+    req.headers.erase("Range");
+  });
   install_routes();
 }
 
@@ -229,6 +265,25 @@ void Service::install_routes() {
         }
         return httplib::Server::HandlerResponse::Handled;
       }));
+
+  // An exception escaping a handler is a bug; the client gets a JSON 500 without the
+  // exception's text (internal detail), the log gets the text.
+  http.set_exception_handler(
+      [this](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
+        std::string what = "unknown exception";
+        try {
+          std::rethrow_exception(error);
+        } catch (const std::exception& e) {
+          what = e.what();
+        } catch (...) {
+        }
+        log_.write(LogLevel::error, "internal_error",
+                   {{"request_id", log_string(res.get_header_value("X-Request-Id"))},
+                    {"message", log_string(what)}});
+        res.headers.erase("EXCEPTION_WHAT");
+        send_error(res, 500, "internal_error",
+                   "the server failed on this request (a bug: its log names the request id)");
+      });
 
   http.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
     const auto now = Clock::now();
@@ -339,6 +394,13 @@ void Service::install_routes() {
 void Service::compute(Kind kind, const httplib::Request& req, httplib::Response& res,
                       const httplib::ContentReader& reader) {
   const auto deadline = Clock::now() + config_.deadline;
+  auto refuse_draining = [&] {
+    metrics_->rejected("draining");
+    res.set_header("Retry-After", "5");
+    res.set_header("Connection", "close");
+    send_error(res, 503, "overloaded", "the server is shutting down; try another replica");
+  };
+  if (stopping_) return refuse_draining();
   const bool multipart = req.is_multipart_form_data();
   if (!multipart && !is_json(req.get_header_value("Content-Type"))) {
     res.set_header("Connection", "close");  // the body is not read: the connection cannot go on
@@ -347,22 +409,171 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
                           "\" is not accepted; send application/json (curl: -H 'Content-Type: "
                           "application/json') or multipart/form-data");
   }
-
-  Admission::Ticket ticket;
-  if (stopping_) {
-    metrics_->rejected("draining");
-    res.set_header("Retry-After", "5");
+  const size_t limit = config_.max_body_bytes;
+  auto too_large = [&] {
     res.set_header("Connection", "close");
-    return send_error(res, 503, "overloaded", "the server is shutting down; try another replica");
+    send_error(res, 413, "too_large",
+               "the body is over the limit of " + std::to_string(limit) + " bytes");
+  };
+  // Past the limit a plain body's rest is read and dropped, up to a bound, so that a client
+  // still sending gets to read the 413 instead of a reset connection; a body announced beyond
+  // the bound is refused without reading it, and beyond it the connection is cut. A compressed
+  // body stops at the limit: inflating more is only work.
+  const size_t discard_bound = limit + std::min<size_t>(limit, size_t{64} << 20);
+  const size_t announced = size_t(req.get_header_value<uint64_t>("Content-Length"));
+  if (announced > discard_bound) return too_large();
+
+  // The body is read before the request waits for a worker, so that a slow upload holds a
+  // connection thread but no worker; what bodies hold together is bounded (BodyMemory).
+  // Counted here too, because chunked or compressed bodies have no usable length: what is
+  // counted is what the HTTP library hands over, decompressed.
+  const std::string encoding = lower(req.get_header_value("Content-Encoding"));
+  const bool compressed = !encoding.empty() && encoding != "identity";
+  BodyMemory::Hold hold(*body_memory_);
+  enum class Stop { none, too_large, no_memory, too_many_parts, duplicate_part, long_part_header };
+  Stop stop = Stop::none;
+  std::string body;
+  std::map<std::string, std::string, std::less<>> received_parts;
+  size_t received = 0;
+  bool over_limit = false;
+  auto count = [&](size_t n) {
+    received += n;
+    if (received > limit) {
+      over_limit = true;
+      if (compressed) {
+        stop = Stop::too_large;
+        return false;
+      }
+    }
+    return received <= discard_bound;
+  };
+  // Appends to a buffer whose growth is taken from the bodies' memory first.
+  auto append = [&](std::string& to, const char* data, size_t n) {
+    const size_t need = to.size() + n + api::kBodyPadding;
+    if (to.capacity() < need) {
+      const size_t grown = std::max(need, std::min(to.capacity() * 2, limit + api::kBodyPadding));
+      if (!hold.take(grown - to.capacity())) {
+        stop = Stop::no_memory;
+        return false;
+      }
+      to.reserve(grown);
+    }
+    to.append(data, n);
+    return true;
+  };
+  bool read_ok;
+  if (!multipart) {
+    const size_t first = std::min(announced, limit);
+    if (first > 0 && !hold.take(first + api::kBodyPadding)) {
+      stop = Stop::no_memory;
+      read_ok = false;
+    } else {
+      if (first > 0) body.reserve(first + api::kBodyPadding);
+      read_ok = reader([&](const char* data, size_t n) {
+        if (!count(n)) return false;
+        if (over_limit) return true;
+        return append(body, data, n);
+      });
+    }
+  } else {
+    std::string* current = nullptr;
+    // Part headers cost their names and types; bounded so that thousands of parts with long
+    // names cannot add up to what a body may not.
+    constexpr size_t kMaxPartHeaderBytes = 8 * 1024;
+    read_ok = reader(
+        [&](const httplib::MultipartFormData& part) {
+          if (received_parts.size() >= config_.max_parts) {
+            stop = Stop::too_many_parts;
+            return false;
+          }
+          const size_t header_bytes =
+              part.name.size() + part.filename.size() + part.content_type.size();
+          if (header_bytes > kMaxPartHeaderBytes) {
+            stop = Stop::long_part_header;
+            return false;
+          }
+          if (!count(header_bytes) || !hold.take(header_bytes + 64)) {
+            if (stop == Stop::none) stop = Stop::no_memory;
+            return false;
+          }
+          auto [it, inserted] = received_parts.emplace(part.name, std::string());
+          if (!inserted) {
+            stop = Stop::duplicate_part;
+            return false;
+          }
+          current = &it->second;
+          return true;
+        },
+        [&](const char* data, size_t n) {
+          if (!count(n)) return false;
+          if (over_limit) return true;
+          return append(*current, data, n);
+        });
   }
+  switch (stop) {
+    case Stop::none:
+      break;
+    case Stop::too_large:
+      return too_large();
+    case Stop::no_memory:
+      metrics_->rejected("body_memory");
+      res.set_header("Retry-After", "1");
+      res.set_header("Connection", "close");
+      return send_error(res, 503, "overloaded",
+                        "the server holds as many request bodies as it may (" +
+                            std::to_string(body_memory_->capacity()) +
+                            " bytes together); retry after a second");
+    case Stop::too_many_parts:
+      res.set_header("Connection", "close");
+      return send_error(
+          res, 413, "too_large",
+          "a multipart body may have at most " + std::to_string(config_.max_parts) + " parts");
+    case Stop::duplicate_part:
+      res.set_header("Connection", "close");
+      return send_error(res, 400, "malformed_multipart", "a multipart part name appears twice");
+    case Stop::long_part_header:
+      res.set_header("Connection", "close");
+      return send_error(res, 400, "malformed_multipart",
+                        "a multipart part's name, file name and type are over 8192 bytes");
+  }
+  if (over_limit || res.status == 413) return too_large();
+  if (!read_ok) {
+    res.set_header("Connection", "close");
+    if (const GuardedStream* stream = current_stream(); stream && stream->body_timed_out()) {
+      return send_error(
+          res, 408, "request_timeout",
+          "the body did not arrive within " + std::to_string(config_.body_timeout.count()) +
+              " ms (or paused longer than " + std::to_string(config_.read_timeout.count()) + " s)");
+    }
+    return send_error(
+        res, 400, multipart ? "malformed_multipart" : "bad_request",
+        multipart ? "the multipart/form-data body is malformed" : "the body could not be read");
+  }
+  api::FileParts parts;
+  if (multipart) {
+    auto scene_part = received_parts.find("scene");
+    if (scene_part == received_parts.end())
+      return send_error(res, 400, "malformed_multipart",
+                        "a multipart request needs a part named \"scene\" holding the scene JSON");
+    body = std::move(scene_part->second);
+    received_parts.erase(scene_part);
+    if (body.capacity() < body.size() + api::kBodyPadding) {
+      if (!hold.take(api::kBodyPadding)) return too_large();
+      body.reserve(body.size() + api::kBodyPadding);
+    }
+    // Moved, not copied: every object naming a part shares its one buffer.
+    for (auto& [name, bytes] : received_parts) parts.emplace(name, SharedBytes(std::move(bytes)));
+    received_parts.clear();
+  }
+
+  // Only now, with the whole body here, does the request take (or wait for) a worker.
+  if (stopping_) return refuse_draining();
+  Admission::Ticket ticket;
   switch (admission_->enter(deadline, ticket)) {
     case Admission::Outcome::admitted:
       break;
     case Admission::Outcome::draining:
-      metrics_->rejected("draining");
-      res.set_header("Retry-After", "5");
-      res.set_header("Connection", "close");
-      return send_error(res, 503, "overloaded", "the server is shutting down; try another replica");
+      return refuse_draining();
     case Admission::Outcome::overloaded:
     case Admission::Outcome::timed_out:
       metrics_->rejected("overloaded");
@@ -371,73 +582,26 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
       return send_error(res, 503, "overloaded",
                         "every worker is busy and the queue is full; retry after a second");
   }
+  try {
+    run_compute(kind, req, res, body, parts, deadline);
+  } catch (const std::bad_alloc&) {
+    // The cost estimate let through what memory could not hold right now: the server's state,
+    // not the request, so it may succeed later or elsewhere.
+    metrics_->rejected("out_of_memory");
+    res.set_header("Retry-After", "1");
+    send_error(res, 503, "overloaded",
+               "the server ran out of memory for this request; retry later or on another replica");
+  } catch (const std::exception& e) {
+    log_.write(LogLevel::error, "internal_error",
+               {{"request_id", log_string(res.get_header_value("X-Request-Id"))},
+                {"message", log_string(e.what())}});
+    send_error(res, 500, "internal_error",
+               "the server failed on this request (a bug: its log names the request id)");
+  }
+}
 
-  // The body, read once into a buffer with room for the parser's padding, so that it is parsed
-  // where it lies. Counted here too, because chunked or compressed bodies have no usable length.
-  std::string body;
-  api::FileParts parts;
-  bool over_limit = false;
-  bool duplicate_part = false;
-  const size_t limit = config_.max_body_bytes;
-  size_t received = 0;
-  // Past the limit the rest is read and dropped, up to a bound, so that a client still sending
-  // gets to read the 413 instead of a reset connection; beyond the bound the connection is cut.
-  const size_t discard_bound = limit + std::min<size_t>(limit, size_t{64} << 20);
-  auto count = [&](size_t n) {
-    received += n;
-    if (received > limit) over_limit = true;
-    return received <= discard_bound;
-  };
-  bool read_ok;
-  if (!multipart) {
-    const size_t announced = size_t(req.get_header_value<uint64_t>("Content-Length"));
-    body.reserve(std::min(announced, limit) + api::kBodyPadding);
-    read_ok = reader([&](const char* data, size_t n) {
-      if (!count(n)) return false;
-      if (over_limit) return true;
-      if (body.capacity() < body.size() + n + api::kBodyPadding)
-        body.reserve(std::max(body.capacity() * 2, body.size() + n + api::kBodyPadding));
-      body.append(data, n);
-      return true;
-    });
-  } else {
-    std::string* current = nullptr;
-    read_ok = reader(
-        [&](const httplib::MultipartFormData& part) {
-          auto [it, inserted] = parts.emplace(part.name, std::string());
-          if (!inserted) duplicate_part = true;
-          current = &it->second;
-          return inserted;
-        },
-        [&](const char* data, size_t n) {
-          if (!count(n)) return false;
-          if (!over_limit) current->append(data, n);
-          return true;
-        });
-  }
-  if (over_limit || res.status == 413) {
-    res.set_header("Connection", "close");
-    return send_error(res, 413, "too_large",
-                      "the body is over the limit of " + std::to_string(limit) + " bytes");
-  }
-  if (!read_ok) {
-    res.set_header("Connection", "close");
-    if (duplicate_part)
-      return send_error(res, 400, "malformed_multipart", "a multipart part name appears twice");
-    return send_error(
-        res, 400, multipart ? "malformed_multipart" : "bad_request",
-        multipart ? "the multipart/form-data body is malformed" : "the body could not be read");
-  }
-  if (multipart) {
-    auto scene_part = parts.find("scene");
-    if (scene_part == parts.end())
-      return send_error(res, 400, "malformed_multipart",
-                        "a multipart request needs a part named \"scene\" holding the scene JSON");
-    body = std::move(scene_part->second);
-    parts.erase(scene_part);
-    body.reserve(body.size() + api::kBodyPadding);
-  }
-
+void Service::run_compute(Kind kind, const httplib::Request& req, httplib::Response& res,
+                          std::string& body, api::FileParts& parts, Clock::time_point deadline) {
   api::Answer answer;
   bool not_modified = false;
   std::string etag;
@@ -471,7 +635,6 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
         break;  // answered above
     }
   });
-  ticket.release();
 
   if (!finished) {
     metrics_->rejected("deadline");
@@ -506,6 +669,7 @@ bool Service::listen() {
 
 void Service::stop() {
   if (stopping_.exchange(true)) return;
+  const auto drain_end = Clock::now() + config_.drain_timeout;
   admission_->start_draining();
   log_.write(
       LogLevel::info, "draining",
@@ -516,12 +680,19 @@ void Service::stop() {
   // for it (or for listen() to see stopping_ and return at once).
   for (int i = 0; i < 5000 && !http_->is_running(); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  http_->stop();  // closes the listening socket; listen() returns once connections are done
-  if (!admission_->wait_idle(config_.drain_timeout)) {
+  http_->close_idle();  // kept-alive connections waiting for a request close now
+  http_->stop();        // closes the listening socket; listen() returns once connections are done
+  if (!admission_->wait_idle(std::chrono::duration_cast<std::chrono::milliseconds>(
+          std::max(drain_end - Clock::now(), Clock::duration::zero())))) {
     log_.write(LogLevel::warn, "drain_timeout",
                {{"cancelled", log_number(static_cast<long long>(admission_->running()))}});
     deadlines_->cancel_all();
   }
+  // Uploads still arriving and answers still being written (the 504s of what was just
+  // cancelled among them) get what is left of the drain time, at least a second; then every
+  // read and write fails, and the connection threads end.
+  if (!http_->wait_connections(std::max(drain_end, Clock::now() + std::chrono::seconds(1))))
+    http_->abort_io();
 }
 
 }  // namespace lightcast::server

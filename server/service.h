@@ -8,10 +8,10 @@
 #include <memory>
 #include <string>
 
+#include "api/file_parts.h"
 #include "server/config.h"
 
 namespace httplib {
-class Server;
 struct Request;
 struct Response;
 class ContentReader;
@@ -20,7 +20,9 @@ class ContentReader;
 namespace lightcast::server {
 
 class Admission;
+class BodyMemory;
 class Cors;
+class HttpServer;
 class DeadlineWatch;
 class Log;
 class Metrics;
@@ -49,6 +51,10 @@ class Service {
   void install_routes();
   void compute(Kind kind, const httplib::Request& req, httplib::Response& res,
                const httplib::ContentReader& reader);
+  // The scene's computation in the arena; what it made goes into `res`.
+  void run_compute(Kind kind, const httplib::Request& req, httplib::Response& res,
+                   std::string& body, api::FileParts& parts,
+                   std::chrono::steady_clock::time_point deadline);
   // A 200 answer; JSON and text gzip-compressed when the client accepts it.
   // Moves `body` into the answer (gzip-compressed when the client accepts it and it is text).
   void send_body(httplib::Response& res, std::string body, const std::string& type);
@@ -57,7 +63,8 @@ class Service {
 
   ServerConfig config_;
   Log& log_;
-  std::unique_ptr<httplib::Server> http_;
+  std::unique_ptr<HttpServer> http_;
+  std::unique_ptr<BodyMemory> body_memory_;
   std::unique_ptr<Admission> admission_;
   std::unique_ptr<Metrics> metrics_;
   std::unique_ptr<Cors> cors_;
