@@ -259,7 +259,7 @@ const std::vector<Option>& options() {
        integer(&ServerConfig::max_parts, 1, 1u << 20),
        [](const ServerConfig& c) { return num(c.max_parts); }},
       {"max-connections", "LIGHTCAST_MAX_CONNECTIONS", "N",
-       "connections served at once, one thread each (0: workers + queue + 64)",
+       "connections served at once, one thread each (0: 512)",
        integer(&ServerConfig::max_connections, 0, 768),
        [](const ServerConfig& c) { return num(c.max_connections); }},
       {"max-waiting-connections", "LIGHTCAST_MAX_WAITING_CONNECTIONS", "N",
@@ -370,7 +370,7 @@ ConfigResult parse_config(const std::vector<std::string>& args,
                    ") + max-waiting-connections (" +
                    std::to_string(config.max_waiting_connections) +
                    ") must be at most 960 (the HTTP library's socket limit, with room for the "
-                   "process's own files); with max-connections 0 it is workers + queue + 64";
+                   "process's own files); max-connections 0 means 512";
     return result;
   }
   result.config = std::move(config);

@@ -37,7 +37,7 @@ struct ServerConfig {
   size_t max_body_memory = size_t{512} << 20;
   size_t max_parts = 1024;  // multipart parts per request
   // Connections served at once (one thread each) and connections waiting for one; beyond
-  // those a connection gets 503 at once. 0: workers + queue + 64.
+  // those a connection gets 503 at once. 0: 512.
   size_t max_connections = 0;
   size_t max_waiting_connections = 256;
   std::vector<std::string> cors_origins;  // exact origins, or the single entry "*"

@@ -13,7 +13,8 @@ bool ConnectionPool::rejecting() {
   return t_rejecting;
 }
 
-ConnectionPool::ConnectionPool(size_t threads, size_t max_waiting) : max_waiting_(max_waiting) {
+ConnectionPool::ConnectionPool(size_t threads, size_t max_waiting, size_t max_threads)
+    : max_waiting_(max_waiting), max_threads_(std::max(threads, max_threads)) {
   workers_.reserve(threads);
   for (size_t i = 0; i < threads; ++i) workers_.push_back(std::make_unique<Worker>());
   threads_.reserve(threads);
@@ -33,6 +34,14 @@ void ConnectionPool::enqueue(std::function<void()> fn) {
     // happen; should it, the job (a connection to close) runs here rather than being dropped.
     lock.unlock();
     fn();
+    return;
+  }
+  if (idle_.empty() && workers_.size() < max_threads_) {
+    // Every thread is busy (slow uploads, say): one more, up to the bound, rather than a wait.
+    workers_.push_back(std::make_unique<Worker>());
+    Worker* w = workers_.back().get();
+    w->job = std::move(fn);
+    threads_.emplace_back([this, w] { run(*w); });
     return;
   }
   if (idle_.empty()) {

@@ -25,9 +25,11 @@ namespace lightcast::server {
 
 class ConnectionPool final : public httplib::TaskQueue {
  public:
-  // `max_waiting`: connections that may wait for a thread; beyond that each one is handed to a
-  // thread of its own that refuses it (rejecting() is true there) and closes it at once.
-  explicit ConnectionPool(size_t threads, size_t max_waiting = SIZE_MAX);
+  // `threads` start at once; while all are busy, more start, up to `max_threads` (threads
+  // blocked on slow clients cost little but their stacks). `max_waiting`: connections that may
+  // wait for a thread beyond those; each further one is handed to a thread of its own that
+  // refuses it (rejecting() is true there) and closes it at once.
+  explicit ConnectionPool(size_t threads, size_t max_waiting = SIZE_MAX, size_t max_threads = 0);
   ~ConnectionPool() override;
   ConnectionPool(const ConnectionPool&) = delete;
   ConnectionPool& operator=(const ConnectionPool&) = delete;
@@ -57,6 +59,7 @@ class ConnectionPool final : public httplib::TaskQueue {
   std::vector<Worker*> idle_;  // the most recently idle last
   std::deque<std::function<void()>> queued_;
   const size_t max_waiting_;
+  const size_t max_threads_;
   std::atomic<size_t> waiting_{0};
   std::deque<std::function<void()>> rejects_;
   std::condition_variable rejects_wake_;

@@ -41,6 +41,7 @@ void GuardedStream::begin_request() {
   read_budget_ = limits_.max_header_bytes;
   writing_ = false;
   body_timed_out_ = false;
+  must_close_ = false;
 }
 
 void GuardedStream::begin_body() {
@@ -109,9 +110,13 @@ bool GuardedStream::is_writable() const {
 ssize_t GuardedStream::read(char* ptr, size_t size) {
   if (size == 0) return 0;
   if (buffer_end_ == buffer_begin_) {
-    if (read_budget_ == 0) return -1;  // the phase's bytes are used up: the connection ends
+    if (read_budget_ == 0) {  // the phase's bytes are used up: the connection ends
+      must_close_ = true;
+      return -1;
+    }
     if (!wait(POLLIN, read_deadline_)) {
       if (phase_ == Phase::body) body_timed_out_ = true;
+      must_close_ = true;
       return -1;
     }
     ssize_t n;

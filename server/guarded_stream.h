@@ -41,6 +41,10 @@ class GuardedStream final : public httplib::Stream {
   void begin_body();
   // Why the last read failed, for the answer: the body took too long or was too large.
   bool body_timed_out() const { return body_timed_out_; }
+  // The connection cannot go on: a read ran out of time or bytes (the request's rest is still
+  // on the wire), or the answer said Connection: close.
+  bool must_close() const { return must_close_; }
+  void close_after_answer() { must_close_ = true; }
 
   // Waits until a byte is readable (or the peer closed), at most `timeout`, waking every 100 ms
   // to ask `give_up`; false on timeout, giving up, abort or a broken socket.
@@ -68,6 +72,7 @@ class GuardedStream final : public httplib::Stream {
   bool writing_ = false;
   Clock::time_point write_deadline_;
   bool body_timed_out_ = false;
+  bool must_close_ = false;
 
   // Buffered reads: cpp-httplib reads request lines a byte at a time.
   static constexpr size_t kBufferSize = 4096;

@@ -97,7 +97,7 @@ bool HttpServer::process_and_close_socket(socket_t sock) {
       stream.begin_body();
       if (on_headers_) on_headers_(req);
     });
-    if (!ret || connection_closed) break;
+    if (!ret || connection_closed || stream.must_close()) break;
   }
   ::shutdown(sock, SHUT_RDWR);
   ::close(sock);

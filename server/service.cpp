@@ -146,11 +146,16 @@ StreamLimits stream_limits(const ServerConfig& c) {
   return l;
 }
 
-// Connection threads: the compute workers, the queue, and room for cheap requests (health,
-// metrics), uploads being received and idle keep-alive connections, so that those answer while
-// renders run; within the HTTP library's socket limit (config.cpp checks the configured one).
-size_t connection_threads(const ServerConfig& c) {
-  const size_t wanted = c.max_connections != 0 ? c.max_connections : c.workers + c.queue + 64;
+// Connection threads: at first the compute workers, the queue, and room for cheap requests
+// (health, metrics) and idle keep-alive connections, so that those answer while renders run;
+// more start while all are busy (slow uploads), up to max-connections, within the HTTP
+// library's socket limit (config.cpp checks the configured values).
+size_t max_connection_threads(const ServerConfig& c);
+size_t warm_connection_threads(const ServerConfig& c) {
+  return std::clamp<size_t>(c.workers + c.queue + 16, 8, max_connection_threads(c));
+}
+size_t max_connection_threads(const ServerConfig& c) {
+  const size_t wanted = c.max_connections != 0 ? c.max_connections : 512;
   return std::clamp<size_t>(wanted, 8, 960 - std::min<size_t>(c.max_waiting_connections, 900));
 }
 
@@ -167,10 +172,11 @@ Service::Service(ServerConfig config, Log& log)
       deadlines_(std::make_unique<DeadlineWatch>()),
       arena_(std::make_unique<Arena>(config_.render_threads)),
       info_(info_json(config_)) {
-  const size_t threads = connection_threads(config_);
+  const size_t threads = warm_connection_threads(config_);
+  const size_t max_threads = max_connection_threads(config_);
   const size_t waiting = config_.max_waiting_connections;
-  http_->new_task_queue = [this, threads, waiting] {
-    auto* pool = new ConnectionPool(threads, waiting);
+  http_->new_task_queue = [this, threads, waiting, max_threads] {
+    auto* pool = new ConnectionPool(threads, waiting, max_threads);
     http_->set_pool(pool);
     return pool;
   };
@@ -286,8 +292,14 @@ void Service::install_routes() {
       });
 
   http.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+    // cpp-httplib keeps the connection open whatever the answer's Connection header says; an
+    // answer that did not read the whole body says close, and means it.
+    if (GuardedStream* stream = current_stream();
+        stream && res.get_header_value("Connection") == "close")
+      stream->close_after_answer();
     const auto now = Clock::now();
     const auto start = t_clock.request == &req ? t_clock.start : now;
+    t_clock.request = nullptr;  // the next request may sit at the same address
     const double seconds = std::chrono::duration<double>(now - start).count();
     const size_t bytes_in = req.body.empty()
                                 ? size_t(req.get_header_value<uint64_t>("Content-Length"))

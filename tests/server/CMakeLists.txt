@@ -10,3 +10,14 @@ target_compile_definitions(lightcast_server_tests PRIVATE
   LIGHTCAST_SERVER="$<TARGET_FILE:lightcast-server>")
 add_dependencies(lightcast_server_tests lightcast lightcast-server)
 gtest_discover_tests(lightcast_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
+
+# Resource exhaustion (issue 11): hostile requests against the real binary, one ctest per group;
+# serial, because each checks answer times and the server's peak RSS.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+foreach(group nesting pinning memory slow state drain)
+  add_test(NAME exhaustion.${group}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/exhaustion_test.py
+                   $<TARGET_FILE:lightcast-server> ${group})
+  set_tests_properties(exhaustion.${group} PROPERTIES LABELS "server;exhaustion" RUN_SERIAL TRUE
+                       TIMEOUT 300)
+endforeach()
