@@ -34,8 +34,21 @@ void DeadlineWatch::remove(uint64_t id) {
 
 void DeadlineWatch::cancel_all() {
   std::lock_guard lock(mutex_);
-  for (auto& [id, entry] : entries_) entry.context->cancel_group_execution();
-  entries_.clear();
+  const auto now = Clock::now();
+  for (auto& [id, entry] : entries_) {
+    if (entry.cancelled) continue;
+    entry.context->cancel_group_execution();
+    entry = {entry.context, now, true};
+  }
+}
+
+size_t DeadlineWatch::stuck(std::chrono::milliseconds grace) {
+  std::lock_guard lock(mutex_);
+  const auto now = Clock::now();
+  size_t n = 0;
+  for (const auto& [id, entry] : entries_)
+    if (entry.cancelled && now - entry.deadline > grace) ++n;
+  return n;
 }
 
 void DeadlineWatch::run() {
@@ -43,14 +56,15 @@ void DeadlineWatch::run() {
   while (!stop_) {
     auto next = Clock::time_point::max();
     const auto now = Clock::now();
-    for (auto it = entries_.begin(); it != entries_.end();) {
-      if (it->second.deadline <= now) {
-        // Under the lock: remove() cannot return (and the context die) while this runs.
-        it->second.context->cancel_group_execution();
-        it = entries_.erase(it);
+    for (auto& [id, entry] : entries_) {
+      if (entry.cancelled) continue;
+      if (entry.deadline <= now) {
+        // Under the lock: remove() cannot return (and the context die) while this runs. The
+        // entry stays until remove(), so that stuck() sees a computation that does not stop.
+        entry.context->cancel_group_execution();
+        entry = {entry.context, now, true};
       } else {
-        next = std::min(next, it->second.deadline);
-        ++it;
+        next = std::min(next, entry.deadline);
       }
     }
     // A removed entry may leave wake_at_ earlier than needed: one spurious wake-up, no harm.

@@ -45,6 +45,10 @@ class DeadlineWatch {
   };
   // Cancels everything watched now (the drain timeout ran out).
   void cancel_all();
+  // Computations cancelled more than `grace` ago that still have not ended: a stage that does
+  // not poll for cancellation (a bug). Readiness reports them, so that an orchestrator can
+  // replace the replica instead of sending it more work.
+  size_t stuck(std::chrono::milliseconds grace);
 
  private:
   void run();
@@ -52,6 +56,7 @@ class DeadlineWatch {
   struct Entry {
     Context* context;
     Clock::time_point deadline;
+    bool cancelled = false;  // then `deadline` is when it was cancelled
   };
   std::mutex mutex_;
   std::condition_variable changed_;

@@ -37,6 +37,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// How long a cancelled computation may take to notice before readiness calls it stuck.
+constexpr std::chrono::milliseconds kStuckGrace{5000};
+
 // The routes and the methods each takes, for 405 answers and the metrics' route label.
 const std::map<std::string, std::string, std::less<>>& known_routes() {
   static const std::map<std::string, std::string, std::less<>> routes = {
@@ -330,6 +333,12 @@ void Service::install_routes() {
       res.status = 503;
       res.set_header("Retry-After", "5");
       res.set_content(R"({"status":"draining"})", "application/json");
+    } else if (deadlines_->stuck(kStuckGrace) > 0) {
+      // A computation cancelled seconds ago still holds its worker: a stage that does not poll
+      // for cancellation. Said here so that an orchestrator stops sending work to this replica.
+      res.status = 503;
+      res.set_header("Retry-After", "5");
+      res.set_content(R"({"status":"stuck"})", "application/json");
     } else if (!admission_->ready()) {
       res.status = 503;
       res.set_header("Retry-After", "1");
