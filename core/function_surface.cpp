@@ -16,8 +16,6 @@
 // with OpenMP, which would start a second thread pool beside TBB's.
 #include "core/function_surface.h"
 
-#include "core/cancellation.h"
-
 #include <muParser.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -32,6 +30,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/cancellation.h"
 #include "core/error.h"
 #include "core/primitives.h"
 
@@ -96,7 +95,9 @@ struct Axis {
   std::vector<double> value, plus, minus;
   Axis(double lo, double hi, int cells) {
     const double scale = std::abs(hi - lo);
+    CancelPoll poll;
     for (int i = 0; i <= cells; ++i) {
+      poll.tick();
       // Interpolated, not accumulated, so that the last sample is exactly `hi`.
       const double v = i == cells ? hi : lo + (hi - lo) * (double(i) / cells);
       double h = std::cbrt(DBL_EPSILON) * std::max(std::abs(v), scale);
@@ -187,6 +188,11 @@ void sample_function_surface(const FunctionSurface& s, float* positions, float* 
   const size_t grain = std::max<size_t>(1, 4096 / columns);  // rows per task: >= ~4096 points
   // A parser per thread (compiling one costs ~40 us, a task ~1 ms).
   tbb::enumerable_thread_specific<std::unique_ptr<Sampler>> samplers;
+  // A task's rows can be long (a row of a 20M x 1 grid is all of it): the tasks poll for
+  // cancellation themselves, counting a sample (5 evaluations) as one step per character of
+  // the expression, a bound on its tokens and so on the cost of an evaluation (a long
+  // expression is polled for more often).
+  const uint64_t sample_steps = 5 * std::max<uint64_t>(1, s.z.size());
   // simple_partitioner: small tasks that an idle thread can steal when a worker is preempted (the
   // auto partitioner hands out a few large ones; on a busy machine the caller then waits).
   tbb::parallel_for(
@@ -196,8 +202,10 @@ void sample_function_surface(const FunctionSurface& s, float* positions, float* 
         auto& local = samplers.local();
         if (!local) local = std::make_unique<Sampler>(s.z);
         Sampler& sampler = *local;
+        CancelPoll poll;
         for (size_t j = range.begin(); j != range.end(); ++j)
           for (size_t i = 0; i < columns; ++i) {
+            poll.tick(sample_steps);
             const size_t v = j * columns + i;
             const auto result = sampler.sample(ax, ay, i, j, &positions[3 * v], &normals[3 * v]);
             if (result == Sampler::Result::ok) continue;

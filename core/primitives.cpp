@@ -3,8 +3,6 @@
 // parser compares with the limits, and tessellate() makes exactly that many triangles.
 #include "core/primitives.h"
 
-#include "core/cancellation.h"
-
 #include <tbb/parallel_invoke.h>
 
 #include <cmath>
@@ -17,6 +15,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/cancellation.h"
 #include "core/error.h"
 #include "core/function_surface.h"
 #include "core/huge_pages.h"
@@ -122,7 +121,8 @@ void check_indexable(Counts c) {
     throw SceneError("primitive has too many triangles", "primitive");
 }
 
-// Collects vertices and triangles, sized up front from Counts.
+// Collects vertices and triangles, sized up front from Counts. Every vertex and triangle is a step
+// of the cancellation poll: the loops that make them are as long as the request's counts.
 class MeshBuilder {
  public:
   explicit MeshBuilder(Counts c) {
@@ -133,6 +133,7 @@ class MeshBuilder {
   }
   // `n` must be unit length.
   uint32_t vertex(glm::dvec3 p, glm::dvec3 n) {
+    poll_.tick();
     const auto index = uint32_t(mesh_.positions.size() / 3);
     for (int k = 0; k < 3; ++k) {
       mesh_.positions.push_back(float(p[k]));
@@ -142,12 +143,14 @@ class MeshBuilder {
   }
   // Counter-clockwise seen from the side the normals point to.
   void triangle(uint32_t a, uint32_t b, uint32_t c) {
+    poll_.tick();
     mesh_.indices.insert(mesh_.indices.end(), {a, b, c});
   }
   Mesh take() { return std::move(mesh_); }
 
  private:
   Mesh mesh_;
+  CancelPoll poll_;
 };
 
 void require_positive(double value, const char* field) {
@@ -160,7 +163,9 @@ void require_positive(double value, const char* field) {
 struct Circle {
   std::vector<double> c, s;
   explicit Circle(int n, double offset = 0.0) {
+    CancelPoll poll;
     for (int i = 0; i < n; ++i) {
+      poll.tick();
       const double a = 2.0 * std::numbers::pi * (i + offset) / n;
       c.push_back(std::cos(a));
       s.push_back(std::sin(a));
@@ -172,8 +177,10 @@ struct Circle {
 // growing along i and y along j the cells face +z; `flip` reverses them (a mirrored grid).
 void grid_triangles(std::vector<uint32_t>& out, int nx, int ny, bool flip) {
   const uint32_t row = uint32_t(nx) + 1;
+  CancelPoll poll;
   for (uint32_t j = 0; j < uint32_t(ny); ++j)
     for (uint32_t i = 0; i < uint32_t(nx); ++i) {
+      poll.tick();
       const uint32_t v00 = j * row + i, v10 = v00 + 1, v01 = v00 + row, v11 = v01 + 1;
       if (flip)
         out.insert(out.end(), {v00, v11, v10, v00, v01, v11});

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <glm/glm.hpp>
 
+#include "core/cancellation.h"
+
 namespace lightcast::io {
 namespace {
 
@@ -12,8 +14,11 @@ glm::vec3 at(const float* positions, uint32_t v) {
   return {positions[3 * size_t(v)], positions[3 * size_t(v) + 1], positions[3 * size_t(v) + 2]};
 }
 
+// A polygon can have as many corners as the file has bytes for: its loops poll for cancellation.
 void fan(size_t n, std::vector<uint32_t>& out) {
+  CancelPoll poll;
   for (size_t k = 1; k + 1 < n; ++k) {
+    poll.tick();
     out.push_back(0);
     out.push_back(uint32_t(k));
     out.push_back(uint32_t(k + 1));
@@ -35,8 +40,10 @@ void triangulate_polygon(const float* positions, const uint32_t* corners, size_t
     return;
   }
   // Newell's normal: robust for non-planar and concave polygons.
+  CancelPoll poll;
   glm::dvec3 normal(0.0);
   for (size_t i = 0; i < n; ++i) {
+    poll.tick();
     const glm::dvec3 a = at(positions, corners[i]), b = at(positions, corners[(i + 1) % n]);
     normal +=
         glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
@@ -52,6 +59,7 @@ void triangulate_polygon(const float* positions, const uint32_t* corners, size_t
   const double sign = normal[axis] > 0 ? 1.0 : -1.0;
   std::vector<glm::dvec2> p(n);
   for (size_t i = 0; i < n; ++i) {
+    poll.tick();
     const glm::vec3 q = at(positions, corners[i]);
     p[i] = {q[u], sign * q[w]};
   }
@@ -60,8 +68,10 @@ void triangulate_polygon(const float* positions, const uint32_t* corners, size_t
   // kMaxEarClip corners get it, so that no file can make triangulation take unbounded time;
   // larger concave ones are fanned (documented in docs/API.md).
   bool convex = true;
-  for (size_t i = 0; i < n && convex; ++i)
+  for (size_t i = 0; i < n && convex; ++i) {
+    poll.tick();
     convex = cross2(p[(i + n - 1) % n], p[i], p[(i + 1) % n]) >= 0.0;
+  }
   if (convex || n > kMaxEarClip) {
     fan(n, out);
     return;

@@ -2,6 +2,12 @@
 // each (node, primitive) a piece with the node's world transform, PBR base colour as the GL
 // material, KHR_lights_punctual lights as GL lights. tinygltf parses the JSON and buffers; the
 // accessors are read here, each checked against its buffer view and buffer before use.
+//
+// Before tinygltf sees the JSON, its nesting is measured here without recursion: tinygltf (and
+// the JSON library under it) recurses once per level, and ~100k levels (in `extras`, say)
+// overflowed the stack. Before any piece is made, the node tree is walked once to count what it
+// makes (pieces, vertices, triangles, bytes), so that a mesh of many primitives named by many
+// nodes is refused before it is expanded.
 #include <tiny_gltf.h>
 
 #include <algorithm>
@@ -10,13 +16,130 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <new>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
 
+#include "core/cancellation.h"
 #include "io/model.h"
 
 namespace lightcast::io {
 namespace {
+
+size_t saturating_add(size_t a, size_t b) {
+  size_t r;
+  return __builtin_add_overflow(a, b, &r) ? SIZE_MAX : r;
+}
+size_t saturating_mul(size_t a, size_t b) {
+  size_t r;
+  return __builtin_mul_overflow(a, b, &r) ? SIZE_MAX : r;
+}
+
+// Refuses JSON nested deeper than kMaxJsonDepth (objects and arrays), as the request's own
+// parser does, by counting brackets outside strings: one pass, no recursion. `offset` is where
+// the JSON starts in the file, for the error's byte. Malformed JSON is left to tinygltf.
+void check_json_depth(std::string_view json, size_t offset) {
+  size_t depth = 0;
+  bool in_string = false;
+  CancelPoll poll;
+  for (size_t i = 0; i < json.size(); ++i) {
+    poll.tick();
+    const char c = json[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;  // the escaped character, whatever it is
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      if (++depth > kMaxJsonDepth) {
+        throw FileError(
+            "the glTF's JSON is nested deeper than " + std::to_string(kMaxJsonDepth) + " levels",
+            at_byte(offset + i));
+      }
+    } else if ((c == '}' || c == ']') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+// A GLB's BIN chunk is the data of the buffer without a uri, which the specification allows for
+// the first buffer only. tinygltf copies the chunk into every buffer without one: 10^5 of them in
+// a few KB of JSON would copy a 10 MB chunk 10^5 times. So the JSON is read once (nlohmann's SAX
+// parser, which does not recurse) for the buffers without a uri after the first.
+class GlbBuffers : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  int64_t bad = -1;  // the first buffer after the first without a uri
+
+  bool null() override { return tick(); }
+  bool boolean(bool) override { return tick(); }
+  bool number_integer(number_integer_t) override { return tick(); }
+  bool number_unsigned(number_unsigned_t) override { return tick(); }
+  bool number_float(number_float_t, const string_t&) override { return tick(); }
+  bool string(string_t&) override { return tick(); }
+  bool binary(binary_t&) override { return tick(); }
+  bool start_object(std::size_t) override {
+    ++depth_;
+    if (in_buffers_ && depth_ == 3) ++buffer_, has_uri_ = false;
+    return tick();
+  }
+  bool end_object() override {
+    if (in_buffers_ && depth_ == 3 && !has_uri_ && buffer_ > 0 && bad < 0) bad = buffer_;
+    --depth_;
+    return tick();
+  }
+  bool start_array(std::size_t) override {
+    ++depth_;
+    if (depth_ == 2 && root_key_ == "buffers") in_buffers_ = true;
+    return tick();
+  }
+  bool end_array() override {
+    if (depth_ == 2) in_buffers_ = false;
+    --depth_;
+    return tick();
+  }
+  bool key(string_t& k) override {
+    if (depth_ == 1) root_key_ = k;
+    if (in_buffers_ && depth_ == 3 && k == "uri") has_uri_ = true;
+    return tick();
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    return false;  // tinygltf reports it
+  }
+
+ private:
+  bool tick() {
+    poll_.tick();
+    return true;
+  }
+  int depth_ = 0;
+  std::string root_key_;
+  bool in_buffers_ = false, has_uri_ = false;
+  int64_t buffer_ = -1;
+  CancelPoll poll_;
+};
+
+// The JSON of a .gltf, or the JSON chunk of a .glb (its header and first chunk header as the
+// specification lays them out; anything else is tinygltf's to report).
+void check_gltf_json(std::string_view bytes, bool binary) {
+  if (!binary) return check_json_depth(bytes, 0);
+  if (bytes.size() < 20 || bytes.substr(0, 4) != "glTF") return;
+  uint32_t length, type;
+  std::memcpy(&length, bytes.data() + 12, 4);  // little-endian, as the host (load_files checks)
+  std::memcpy(&type, bytes.data() + 16, 4);
+  if (type != 0x4E4F534Au) return;  // "JSON"
+  const std::string_view json = bytes.substr(20, std::min<size_t>(length, bytes.size() - 20));
+  check_json_depth(json, 20);
+  GlbBuffers buffers;
+  nlohmann::json::sax_parse(json.begin(), json.end(), &buffers);
+  if (buffers.bad >= 0) {
+    throw FileError("buffer " + std::to_string(buffers.bad) +
+                    " has no uri: in a GLB only the first buffer may be the binary chunk");
+  }
+}
 
 // No file system: a request names no files on the server. External buffers fail to load;
 // external images are skipped (images are not used).
@@ -142,7 +265,9 @@ float component(const View& v, size_t i, int c) {
 
 std::vector<float> read_floats(const View& v, int out_components, const std::string& what) {
   std::vector<float> out(v.count * size_t(out_components), 1.0f);  // RGB colours get alpha 1
+  CancelPoll poll;
   for (size_t i = 0; i < v.count; ++i) {
+    poll.tick();
     for (int c = 0; c < v.components; ++c) {
       const float x = component(v, i, c);
       if (!std::isfinite(x))
@@ -244,11 +369,89 @@ Light to_light(const tinygltf::Light& g, const glm::mat4& world, int index) {
   return l;
 }
 
+// What the (node, primitive) pieces of one mesh make, counted from the accessors' counts
+// without reading them (what cannot be counted, such as a missing accessor, counts nothing and
+// is refused when the primitive is read).
+struct MeshCost {
+  size_t pieces = 0, vertices = 0, triangles = 0, bytes = 0;
+};
+
 struct Loader {
   const tinygltf::Model& m;
   const LoadOptions& options;
   Model out;
   uint32_t file_triangle = 0;
+  CancelPoll poll = CancelPoll();  // (explicit: Loader is built as an aggregate below)
+
+  size_t accessor_count(int index) const {
+    return index >= 0 && size_t(index) < m.accessors.size() ? m.accessors[size_t(index)].count : 0;
+  }
+
+  MeshCost cost_of(const tinygltf::Mesh& mesh) const {
+    MeshCost c;
+    c.pieces = mesh.primitives.size();
+    for (const tinygltf::Primitive& prim : mesh.primitives) {
+      const auto pos = prim.attributes.find("POSITION");
+      const size_t n = pos == prim.attributes.end() ? 0 : accessor_count(pos->second);
+      const size_t order = prim.indices >= 0 ? accessor_count(prim.indices) : n;
+      const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+      const size_t triangles =
+          mode == TINYGLTF_MODE_TRIANGLES ? order / 3 : (order > 2 ? order - 2 : 0);
+      c.vertices = saturating_add(c.vertices, n);
+      c.triangles = saturating_add(c.triangles, triangles);
+      // Per vertex a position, normal, colour and file number; per triangle its corners, its
+      // file number, and the index order it is made from; the piece itself.
+      size_t bytes = saturating_add(saturating_mul(n, 44), saturating_mul(order, 4));
+      bytes = saturating_add(bytes, saturating_mul(triangles, 16));
+      c.bytes = saturating_add(c.bytes, saturating_add(bytes, sizeof(ModelPiece)));
+    }
+    return c;
+  }
+
+  // The node tree walked as nodes() walks it, counting what it makes, and refused (413) before
+  // anything is made when that is over the limits. Its errors are those nodes() would find.
+  void count(const std::vector<int>& roots) {
+    std::vector<MeshCost> costs(m.meshes.size());
+    std::vector<bool> costed(m.meshes.size(), false);
+    std::vector<bool> seen(m.nodes.size(), false);
+    std::vector<int> stack(roots.rbegin(), roots.rend());
+    MeshCost total;
+    while (!stack.empty()) {
+      poll.tick();
+      const int index = stack.back();
+      stack.pop_back();
+      if (index < 0 || size_t(index) >= m.nodes.size())
+        throw FileError("node " + std::to_string(index) + " does not exist");
+      if (seen[size_t(index)]) {
+        throw FileError("node " + std::to_string(index) +
+                        " is reached twice (a cycle, or a node with two parents)");
+      }
+      seen[size_t(index)] = true;
+      const tinygltf::Node& node = m.nodes[size_t(index)];
+      if (node.mesh >= 0) {
+        if (size_t(node.mesh) >= m.meshes.size())
+          throw FileError("node " + std::to_string(index) + " uses a mesh that does not exist");
+        const size_t k = size_t(node.mesh);
+        if (!costed[k]) {
+          costs[k] = cost_of(m.meshes[k]);
+          costed[k] = true;
+          poll.tick(m.meshes[k].primitives.size());
+        }
+        const MeshCost& c = costs[k];
+        total.pieces = saturating_add(total.pieces, c.pieces);
+        total.vertices = saturating_add(total.vertices, c.vertices);
+        total.triangles = saturating_add(total.triangles, c.triangles);
+        // Each piece's label is the node's name (and primitive number).
+        total.bytes = saturating_add(
+            total.bytes, saturating_add(c.bytes, saturating_mul(c.pieces, node.name.size() + 16)));
+      }
+      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) stack.push_back(*it);
+    }
+    check_piece_budget(total.pieces, options);
+    check_vertex_budget(total.vertices, options);
+    check_triangle_budget(total.triangles, options);
+    check_memory_budget(total.bytes, options);
+  }
 
   void primitive(const tinygltf::Node& node, int node_index, const tinygltf::Mesh& mesh, size_t p,
                  const glm::mat4& world) {
@@ -297,6 +500,7 @@ struct Loader {
       check_triangle_budget(out.triangles + indices.count / 3, options);
       order.resize(indices.count);
       for (size_t i = 0; i < indices.count; ++i) {
+        poll.tick();
         order[i] = index_at(indices, i);
         if (order[i] >= n) {
           throw FileError(what + " index " + std::to_string(i) + " is " + std::to_string(order[i]) +
@@ -314,7 +518,11 @@ struct Loader {
                         " vertices (indices), not a multiple of 3");
       tri = std::move(order);
     } else {
+      // A strip or fan of k indices makes k - 2 triangles: checked before they are made.
+      check_triangle_budget(out.triangles + (order.size() > 2 ? order.size() - 2 : 0), options);
+      tri.reserve(order.size() > 2 ? 3 * (order.size() - 2) : 0);
       for (size_t i = 0; i + 2 < order.size(); ++i) {
+        poll.tick();
         if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {  // every other triangle turned back to ccw
           if (i % 2 == 0) {
             tri.insert(tri.end(), {order[i], order[i + 1], order[i + 2]});
@@ -331,11 +539,17 @@ struct Loader {
     out.vertices += n;
     out.triangles += triangles;
     lm.file_vertex.resize(n);
-    for (size_t i = 0; i < n; ++i) lm.file_vertex[i] = uint32_t(i);
+    for (size_t i = 0; i < n; ++i) {
+      poll.tick();
+      lm.file_vertex[i] = uint32_t(i);
+    }
     // The glTF specification: without normals, flat normals.
     lm.automatic = use_normals ? NormalsMode::given : NormalsMode::faceted;
     piece.file_triangle.resize(triangles);
-    for (size_t t = 0; t < triangles; ++t) piece.file_triangle[t] = file_triangle++;
+    for (size_t t = 0; t < triangles; ++t) {
+      poll.tick();
+      piece.file_triangle[t] = file_triangle++;
+    }
     if (prim.material >= 0) {
       if (size_t(prim.material) >= m.materials.size())
         throw FileError(what + " uses material " + std::to_string(prim.material) +
@@ -358,6 +572,7 @@ struct Loader {
     for (auto it = roots.rbegin(); it != roots.rend(); ++it)
       stack.push_back({*it, glm::mat4(1.0f)});
     while (!stack.empty()) {
+      poll.tick();
       const Pending p = stack.back();
       stack.pop_back();
       if (p.node < 0 || size_t(p.node) >= m.nodes.size())
@@ -373,7 +588,10 @@ struct Loader {
         if (size_t(node.mesh) >= m.meshes.size())
           throw FileError("node " + std::to_string(p.node) + " uses a mesh that does not exist");
         const tinygltf::Mesh& mesh = m.meshes[size_t(node.mesh)];
-        for (size_t k = 0; k < mesh.primitives.size(); ++k) primitive(node, p.node, mesh, k, world);
+        for (size_t k = 0; k < mesh.primitives.size(); ++k) {
+          poll.tick();
+          primitive(node, p.node, mesh, k, world);
+        }
       }
       const auto ext = node.extensions.find("KHR_lights_punctual");
       if (ext != node.extensions.end() && ext->second.Has("light")) {
@@ -392,6 +610,7 @@ struct Loader {
 }  // namespace
 
 Model load_gltf(std::string_view bytes, bool binary, const LoadOptions& options) {
+  check_gltf_json(bytes, binary);
   tinygltf::TinyGLTF gltf;
   gltf.SetImageLoader(skip_image, nullptr);
   gltf.SetFsCallbacks({no_file_exists, no_expand, no_read, no_write, nullptr});
@@ -405,6 +624,10 @@ Model load_gltf(std::string_view bytes, bool binary, const LoadOptions& options)
                                          unsigned(std::min<size_t>(bytes.size(), UINT32_MAX)))
              : gltf.LoadASCIIFromString(&m, &err, &warn, bytes.data(),
                                         unsigned(std::min<size_t>(bytes.size(), UINT32_MAX)), "");
+  } catch (const std::bad_alloc&) {
+    throw;  // out of memory is not a broken file (load_files answers 413)
+  } catch (const Cancelled&) {
+    throw;  // nor is a cancelled request (none is thrown in there today)
   } catch (const std::exception& e) {
     throw FileError(std::string("tinygltf: ") + e.what());
   }
@@ -421,12 +644,15 @@ Model load_gltf(std::string_view bytes, bool binary, const LoadOptions& options)
   } else {
     // No scenes: every node that is no other node's child is a root.
     std::vector<bool> child(m.nodes.size(), false);
-    for (const auto& n : m.nodes)
+    for (const auto& n : m.nodes) {
+      loader.poll.tick(n.children.size() + 1);
       for (int c : n.children)
         if (c >= 0 && size_t(c) < child.size()) child[size_t(c)] = true;
+    }
     for (size_t i = 0; i < m.nodes.size(); ++i)
       if (!child[i]) roots.push_back(int(i));
   }
+  loader.count(roots);
   loader.nodes(roots);
   if (loader.out.pieces.empty()) {  // nothing to draw: one empty object keeps the answer's place
     ModelPiece piece;

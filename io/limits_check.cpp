@@ -22,4 +22,23 @@ void check_triangle_budget(size_t triangles, const LoadOptions& options) {
   }
 }
 
+void check_memory_budget(size_t bytes, const LoadOptions& options) {
+  if (bytes > options.max_memory) {
+    throw FileError("loading the file takes at least " + std::to_string(bytes >> 20) +
+                        " MiB, over what is left of the request's memory limit (" +
+                        std::to_string(options.max_memory >> 20) + " MiB)",
+                    {}, true);
+  }
+}
+
+void check_piece_budget(size_t pieces, const LoadOptions& options) {
+  if (pieces > options.max_pieces) {
+    throw FileError("the file makes " + std::to_string(pieces) +
+                        " objects (glTF: a piece per node and primitive), over what is left of "
+                        "the request's limit (" +
+                        std::to_string(options.max_pieces) + ")",
+                    {}, true);
+  }
+}
+
 }  // namespace lightcast::io

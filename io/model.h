@@ -39,6 +39,14 @@ struct LoadOptions {
   bool object_smoothing_groups = false;  // the object gives its own: the file's `s` are not used
   size_t max_vertices = SIZE_MAX;        // what is left of the request's limits
   size_t max_triangles = SIZE_MAX;
+  // What is left of Limits::max_request_memory for the buffers the loader makes (estimated from
+  // the counts before they are allocated).
+  size_t max_memory = SIZE_MAX;
+  // Pieces (objects) the file may make: what is left of Limits::max_objects. Even unset, no file
+  // makes more than the largest max_objects a server accepts (glTF can name a mesh of many
+  // primitives from many nodes, each (node, primitive) a piece, with no vertex of its own).
+  size_t max_pieces = kMaxPieces;
+  static constexpr size_t kMaxPieces = size_t{1} << 20;
   // OBJ: the MTL library's text when one was given.
   std::optional<std::string_view> mtl;
 };
@@ -65,14 +73,21 @@ inline std::string at_byte(size_t byte) {
 }
 
 // Each loader throws FileError; none allocates for a count the file claims before checking it
-// against the bytes there are and against the limits.
+// against the bytes there are and against the limits. They poll for cancellation
+// (core/cancellation.h) in every loop as long as the file, and let lightcast::Cancelled through:
+// it is not a FileError. A glTF's JSON nested deeper than kMaxJsonDepth levels is refused
+// before the glTF reader (which recurses per level) sees it.
 Model load_obj(std::string_view text, const LoadOptions& options);
 Model load_ply(std::string_view bytes, const LoadOptions& options);
 Model load_stl(std::string_view bytes, const LoadOptions& options);
 Model load_gltf(std::string_view bytes, bool binary, const LoadOptions& options);
 
+inline constexpr size_t kMaxJsonDepth = 64;  // as the request's own JSON
+
 // Checks claimed counts against the limits (413 FileError) before anything is allocated.
 void check_vertex_budget(size_t vertices, const LoadOptions& options);
 void check_triangle_budget(size_t triangles, const LoadOptions& options);
+void check_memory_budget(size_t bytes, const LoadOptions& options);
+void check_piece_budget(size_t pieces, const LoadOptions& options);
 
 }  // namespace lightcast::io

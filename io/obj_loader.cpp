@@ -10,11 +10,13 @@
 #include <charconv>
 #include <cmath>
 #include <istream>
+#include <map>
 #include <sstream>
 #include <streambuf>
 #include <string>
-#include <unordered_map>
+#include <tuple>
 
+#include "core/cancellation.h"
 #include "core/prefault.h"
 #include "core/shaded_mesh.h"
 #include "io/fan.h"
@@ -51,7 +53,9 @@ Statements scan(std::string_view text) {
   Statements s;
   uint32_t group = 0;
   size_t pos = 0, line = 0;
+  CancelPoll poll;
   while (pos < text.size()) {
+    poll.tick();
     size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
     ++line;
@@ -127,6 +131,9 @@ struct Parsed {
   std::vector<int32_t> face_material;
   std::vector<tinyobj::material_t> materials;
   int32_t material = -1;
+  // tinyobjloader's parse loop knows nothing of cancellation; its callbacks poll (each a step),
+  // and Cancelled passes through it to the caller.
+  CancelPoll poll;
 
   static uint32_t resolve(int32_t raw, size_t seen) {
     if (raw > 0) return uint32_t(raw - 1);
@@ -135,14 +142,17 @@ struct Parsed {
   }
   static void vertex(void* p, float x, float y, float z, float) {
     auto& d = *static_cast<Parsed*>(p);
+    d.poll.tick();
     d.positions.insert(d.positions.end(), {x, y, z});
   }
   static void normal(void* p, float x, float y, float z) {
     auto& d = *static_cast<Parsed*>(p);
+    d.poll.tick();
     d.normals.insert(d.normals.end(), {x, y, z});
   }
   static void face(void* p, tinyobj::index_t* idx, int n) {
     auto& d = *static_cast<Parsed*>(p);
+    d.poll.tick(uint64_t(std::max(n, 1)));
     const size_t v = d.positions.size() / 3, vn = d.normals.size() / 3;
     for (int k = 0; k < n; ++k) {
       d.corner_v.push_back(resolve(idx[k].vertex_index, v));
@@ -151,7 +161,11 @@ struct Parsed {
     d.face_first.push_back(uint32_t(d.corner_v.size()));
     d.face_material.push_back(d.material);
   }
-  static void usemtl(void* p, const char*, int id) { static_cast<Parsed*>(p)->material = id; }
+  static void usemtl(void* p, const char*, int id) {
+    auto& d = *static_cast<Parsed*>(p);
+    d.poll.tick();
+    d.material = id;
+  }
   static void mtllib(void* p, const tinyobj::material_t* m, int n) {
     static_cast<Parsed*>(p)->materials.assign(m, m + n);
   }
@@ -181,14 +195,22 @@ Material to_material(const tinyobj::material_t& m) {
 // The mesh vertices made so far, keyed by (file vertex, piece, second) where second is the
 // normal index or the smoothing group (0 when neither splits vertices). One table for all pieces
 // (memory ~ file vertices + mesh vertices, however many materials the file has): chains from
-// each file vertex, a handful long.
+// each file vertex, a handful long. A file vertex with more than kChain keys (one vertex in 10^5
+// smoothing groups, or with 10^5 normals) moves to an ordered map, so that no lookup costs more
+// than O(log n) whatever the file.
 class VertexKeys {
  public:
   explicit VertexKeys(size_t file_vertices) : first_(file_vertices, kNoSourceVertex) {}
   uint32_t get(uint32_t v, uint32_t piece, uint32_t second, const float* positions,
                const float* normals, LoadedFileMesh& out) {
-    for (uint32_t k = first_[v]; k != kNoSourceVertex; k = nodes_[k].next)
-      if (nodes_[k].piece == piece && nodes_[k].second == second) return nodes_[k].made;
+    size_t chain = 0;
+    if (first_[v] == kInMap) {
+      const auto it = busy_.find({v, piece, second});
+      if (it != busy_.end()) return it->second;
+    } else {
+      for (uint32_t k = first_[v]; k != kNoSourceVertex; k = nodes_[k].next, ++chain)
+        if (nodes_[k].piece == piece && nodes_[k].second == second) return nodes_[k].made;
+    }
     const uint32_t made = uint32_t(out.file_vertex.size());
     out.file_vertex.push_back(v);
     out.mesh.positions.insert(out.mesh.positions.end(), positions + 3 * size_t(v),
@@ -197,17 +219,29 @@ class VertexKeys {
       out.mesh.normals.insert(out.mesh.normals.end(), normals + 3 * size_t(second),
                               normals + 3 * size_t(second) + 3);
     }
-    nodes_.push_back({first_[v], piece, second, made});
-    first_[v] = uint32_t(nodes_.size() - 1);
+    if (first_[v] == kInMap) {
+      busy_.emplace(std::make_tuple(v, piece, second), made);
+    } else if (chain < kChain) {
+      nodes_.push_back({first_[v], piece, second, made});
+      first_[v] = uint32_t(nodes_.size() - 1);
+    } else {  // the chain's nodes stay where they are, unused
+      for (uint32_t k = first_[v]; k != kNoSourceVertex; k = nodes_[k].next)
+        busy_.emplace(std::make_tuple(v, nodes_[k].piece, nodes_[k].second), nodes_[k].made);
+      busy_.emplace(std::make_tuple(v, piece, second), made);
+      first_[v] = kInMap;
+    }
     return made;
   }
 
  private:
+  static constexpr size_t kChain = 16;
+  static constexpr uint32_t kInMap = kNoSourceVertex - 1;  // nodes_ never gets this far
   struct Node {
     uint32_t next, piece, second, made;
   };
   std::vector<uint32_t> first_;
   std::vector<Node> nodes_;
+  std::map<std::tuple<uint32_t, uint32_t, uint32_t>, uint32_t> busy_;
 };
 
 }  // namespace
@@ -225,9 +259,14 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
   }
   // tinyobjloader's callback parser: the same number and MTL parsing as its LoadObj, without
   // LoadObj's per-face vectors (which made the bunny take 65 ms instead of its parse time).
-  // Buffers sized by the scan and faulted in at once (page faults are dear on our VMs).
+  // Buffers sized by the scan and faulted in at once (page faults are dear on our VMs), once the
+  // scan's counts are within the limits: each `v` line is a vertex, each `f` line at least a
+  // triangle (or an error) with at least 3 corners.
   Parsed d;
   const size_t faces = statements.face_line.size();
+  check_vertex_budget(statements.v, options);
+  check_triangle_budget(faces, options);
+  check_memory_budget(12 * (statements.v + statements.vn) + 32 * faces, options);
   reserve_prefaulted(d.positions, 3 * statements.v);
   reserve_prefaulted(d.normals, 3 * statements.vn);
   reserve_prefaulted(d.corner_v, 3 * faces);
@@ -261,8 +300,10 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
     throw FileError("tinyobjloader read " + std::to_string(d.face_material.size()) +
                     " faces where there are " + std::to_string(faces) + " f statements");
   }
+  CancelPoll poll;
   for (const std::vector<float>* values : {&d.positions, &d.normals}) {
     for (size_t i = 0; i < values->size(); ++i) {
+      poll.tick();
       if (!std::isfinite((*values)[i])) {
         throw FileError(std::string(values == &d.positions ? "vertex " : "normal ") +
                         std::to_string(i / 3 + 1) + " holds a non-finite number");
@@ -282,6 +323,7 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
   };
   for (size_t f = 0; f < faces; ++f) {
     const uint32_t first = d.face_first[f], last = d.face_first[f + 1];
+    poll.tick(last - first + 1);
     if (last - first < 3) {
       throw FileError("a face has fewer than 3 vertices", at_line(statements.face_line[f]));
     }
@@ -302,6 +344,11 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
     triangles += last - first - 2;
   }
   check_triangle_budget(triangles, options);
+  // What the pieces below take at least, the parse's buffers still held: the indices, and per
+  // file vertex its position, key and file number (more where vertices are split).
+  check_memory_budget(
+      12 * (statements.v + statements.vn) + 32 * faces + 12 * triangles + 36 * file_vertices,
+      options);
 
   const bool use_normals =
       file_normals > 0 && all_normals &&
@@ -324,6 +371,7 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
   uint32_t file_triangle = 0;
   for (size_t f = 0; f < faces; ++f) {
     const uint32_t first = d.face_first[f], n = d.face_first[f + 1] - first;
+    poll.tick(n);
     const int material = d.face_material[f];
     const size_t slot = size_t(material + 1);
     if (piece_of_material[slot] < 0) {

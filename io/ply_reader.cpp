@@ -9,6 +9,7 @@
 #include <cstring>
 #include <string>
 
+#include "core/cancellation.h"
 #include "core/prefault.h"
 #include "io/fan.h"
 #include "io/model.h"
@@ -109,7 +110,9 @@ Header read_header(std::string_view bytes) {
   Header h;
   size_t pos = 0, line = 0;
   bool format_seen = false;
+  CancelPoll poll;
   while (true) {
+    poll.tick();
     if (pos >= bytes.size()) throw FileError("the header has no end_header line", at_line(line));
     const size_t end = bytes.find('\n', pos);
     if (end == std::string_view::npos)
@@ -291,16 +294,29 @@ class Body {
   size_t line_;
 };
 
+// The face element's list of vertex indices (the last one so named), or -1.
+int face_list_of(const Element& e) {
+  int found = -1;
+  for (size_t i = 0; i < e.properties.size(); ++i) {
+    const Property& p = e.properties[i];
+    if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index")) found = int(i);
+  }
+  return found;
+}
 
 // Fewest bytes one row of the element can take: refuses counts the data cannot hold before
-// anything is allocated for them.
-size_t min_row_bytes(const Element& e, Format f) {
+// anything is allocated for them. The face element's list holds at least 3 indices (fewer is an
+// error).
+size_t min_row_bytes(const Element& e, Format f, bool is_face = false) {
+  const int face_list = is_face ? face_list_of(e) : -1;
   size_t n = 0;
-  for (const Property& p : e.properties) {
+  for (size_t i = 0; i < e.properties.size(); ++i) {
+    const Property& p = e.properties[i];
+    const size_t indices = int(i) == face_list ? 3 : 0;
     if (f == Format::ascii) {
-      n += 2;  // a digit and a separator
+      n += 2 * (1 + indices);  // a digit and a separator each
     } else {
-      n += p.list ? type_size(p.count_type) : type_size(p.type);
+      n += p.list ? type_size(p.count_type) + indices * type_size(p.type) : type_size(p.type);
     }
   }
   return n;
@@ -316,21 +332,27 @@ int find(const Element& e, std::string_view name) {
 
 Model load_ply(std::string_view bytes, const LoadOptions& options) {
   const Header h = read_header(bytes);
-  // Every count against the bytes there are, then against the limits.
+  // Every count against the bytes there are, then against the limits. (ASCII: the file's last
+  // value needs no separator after it.) An element without properties has rows of no bytes:
+  // any count of them is nothing to read, and it is skipped below, whatever its count.
   size_t rest = bytes.size() - h.body;
+  const size_t slack = h.format == Format::ascii ? 1 : 0;
   const Element* vertex = nullptr;
   const Element* face = nullptr;
   for (const Element& e : h.elements) {
-    const size_t row = min_row_bytes(e, h.format);
-    if (row > 0 && e.count > rest / row) {
-      throw FileError("element " + e.name + " claims " + std::to_string(e.count) +
-                          " rows, but the " + std::to_string(rest) +
-                          " bytes after the header can hold at most " + std::to_string(rest / row),
-                      at_byte(h.body));
-    }
-    rest -= size_t(e.count) * row;
     if (e.name == "vertex") vertex = &e;
     if (e.name == "face") face = &e;
+  }
+  for (const Element& e : h.elements) {
+    const size_t row = min_row_bytes(e, h.format, &e == face);
+    if (row > 0 && e.count > (rest + slack) / row) {
+      throw FileError("element " + e.name + " claims " + std::to_string(e.count) +
+                          " rows, but the " + std::to_string(rest) +
+                          " bytes after the header can hold at most " +
+                          std::to_string((rest + slack) / row),
+                      at_byte(h.body));
+    }
+    rest -= std::min(rest, size_t(e.count) * row);
   }
   if (!vertex) throw FileError("the file has no vertex element", {});
   const int px = find(*vertex, "x"), py = find(*vertex, "y"), pz = find(*vertex, "z");
@@ -345,15 +367,18 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
   const bool colours = cr >= 0 && cg >= 0 && cb >= 0;
   int face_list = -1;
   if (face) {
-    for (size_t i = 0; i < face->properties.size(); ++i) {
-      const Property& p = face->properties[i];
-      if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index")) face_list = int(i);
-    }
+    face_list = face_list_of(*face);
     if (face_list < 0) throw FileError("the face element has no vertex_indices list", {});
   }
   const size_t vertices = size_t(vertex->count);
   check_vertex_budget(vertices, options);
   if (face) check_triangle_budget(size_t(face->count), options);  // a face is >= 1 triangle
+  // What is allocated from the counts: per vertex its position, normal, colour and file number;
+  // per face its size and (at least) 3 corners.
+  const size_t faces = face ? size_t(face->count) : 0;
+  check_memory_budget(vertices * (16 + (use_normals ? 12 : 0) + (colours ? 16 : 0)) + 16 * faces,
+                      options);
+  CancelPoll poll;
 
   Model model;
   model.vertices = vertices;
@@ -370,6 +395,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
   Body body(bytes, h);
   for (const Element& e : h.elements) {
     const bool is_vertex = &e == vertex, is_face = &e == face;
+    if (e.properties.empty()) continue;  // rows of nothing: nothing to read, however many
     if (is_face) {
       reserve_prefaulted(face_size, size_t(e.count));
       reserve_prefaulted(corners, 3 * size_t(e.count));
@@ -397,6 +423,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
         return float(v);
       };
       for (size_t r = 0; r < vertices; ++r) {
+        poll.tick();
         float* pos = &mesh.positions[3 * r];
         pos[0] = get(r, px), pos[1] = get(r, py), pos[2] = get(r, pz);
         if (use_normals) {
@@ -422,6 +449,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
       const bool swap = body.swapped();
       const bool raw = !swap && (p.type == Type::i32 || p.type == Type::u32);
       for (uint64_t r = 0; r < e.count; ++r) {
+        poll.tick();
         if (body.remaining() < csize)
           throw FileError("the file ends in the middle of its data (truncated?)", body.where());
         const double count = load(p.count_type, body.here(), swap);
@@ -432,6 +460,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
                           body.where(list_at));
         }
         const size_t n = size_t(count);
+        poll.tick(n);
         body.advance(csize);
         if (n > body.remaining() / isize) {
           throw FileError("face " + std::to_string(r) + " claims " + std::to_string(n) +
@@ -454,12 +483,20 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
           check_triangle_budget(corners.size() - 2 * face_size.size(), options);
       }
       uint32_t largest = 0;
-      for (uint32_t c : corners) largest = std::max(largest, c);
+      for (size_t b = 0; b < corners.size(); b += 4096) {
+        poll.tick(4096);
+        for (size_t i = b; i < std::min(corners.size(), b + 4096); ++i)
+          largest = std::max(largest, corners[i]);
+      }
       if (!corners.empty() && largest >= vertices) {
         size_t first = 0;  // the face and byte of the first bad index, for the message
         size_t byte = size_t(body.here() - reinterpret_cast<const unsigned char*>(bytes.data()));
-        for (size_t f = 0; f < face_size.size(); ++f) byte -= csize + isize * face_size[f];
         for (size_t f = 0; f < face_size.size(); ++f) {
+          poll.tick();
+          byte -= csize + isize * face_size[f];
+        }
+        for (size_t f = 0; f < face_size.size(); ++f) {
+          poll.tick(face_size[f]);
           for (size_t j = 0; j < face_size[f]; ++j) {
             if (corners[first + j] >= vertices) {
               const double v = load(
@@ -482,6 +519,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
     for (uint64_t r = 0; r < e.count; ++r) {
       for (size_t k = 0; k < e.properties.size(); ++k) {
         const Property& p = e.properties[k];
+        poll.tick();
         if (!p.list) {
           const Body::Mark at = body.mark();
           row[k] = body.value(p.type);
@@ -507,6 +545,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
                                 " vertices, more than the rest of the file holds (truncated?)",
                             body.where(list_at));
           for (uint64_t j = 0; j < n; ++j) {
+            poll.tick();
             const Body::Mark at = body.mark();
             const uint64_t index = body.count(p.type, "a vertex index");
             if (index >= vertices) {
@@ -521,7 +560,10 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
           if (corners.size() - 2 * face_size.size() > options.max_triangles)
             check_triangle_budget(corners.size() - 2 * face_size.size(), options);
         } else {
-          for (uint64_t j = 0; j < n; ++j) body.value(p.type);  // a list we do not use
+          for (uint64_t j = 0; j < n; ++j) {  // a list we do not use
+            poll.tick();
+            body.value(p.type);
+          }
         }
       }
       if (is_vertex) {
@@ -549,6 +591,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
   std::vector<uint32_t> local;
   size_t first = 0;
   for (uint32_t n : all_triangles ? std::vector<uint32_t>{} : face_size) {
+    poll.tick(n);
     const uint32_t* c = &corners[first];
     if (n == 3) {
       mesh.indices.insert(mesh.indices.end(), c, c + 3);
@@ -562,7 +605,10 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
   model.triangles = mesh.indices.size() / 3;
   reserve_prefaulted(piece.mesh.file_vertex, vertices);
   piece.mesh.file_vertex.resize(vertices);
-  for (size_t v = 0; v < vertices; ++v) piece.mesh.file_vertex[v] = uint32_t(v);
+  for (size_t v = 0; v < vertices; ++v) {
+    poll.tick();
+    piece.mesh.file_vertex[v] = uint32_t(v);
+  }
   piece.mesh.automatic = use_normals ? NormalsMode::given : NormalsMode::smooth;
   model.pieces.push_back(std::move(piece));
   return model;

@@ -1,11 +1,12 @@
 // STL, ASCII and binary. Written here (see ply_reader.cpp for why not assimp): an STL is a list
 // of facets with their own corners, so the file's vertex k is corner k % 3 of facet k / 3.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <string>
-#include <unordered_map>
 
+#include "core/cancellation.h"
 #include "core/shaded_mesh.h"
 #include "io/model.h"
 
@@ -51,10 +52,13 @@ Facets read_binary(std::string_view bytes, const LoadOptions& options) {
   }
   check_triangle_budget(n, options);
   check_vertex_budget(3 * size_t(n), options);
+  check_memory_budget(48 * size_t(n), options);
   Facets f;
   f.corners.resize(9 * size_t(n));
   f.normals.resize(3 * size_t(n));
+  CancelPoll poll;
   for (size_t t = 0; t < n; ++t) {
+    poll.tick();
     const char* p = bytes.data() + kHeader + kFacet * t;
     std::memcpy(&f.normals[3 * t], p, 12);  // little-endian, as the host (checked in load_files)
     std::memcpy(&f.corners[9 * t], p + 12, 36);
@@ -127,6 +131,7 @@ Facets read_ascii(std::string_view text, const LoadOptions& options) {
   Facets f;
   Words w(text);
   bool any_solid = false;
+  CancelPoll poll;
   while (true) {
     const std::string_view word = w.next();
     if (word.empty()) break;
@@ -147,10 +152,13 @@ Facets read_ascii(std::string_view text, const LoadOptions& options) {
                 (k.empty() ? "the end of the file (truncated?)" : "\"" + std::string(k) + "\""),
             w.where());
       }
+      poll.tick();
       const size_t facets = f.normals.size() / 3 + 1;
-      if (facets > options.max_triangles || 3 * facets > options.max_vertices) {
+      if (facets > options.max_triangles || 3 * facets > options.max_vertices ||
+          48 * facets > options.max_memory) {
         check_triangle_budget(facets, options);
         check_vertex_budget(3 * facets, options);
+        check_memory_budget(48 * facets, options);
       }
       w.expect("normal");
       for (int i = 0; i < 3; ++i) f.normals.push_back(w.number());
@@ -179,48 +187,80 @@ Model load_stl(std::string_view bytes, const LoadOptions& options) {
   ModelPiece piece;
   Mesh& mesh = piece.mesh.mesh;
   std::vector<uint32_t>& file_vertex = piece.mesh.file_vertex;
+  // The facets, and per corner: welding's sort keys, index, position and file number (smooth),
+  // or the copies below.
+  check_memory_budget(n * (48 + (options.mode == NormalsMode::smooth ? 108 : 96)), options);
+  CancelPoll poll;
   if (options.mode == NormalsMode::smooth) {
-    // Smooth normals need shared vertices, which STL does not have: corners with bit-identical
-    // positions are welded into one (the file's vertex is the first such corner).
-    std::unordered_map<uint64_t, std::vector<uint32_t>> buckets;  // position hash -> vertices
-    buckets.reserve(3 * n);
-    mesh.indices.resize(3 * n);
+    // Smooth normals need shared vertices, which STL does not have: corners with equal
+    // positions are welded into one (the file's vertex is the first such corner; vertices are
+    // numbered in the order of their first corners). Found by sorting the corners by position,
+    // O(n log n) whatever the positions are (a hash table's chains can be made long on purpose).
+    struct Key {
+      uint64_t xy, z_corner;  // the position's bits (-0 as +0, the same point), then the corner
+      bool operator<(const Key& o) const {
+        return xy < o.xy || (xy == o.xy && z_corner < o.z_corner);
+      }
+    };
+    std::vector<Key> keys(3 * n);
     for (size_t c = 0; c < 3 * n; ++c) {
-      const float* p = &f.corners[3 * c];
+      poll.tick();
       uint32_t b[3];
-      std::memcpy(b, p, 12);
+      std::memcpy(b, &f.corners[3 * c], 12);
       for (uint32_t& x : b)
         if (x == 0x80000000u) x = 0;  // -0 and +0 are the same point
-      const uint64_t h = (uint64_t(b[0]) * 0x9E3779B97F4A7C15ull) ^
-                         (uint64_t(b[1]) * 0xC2B2AE3D27D4EB4Full) ^ (uint64_t(b[2]) << 1);
-      auto& bucket = buckets[h];
-      uint32_t found = kNoSourceVertex;
-      for (uint32_t v : bucket) {
-        const float* q = &mesh.positions[3 * v];
-        if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2]) {
-          found = v;
-          break;
-        }
+      keys[c] = {uint64_t(b[0]) << 32 | b[1], uint64_t(b[2]) << 32 | c};
+    }
+    // In blocks, so that a cancelled request stops within one; then merged.
+    constexpr size_t kBlock = size_t{1} << 16;
+    for (size_t b = 0; b < keys.size(); b += kBlock) {
+      throw_if_cancelled();
+      std::sort(keys.begin() + b, keys.begin() + std::min(keys.size(), b + kBlock));
+    }
+    for (size_t width = kBlock; width < keys.size(); width *= 2) {
+      for (size_t b = 0; b + width < keys.size(); b += 2 * width) {
+        throw_if_cancelled();
+        std::inplace_merge(keys.begin() + b, keys.begin() + b + width,
+                           keys.begin() + std::min(keys.size(), b + 2 * width));
       }
-      if (found == kNoSourceVertex) {
-        found = uint32_t(mesh.positions.size() / 3);
+    }
+    // indices[c]: first the first corner of c's position; then, in corner order, its vertex.
+    mesh.indices.resize(3 * n);
+    for (size_t j = 0; j < keys.size(); ++j) {
+      poll.tick();
+      const bool same = j > 0 && keys[j].xy == keys[j - 1].xy &&
+                        keys[j].z_corner >> 32 == keys[j - 1].z_corner >> 32;
+      mesh.indices[uint32_t(keys[j].z_corner)] =
+          same ? mesh.indices[uint32_t(keys[j - 1].z_corner)] : uint32_t(keys[j].z_corner);
+    }
+    std::vector<Key>().swap(keys);
+    for (size_t c = 0; c < 3 * n; ++c) {
+      poll.tick();
+      if (mesh.indices[c] == c) {
+        const float* p = &f.corners[3 * c];
+        mesh.indices[c] = uint32_t(mesh.positions.size() / 3);
         mesh.positions.insert(mesh.positions.end(), p, p + 3);
         file_vertex.push_back(uint32_t(c));
-        bucket.push_back(found);
+      } else {
+        mesh.indices[c] = mesh.indices[mesh.indices[c]];  // an earlier corner: its vertex
       }
-      mesh.indices[c] = found;
     }
   } else {
     mesh.positions = f.corners;
     file_vertex.resize(3 * n);
-    for (size_t c = 0; c < 3 * n; ++c) file_vertex[c] = uint32_t(c);
+    for (size_t c = 0; c < 3 * n; ++c) {
+      poll.tick();
+      file_vertex[c] = uint32_t(c);
+    }
     mesh.indices = file_vertex;
     if (options.mode == NormalsMode::given) {
       // The facet normal at each of its corners.
       mesh.normals.resize(9 * n);
-      for (size_t t = 0; t < n; ++t)
+      for (size_t t = 0; t < n; ++t) {
+        poll.tick();
         for (int c = 0; c < 3; ++c)
           std::memcpy(&mesh.normals[9 * t + 3 * c], &f.normals[3 * t], 12);
+      }
     }
   }
   // STL is faceted by nature: its facets share no vertices. "auto" is faceted (normals from the

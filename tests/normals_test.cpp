@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <functional>
 #include <numbers>
 #include <set>
 #include <string>
@@ -619,6 +622,240 @@ TEST(ShadeGeometry, PrimitiveSmoothAndFacetedAreComputed) {
       EXPECT_NEAR(glm::dot(position_at(s, v), n), glm::dot(half, glm::abs(n)), kTol);
     }
   }
+}
+
+// --- Busy vertices (issue 11): vertices of more than 64 corners are split by a bounded method
+// (core/normals.cpp, CornerSplitter) that must give what the pairwise rule gives.
+
+// A small deterministic generator (the tests must not depend on the library's engines).
+struct Lcg {
+  uint64_t state;
+  uint32_t next() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return uint32_t(state >> 33);
+  }
+  float unit() { return float(next() % 1000000) / 1000000.0f; }  // [0, 1)
+};
+
+// A fan of n triangles around vertex 0 at the origin: rim vertex i on the unit circle at height
+// height(i), each triangle (0, i, i + 1) (closed when `closed`).
+Mesh fan(uint32_t n, const std::function<float(uint32_t)>& height, bool closed = true) {
+  Mesh m;
+  m.positions = {0, 0, 0};
+  for (uint32_t i = 0; i < n; ++i) {
+    const double a = 2 * std::numbers::pi * i / n;
+    m.positions.insert(m.positions.end(), {float(std::cos(a)), float(std::sin(a)), height(i)});
+  }
+  for (uint32_t i = 0; i < n; ++i) {
+    if (!closed && i + 1 == n) break;
+    m.indices.insert(m.indices.end(), {0, 1 + i, 1 + (i + 1) % n});
+  }
+  return m;
+}
+
+// Random triangles over few vertices: every vertex is shared by ~`valence` corners whose faces
+// point every way, with some zero-area and repeated-index triangles.
+Mesh random_mesh(uint32_t vertices, uint32_t triangles, uint64_t seed) {
+  Lcg r{seed};
+  Mesh m;
+  for (uint32_t v = 0; v < vertices; ++v)
+    m.positions.insert(m.positions.end(), {r.unit() - 0.5f, r.unit() - 0.5f, r.unit() - 0.5f});
+  for (uint32_t t = 0; t < triangles; ++t) {
+    const uint32_t a = r.next() % vertices, b = r.next() % vertices;
+    const uint32_t c = t % 17 == 0 ? b : r.next() % vertices;  // some zero-area ones
+    m.indices.insert(m.indices.end(), {a, b, c});
+  }
+  return m;
+}
+
+// The bounded method (every vertex through it) against the pairwise rule (every vertex pair by
+// pair): the same vertices, made in the same order, for the same corners; normals equal to
+// float rounding.
+void expect_same_split(const Mesh& m, const NormalsOptions& o, const std::string& what) {
+  const ShadedMesh pairwise = detail::build_normals(m, o, SIZE_MAX);
+  const ShadedMesh bounded = detail::build_normals(m, o, 0);
+  ASSERT_EQ(bounded.vertex_count(), pairwise.vertex_count()) << what;
+  EXPECT_EQ(bounded.indices, pairwise.indices) << what;
+  EXPECT_EQ(bounded.source_vertex, pairwise.source_vertex) << what;
+  EXPECT_EQ(bounded.positions, pairwise.positions) << what;
+  size_t bitwise = 0;
+  for (size_t v = 0; v < pairwise.vertex_count(); ++v) {
+    ASSERT_TRUE(near(normal_at(bounded, v), normal_at(pairwise, v))) << what << " vertex " << v;
+    bitwise += normal_at(bounded, v) == normal_at(pairwise, v);
+  }
+  // Rounding differs only in the last bit, and rarely.
+  EXPECT_GE(bitwise, pairwise.vertex_count() * 9 / 10) << what;
+}
+
+TEST(Normals, BusyVerticesGiveWhatThePairwiseRuleGives) {
+  std::vector<std::pair<std::string, Mesh>> meshes;
+  meshes.emplace_back("cube", cube());
+  meshes.emplace_back("degenerate", degenerate_mesh());
+  meshes.emplace_back("sphere", tessellate(Sphere{1.0f, 40, 2}));
+  meshes.emplace_back("cone fan", fan(150, [](uint32_t) { return 0.5f; }));
+  meshes.emplace_back("flat fan", fan(
+                                      150, [](uint32_t) { return 0.0f; }, false));
+  // Two flat halves at an angle (a book), and a wavy rim: runs of faces that share.
+  meshes.emplace_back("book", fan(200, [](uint32_t i) { return i < 100 ? 0.0f : 1.0f; }));
+  meshes.emplace_back("wavy", fan(300, [](uint32_t i) { return float(std::sin(i * 0.3)); }));
+  meshes.emplace_back("random", random_mesh(12, 400, 7));
+  for (const auto& [name, m] : meshes) {
+    Lcg r{42};
+    std::vector<uint32_t> masks(m.triangle_count()), few(m.triangle_count());
+    for (uint32_t& g : masks) g = r.next() % 8;  // bits 0-2, some 0
+    for (size_t t = 0; t < few.size(); ++t) few[t] = t < few.size() / 2 ? 1u : 6u;
+    for (NormalWeighting w :
+         {NormalWeighting::uniform, NormalWeighting::area, NormalWeighting::angle}) {
+      for (float angle : {0.0f, 10.0f, 30.0f, 60.0f, 90.0f, 135.0f, 180.0f}) {
+        NormalsOptions o = crease(angle);
+        o.weighting = w;
+        expect_same_split(m, o, name + " crease " + std::to_string(angle));
+        o.smoothing_groups = masks;
+        expect_same_split(m, o, name + " crease + groups " + std::to_string(angle));
+      }
+      NormalsOptions o = smooth(w);
+      o.smoothing_groups = masks;
+      expect_same_split(m, o, name + " groups");
+      o.smoothing_groups = few;
+      expect_same_split(m, o, name + " two groups");
+      o.smoothing_groups = std::vector<uint32_t>(m.triangle_count(), 0);
+      expect_same_split(m, o, name + " groups 0");
+    }
+  }
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Faces (0, a_i, b_i) around vertex 0 at the origin, face i with unit normal normals[i]: a_i and
+// b_i are unit vectors perpendicular to it, so every face is large and its normal exact to float
+// rounding, however many there are (a fan of 10^6 thin triangles has noisy normals).
+Mesh star(const std::vector<glm::dvec3>& normals) {
+  Mesh m;
+  m.positions = {0, 0, 0};
+  for (const glm::dvec3& n : normals) {
+    const glm::dvec3 a = glm::normalize(
+        glm::cross(n, std::abs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+    const glm::dvec3 b = glm::cross(n, a);  // a x b = n: counter-clockwise about n
+    const auto first = uint32_t(m.positions.size() / 3);
+    m.positions.insert(m.positions.end(),
+                       {float(a.x), float(a.y), float(a.z), float(b.x), float(b.y), float(b.z)});
+    m.indices.insert(m.indices.end(), {0, first, first + 1});
+  }
+  return m;
+}
+
+// Unit normals leaning 45 degrees from +z at azimuths 2 pi (i + 1/2) / n, as on the pole of a
+// sphere of 2 rings. Two of them are within 30 degrees of each other when their azimuths differ
+// by at most d = acos(2 cos 30 - 1) = 42.9 degrees, and the mean of those within d of azimuth phi
+// is along (sin(d)/d cos(phi), sin(d)/d sin(phi), 1).
+glm::dvec3 leaning(uint32_t i, uint32_t n) {
+  const double phi = 2 * std::numbers::pi * (i + 0.5) / n;
+  return glm::dvec3(std::cos(phi), std::sin(phi), 1.0) / std::sqrt(2.0);
+}
+glm::vec3 window_mean(uint32_t i, uint32_t n) {
+  const double d = std::acos(2 * std::cos(std::numbers::pi / 6) - 1), k = std::sin(d) / d;
+  const double phi = 2 * std::numbers::pi * (i + 0.5) / n;
+  return glm::normalize(glm::dvec3(k * std::cos(phi), k * std::sin(phi), 1));
+}
+
+TEST(Normals, CreaseAtAVertexOfAMillionFacesIsNearLinear) {
+  // Pairwise, each of the 10^6 corners compared with every other face: 10^12 steps.
+  const uint32_t n = 1000000;
+  std::vector<glm::dvec3> normals(n);
+  for (uint32_t i = 0; i < n; ++i) normals[i] = leaning(i, n);
+  const Mesh m = star(normals);
+  const auto start = std::chrono::steady_clock::now();
+  const ShadedMesh s = build_normals(m, crease(30));
+  std::printf("crease 30 at a vertex of 10^6 faces: %.2f s\n", seconds_since(start));
+  // Each corner at the centre its own vertex (its window of faces is its own), as are the
+  // corners a_i, b_i of one face each.
+  EXPECT_EQ(s.vertex_count(), size_t{3} * n);
+  for (uint32_t i : {0u, 1u, 250000u, 777777u, 999999u}) {
+    const glm::vec3 got = normal_at(s, s.indices[3 * i]);
+    EXPECT_LT(glm::length(got - window_mean(i, n)), 1e-5f) << i << ": " << str(got);
+  }
+}
+
+TEST(Normals, CreaseAtThePoleOfASphereOfAMillionSegmentsIsNearLinear) {
+  // The issue's case: a sphere of 2 rings, two pole fans of 10^6 faces on the equator. The
+  // equator's float positions (6e-6 apart) make each face's normal a little noisy, and corners
+  // next to each other can then include the same faces; each pole corner is near the window mean
+  // of the normals above.
+  const uint32_t n = 1000000;
+  const Mesh m = tessellate(Sphere{1.0f, int(n), 2});
+  const auto start = std::chrono::steady_clock::now();
+  const ShadedMesh s = build_normals(m, crease(30));
+  std::printf("crease 30 on a sphere of 10^6 segments, 2 rings: %.2f s\n", seconds_since(start));
+  // Each equator vertex: one vertex for its 2 north faces, one for its 2 south ones.
+  size_t equator = 0;
+  for (uint32_t v : s.source_vertex) equator += v != 0 && v != n + 1;
+  EXPECT_EQ(equator, size_t{2} * n);
+  for (uint32_t i : {0u, 1u, 250000u, 777777u, 999999u}) {
+    const glm::vec3 got = normal_at(s, s.indices[3 * i]);
+    EXPECT_LT(glm::length(got - window_mean(i, n)), 1e-2f) << i << ": " << str(got);
+  }
+}
+
+TEST(Normals, SmoothingGroupsAtAVertexOfAMillionFacesAreNearLinear) {
+  // The faces of the star above in 8 sectors of 45 degrees; those of sector k have bits k and
+  // k + 1 (mod 8): they share with the faces of sectors k - 1, k and k + 1. The centre gets one
+  // vertex per sector (the corners of one sector include the same faces).
+  const uint32_t n = 1000000;
+  std::vector<glm::dvec3> normals(n);
+  for (uint32_t i = 0; i < n; ++i) normals[i] = leaning(i, n);
+  const Mesh m = star(normals);
+  std::vector<uint32_t> masks(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint32_t k = uint32_t(uint64_t{i} * 8 / n);
+    masks[i] = (1u << k) | (1u << ((k + 1) % 8));
+  }
+  NormalsOptions o = smooth();
+  o.smoothing_groups = masks;
+  auto start = std::chrono::steady_clock::now();
+  ShadedMesh s = build_normals(m, o);
+  std::printf("smoothing groups at a vertex of 10^6 faces: %.2f s\n", seconds_since(start));
+  EXPECT_EQ(s.vertex_count(), size_t{2} * n + 8);
+  // Sector 2 (azimuths 90-135 degrees) shares with sectors 1-3, 45-180 degrees: the mean is
+  // along (sin(d)/d cos(112.5), sin(d)/d sin(112.5), 1) with d = 67.5 degrees.
+  const double d = 3 * std::numbers::pi / 8, k = std::sin(d) / d, phi = 5 * std::numbers::pi / 8;
+  const glm::vec3 sector2 = glm::normalize(glm::dvec3(k * std::cos(phi), k * std::sin(phi), 1));
+  EXPECT_LT(glm::length(normal_at(s, s.indices[3 * (n / 4 + 10)]) - sector2), 1e-5f);
+  // With a 30 degree crease as well, a corner includes the faces within 42.9 degrees of
+  // azimuth that are also in its sector or the next ones: every centre corner its own vertex.
+  o.crease_angle = 30.0f;
+  start = std::chrono::steady_clock::now();
+  s = build_normals(m, o);
+  std::printf("smoothing groups and crease at a vertex of 10^6 faces: %.2f s\n",
+              seconds_since(start));
+  EXPECT_EQ(s.vertex_count(), size_t{3} * n);
+  // In the middle of a sector, the crease is what limits: the window mean.
+  const uint32_t middle = n / 8 * 2 + n / 16;
+  EXPECT_LT(glm::length(normal_at(s, s.indices[3 * middle]) - window_mean(middle, n)), 1e-5f);
+}
+
+TEST(Normals, AVertexTooVariedToSplitInBoundedTimeIsRefused) {
+  // 10^5 faces at one vertex with normals spread densely over a wide cap (no surface has that):
+  // the edge of every corner's crease cone crosses thousands of them, and the per-corner rule
+  // would take ~10^5^1.5 steps. Refused in a fraction of a second, with the field to blame.
+  Lcg r{3};
+  std::vector<glm::dvec3> normals(100000);
+  for (glm::dvec3& v : normals) v = glm::normalize(glm::dvec3(r.unit() - 0.5, r.unit() - 0.5, 0.5));
+  const Mesh m = star(normals);
+  auto start = std::chrono::steady_clock::now();
+  expect_scene_error(m, crease(30), "normals/crease_angle");
+  std::printf("dense normals refused in %.2f s\n", seconds_since(start));
+  // 10^5 different smoothing groups at one vertex: each corner would test every mask.
+  NormalsOptions o = smooth();
+  o.smoothing_groups = std::vector<uint32_t>(normals.size());
+  for (uint32_t& g : *o.smoothing_groups) g = r.next() | 1u << 31;
+  start = std::chrono::steady_clock::now();
+  expect_scene_error(m, o, "normals/smoothing_groups");
+  std::printf("10^5 masks refused in %.2f s\n", seconds_since(start));
+  // A few thousand such faces are split (every vertex has room for ~4M steps), as pair by pair.
+  normals.resize(4000);
+  expect_same_split(star(normals), crease(30), "4000 dense normals");
 }
 
 }  // namespace
