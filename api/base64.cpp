@@ -1,8 +1,11 @@
 #include "api/base64.h"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstring>
+
+#include "core/cancellation.h"
 
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -229,6 +232,16 @@ void base64_encode_append(const void* data, size_t size, std::string& out) {
     o[1] = kAlphabet[(g >> 12) & 63];
     o[2] = rest == 2 ? kAlphabet[(g >> 6) & 63] : '=';
     o[3] = '=';
+  }
+}
+
+void base64_encode_append_polled(const void* data, size_t size, std::string& out) {
+  // A multiple of 3 bytes: the pieces' encodings join without padding in between.
+  constexpr size_t kPiece = size_t{3} << 20;
+  const auto* in = static_cast<const uint8_t*>(data);
+  for (size_t i = 0; i < size; i += kPiece) {
+    throw_if_cancelled();
+    base64_encode_append(in + i, std::min(kPiece, size - i), out);
   }
 }
 

@@ -37,6 +37,9 @@ std::optional<Base64Error> base64_decode(std::string_view text, std::vector<uint
 // Appends the base64 of `size` bytes at `data` to `out`, padded.
 void base64_encode_append(const void* data, size_t size, std::string& out);
 std::string base64_encode(const void* data, size_t size);
+// base64_encode_append in pieces of a few MB, checking for cancellation (core/cancellation.h)
+// between them: the same bytes, for answers of hundreds of MB.
+void base64_encode_append_polled(const void* data, size_t size, std::string& out);
 inline std::string base64_encode(std::string_view bytes) {
   return base64_encode(bytes.data(), bytes.size());
 }

@@ -18,6 +18,7 @@
 // 1080p TIFF takes a quarter of a second.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -34,6 +35,18 @@ std::optional<std::string> check_output(const OutputSettings& output);
 // The file's bytes. Throws std::runtime_error when check_output() rejects the settings, the image
 // is empty or malformed, or an encoder fails.
 std::string encode_image(const Image& image, const OutputSettings& output);
+
+// An upper bound of encode_image()'s size for an image of width x height (what memory admission
+// counts for the answer, and what the OIIO writers reserve for it).
+size_t encoded_size_bound(int width, int height, ImageFormat format, int bit_depth);
+
+namespace detail {
+// encode_image, handing the OIIO writers (jpeg, tiff, exr) `rows_per_write` rows per call
+// (0: a few MB worth, as encode_image does, checking for cancellation in between; -1: the whole
+// image in one write_image call). For tests: the bytes must not depend on it.
+std::string encode_image_in_pieces(const Image& image, const OutputSettings& output,
+                                   int rows_per_write);
+}  // namespace detail
 
 // image/png, image/jpeg, image/tiff, image/x-exr.
 std::string content_type(ImageFormat format);

@@ -1,11 +1,13 @@
 #include "api/load_files.h"
 
+#include <algorithm>
 #include <bit>
 #include <new>
 #include <string>
 #include <variant>
 
 #include "api/base64.h"
+#include "core/cancellation.h"
 #include "core/primitives.h"
 #include "io/model.h"
 
@@ -61,6 +63,7 @@ Light to_world(Light l, const glm::mat4& model) {
 
 struct Budget {
   size_t vertices = 0, triangles = 0;
+  size_t bytes = 0;  // of memory_left, by the files loaded so far (at least)
 };
 
 // What the objects that are not files use of the limits (the parser counted them the same way).
@@ -84,9 +87,16 @@ size_t left(size_t limit, size_t used) {
   return used >= limit ? 0 : limit - used;
 }
 
+// The least a loaded vertex and a loaded triangle cost, loaded and then shaded: position and
+// file vertex map (16 B), shaded position, normal, source and eye-space position and normal
+// (52 B); indices loaded and shaded (24 B). Dividing what is left of the budget by these gives
+// counts no request that fits could exceed.
+constexpr size_t kLeastBytesPerVertex = 68;
+constexpr size_t kLeastBytesPerTriangle = 24;
+
 }  // namespace
 
-std::optional<ApiError> load_files(Scene& scene, const Limits& limits) {
+std::optional<ApiError> load_files(Scene& scene, const Limits& limits, size_t memory_left) {
   bool any = false;
   for (const Object& o : scene.objects) {
     const auto* f = std::get_if<FileGeometry>(&o.geometry);
@@ -95,6 +105,22 @@ std::optional<ApiError> load_files(Scene& scene, const Limits& limits) {
   if (!any) return std::nullopt;
 
   Budget used = inline_budget(scene);
+  // A part named by several objects (with the same format, MTL and normals keying) is parsed
+  // once: the later objects copy the first one's model, and are counted as loaded again, so
+  // that thousands of them reach the limits at once instead of each re-parsing the part.
+  struct Loaded {
+    const FileGeometry* file;
+    NormalsMode mode;
+    bool object_smoothing_groups;
+    io::Model model;
+  };
+  std::vector<Loaded> loaded_parts;
+  auto same_load = [](const Loaded& l, const FileGeometry& f, const Object& o) {
+    return !f.part.empty() && l.file->data.same_buffer(f.data) && l.file->format == f.format &&
+           l.file->mtl.same_buffer(f.mtl) && l.file->mtl_given == f.mtl_given &&
+           l.mode == o.normals.mode &&
+           l.object_smoothing_groups == o.normals.smoothing_groups.has_value();
+  };
   std::vector<Object> objects;
   objects.reserve(scene.objects.size());
   for (size_t i = 0; i < scene.objects.size(); ++i) {
@@ -125,28 +151,81 @@ std::optional<ApiError> load_files(Scene& scene, const Limits& limits) {
     options.object_smoothing_groups = object.normals.smoothing_groups.has_value();
     options.max_vertices = left(limits.max_vertices, used.vertices);
     options.max_triangles = left(limits.max_triangles, used.triangles);
+    // What the memory budget leaves for this file's geometry: earlier files' counted, and the
+    // decoded copy of inline base64, which lives while the file loads.
+    const size_t memory = left(memory_left, used.bytes + decoded.size());
+    const bool memory_bound = memory / kLeastBytesPerVertex < options.max_vertices ||
+                              memory / kLeastBytesPerTriangle < options.max_triangles;
+    options.max_vertices = std::min(options.max_vertices, memory / kLeastBytesPerVertex);
+    options.max_triangles = std::min(options.max_triangles, memory / kLeastBytesPerTriangle);
+    // The loader's own buffers, which it estimates from the counts before making them.
+    options.max_memory = memory;
+    // Objects this file may become: what the objects before and after it leave.
+    options.max_pieces =
+        std::min(options.max_pieces,
+                 left(limits.max_objects, objects.size() + (scene.objects.size() - i - 1)));
     if (file->mtl_given) options.mtl = std::string_view(file->mtl);
 
     io::Model model;
-    try {
-      model = load(*file, bytes, options);
-    } catch (const io::FileError& e) {
-      const std::string message = source + ": " + e.what() + e.where();
-      if (e.too_large()) return too_large(data_path, message);
-      return invalid_scene(data_path, message);
-    } catch (const std::bad_alloc&) {
-      return too_large(data_path, source + ": the file needs more memory than this server has");
-    } catch (const std::exception& e) {
-      return invalid_scene(data_path, source + ": " + e.what());
-    }
+    const auto earlier = std::find_if(loaded_parts.begin(), loaded_parts.end(),
+                                      [&](const Loaded& l) { return same_load(l, *file, object); });
+    if (earlier != loaded_parts.end()) {
+      if (earlier->model.vertices > options.max_vertices ||
+          earlier->model.triangles > options.max_triangles) {
+        return too_large(data_path,
+                         source + ": named again, its " + std::to_string(earlier->model.vertices) +
+                             " vertices and " + std::to_string(earlier->model.triangles) +
+                             " triangles bring the scene over what the limits" +
+                             (memory_bound ? " and the memory budget (max_request_memory)" : "") +
+                             " leave");
+      }
+      model = earlier->model;
+    } else
+      try {
+        model = load(*file, bytes, options);
+        if (!file->part.empty()) {
+          const bool named_again = std::any_of(scene.objects.begin() + std::ptrdiff_t(i) + 1,
+                                               scene.objects.end(), [&](const Object& o) {
+                                                 const auto* f =
+                                                     std::get_if<FileGeometry>(&o.geometry);
+                                                 return f && !f->loaded && f->part == file->part;
+                                               });
+          if (named_again) {
+            loaded_parts.push_back(
+                {file, object.normals.mode, object.normals.smoothing_groups.has_value(), model});
+            // The kept copy is memory too.
+            used.bytes +=
+                model.vertices * kLeastBytesPerVertex + model.triangles * kLeastBytesPerTriangle;
+          }
+        }
+      } catch (const io::FileError& e) {
+        const std::string message = source + ": " + e.what() + e.where();
+        if (e.too_large()) {
+          return too_large(data_path, memory_bound
+                                          ? message +
+                                                " (the vertex and triangle limits here are "
+                                                "what the request's memory budget, "
+                                                "max_request_memory, leaves for this file)"
+                                          : message);
+        }
+        return invalid_scene(data_path, message);
+      } catch (const Cancelled&) {
+        throw;  // not the file's fault: the request is being cancelled
+      } catch (const std::bad_alloc&) {
+        return too_large(data_path, source + ": the file needs more memory than this server has");
+      } catch (const std::exception& e) {
+        return invalid_scene(data_path, source + ": " + e.what());
+      }
     // Loaders skip what they do not know (OBJ statements, glTF extensions), so garbage can load
     // as nothing; a file that gives no triangle and no light is refused rather than rendered
     // as an empty scene.
     if (model.triangles == 0 && model.lights.empty())
-      return invalid_scene(data_path, source + ": no triangles found in it (is it a model file of "
+      return invalid_scene(data_path, source +
+                                          ": no triangles found in it (is it a model file of "
                                           "the format it says?)");
     used.vertices += model.vertices;
     used.triangles += model.triangles;
+    used.bytes += model.vertices * kLeastBytesPerVertex + model.triangles * kLeastBytesPerTriangle;
 
     if (object.normals.mode == NormalsMode::given) {
       for (const auto& piece : model.pieces) {

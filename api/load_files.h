@@ -1,6 +1,8 @@
 // The stage between parsing and shading that turns every `file` geometry into meshes.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 
 #include "api/api_error.h"
@@ -19,8 +21,15 @@ namespace lightcast::api {
 //   (413 too_large), as are the objects and lights made.
 // A file that cannot be loaded is 422 invalid_scene at /objects/<i>/file/data (or /part), the
 // message naming the part (or "inline data") and, where known, the line or byte offset.
-// Objects already loaded are left alone. Never throws for any input. On an error the scene is
-// left half-expanded: answer the error, do not shade it.
-std::optional<ApiError> load_files(Scene& scene, const Limits& limits);
+// Objects already loaded are left alone. Never throws for any input (Cancelled, when the
+// request's task group is cancelled, is passed on). On an error the scene is left
+// half-expanded: answer the error, do not shade it.
+//
+// `memory_left`: what the rest of the request leaves of limits.max_request_memory (the caller's
+// estimate, api/request_cost.h). The loaders get vertex and triangle limits no larger than the
+// least that many would cost to load and shade, so that a file too big for the budget stops
+// loading (413) instead of being loaded and refused afterwards.
+std::optional<ApiError> load_files(Scene& scene, const Limits& limits,
+                                   size_t memory_left = SIZE_MAX);
 
 }  // namespace lightcast::api

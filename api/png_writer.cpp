@@ -1,9 +1,9 @@
 #include "api/png_writer.h"
 
-#include "core/cancellation.h"
-
 #include <tbb/parallel_for.h>
 #include <zlib.h>
+
+#include "core/cancellation.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -280,8 +280,10 @@ std::string write_png(const Image& image, int bit_depth, const PngOptions& optio
   // The zlib stream's Adler-32 trailer ends the last IDAT.
   std::string adler_tail;
   put_u32(adler_tail, static_cast<uint32_t>(adler));
-  for (int b = 0; b < bands; ++b)
+  for (int b = 0; b < bands; ++b) {
     put_chunk(parts[b].body, parts[b].crc, b == bands - 1 ? adler_tail : "");
+    std::string().swap(parts[b].body);  // freed as it is copied: the file is never held twice
+  }
   put_chunk("IEND", crc_of(0, "IEND"), "");
   return png;
 }

@@ -2,10 +2,12 @@
 
 #include <exception>
 #include <new>
+#include <stdexcept>
 #include <variant>
 
 #include "api/image_encoder.h"
 #include "api/load_files.h"
+#include "api/request_cost.h"
 #include "api/scene_dump.h"
 #include "api/scene_parser.h"
 #include "api/vertex_colors_answer.h"
@@ -17,7 +19,9 @@
 namespace lightcast::api {
 namespace {
 
-// The same mapping for every request: what core and the encoders throw, as an answer.
+// The same mapping for every request: what core and the encoders throw, as an answer. Nothing
+// internal reaches the client: a 500 says only that it is internal (the text is kept for the
+// log in internal_detail).
 template <class F>
 Answer guarded(F&& f) {
   try {
@@ -26,11 +30,44 @@ Answer guarded(F&& f) {
     return error_answer({504, "deadline_exceeded", e.what(), ""});
   } catch (const SceneError& e) {
     return error_answer({422, "invalid_scene", e.what(), e.field()});
+  } catch (const ApiException& e) {
+    return error_answer(e.error());
   } catch (const std::bad_alloc&) {
-    return error_answer({413, "too_large", "the scene needs more memory than this server has", ""});
+    // Admission (request_cost.h) refuses what would not fit the per-request budget, so this is
+    // a request the process could not find the memory for after all.
+    return error_answer(
+        {413, "too_large", "the request needs more memory than the server could allocate", ""});
+  } catch (const std::length_error&) {
+    return error_answer({413, "too_large", "the request makes a buffer larger than can exist", ""});
   } catch (const std::exception& e) {
-    return error_answer({500, "internal_error", e.what(), ""});
+    Answer a =
+        error_answer({500, "internal_error", "internal error while computing the answer", ""});
+    a.internal_detail = e.what();
+    return a;
+  } catch (...) {
+    Answer a =
+        error_answer({500, "internal_error", "internal error while computing the answer", ""});
+    a.internal_detail = "an exception that is not a std::exception";
+    return a;
   }
+}
+
+// The output an image is encoded to: the scene's, or `default_format` when it gives none.
+OutputSettings effective_output(OutputSettings output, std::optional<ImageFormat> default_format) {
+  if (!output.format_given && default_format) {
+    output.format = *default_format;
+    if (output.format == ImageFormat::exr && output.bit_depth == 8)
+      output.bit_depth = 32;  // the parser's 8 is png's default, not an EXR depth
+  }
+  return output;
+}
+
+bool has_unloaded_files(const Scene& scene) {
+  for (const Object& o : scene.objects) {
+    const auto* f = std::get_if<FileGeometry>(&o.geometry);
+    if (f && !f->loaded) return true;
+  }
+  return false;
 }
 
 size_t input_triangles(const Scene& scene) {
@@ -51,16 +88,48 @@ Answer error_answer(ApiError error) {
 }
 
 namespace {
-const FileParts kNoParts;
-}
 
-std::variant<Scene, ApiError> parse_request(RequestBody body, const Limits& limits) {
-  auto parsed = parse_scene(body.bytes, limits, body.padded);
-  if (auto* scene = std::get_if<Scene>(&parsed)) {
-    if (auto error = attach_parts(*scene, body.parts ? *body.parts : kNoParts)) return std::move(*error);
-    if (auto error = load_files(*scene, limits)) return std::move(*error);
+const FileParts kNoParts;
+
+// parse_request, with the output format render_request will default to (for the estimate).
+std::variant<Scene, ApiError> parse_for(RequestBody body, const Limits& limits,
+                                        std::optional<ImageFormat> default_format) {
+  size_t parse_bytes = 0;
+  auto parsed = parse_scene(body.bytes, limits, body.padded, &parse_bytes);
+  Scene* scene = std::get_if<Scene>(&parsed);
+  if (!scene) return parsed;
+  if (auto error = attach_parts(*scene, body.parts ? *body.parts : kNoParts))
+    return std::move(*error);
+  CostInputs cost;
+  cost.work = body.work;
+  cost.parse_bytes = parse_bytes;
+  cost.output = effective_output(scene->output, default_format);
+  // Before the files are loaded: primitives, meshes, image and answer as parsed.
+  if (auto error = check_request_cost(*scene, cost, limits)) return std::move(*error);
+  if (has_unloaded_files(*scene)) {
+    // The loaders may use only what the rest of the request leaves of the budget.
+    const size_t used = estimate_request(*scene, cost).bytes;
+    const size_t left = used < limits.max_request_memory ? limits.max_request_memory - used : 0;
+    if (auto error = load_files(*scene, limits, left)) return std::move(*error);
+    // With what the files really hold.
+    if (auto error = check_request_cost(*scene, cost, limits)) return std::move(*error);
   }
   return parsed;
+}
+
+}  // namespace
+
+std::variant<Scene, ApiError> parse_request(RequestBody body, const Limits& limits) {
+  try {
+    return parse_for(body, limits, std::nullopt);
+  } catch (const Cancelled& e) {
+    // (The server answers its own 504 from the task group's status; this is for the others.)
+    return ApiError{504, "deadline_exceeded", e.what(), ""};
+  } catch (const std::bad_alloc&) {
+    return too_large("", "the request needs more memory than the server could allocate");
+  } catch (...) {
+    return ApiError{500, "internal_error", "internal error while reading the request", ""};
+  }
 }
 
 std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FileParts& parts,
@@ -70,11 +139,7 @@ std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FilePar
 
 Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, RenderStats* stats) {
   return guarded([&] {
-    if (!scene.output.format_given && default_format) {
-      scene.output.format = *default_format;
-      if (scene.output.format == ImageFormat::exr && scene.output.bit_depth == 8)
-        scene.output.bit_depth = 32;  // the parser's 8 is png's default, not an EXR depth
-    }
+    scene.output = effective_output(scene.output, default_format);
     if (auto problem = check_output(scene.output))
       return error_answer({422, "invalid_scene", *problem, "/output/bit_depth"});
     RenderStats local;
@@ -106,7 +171,8 @@ Answer vertex_colors_scene(const Scene& scene) {
 Answer render_request(RequestBody body, const Limits& limits,
                       std::optional<ImageFormat> default_format, RenderStats* stats) {
   return guarded([&] {
-    auto parsed = parse_request(body, limits);
+    body.work = Work::render;
+    auto parsed = parse_for(body, limits, default_format);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
     return render_scene(std::get<Scene>(parsed), default_format, stats);
   });
@@ -114,7 +180,8 @@ Answer render_request(RequestBody body, const Limits& limits,
 
 Answer vertex_colors_request(RequestBody body, const Limits& limits) {
   return guarded([&] {
-    auto parsed = parse_request(body, limits);
+    body.work = Work::vertex_colors;
+    auto parsed = parse_for(body, limits, std::nullopt);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
     return vertex_colors_scene(std::get<Scene>(parsed));
   });
@@ -133,11 +200,18 @@ Answer validate_request(RequestBody body, const Limits& limits) {
     // The scene document as the client wrote it, every default filled in. Model files are not
     // loaded (their contents are checked by render and vertex-colors); with a multipart body,
     // every part a file names must be there.
-    auto parsed = parse_scene(body.bytes, limits, body.padded);
+    size_t parse_bytes = 0;
+    auto parsed = parse_scene(body.bytes, limits, body.padded, &parse_bytes);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
     Scene& scene = std::get<Scene>(parsed);
     if (body.parts)
       if (auto error = attach_parts(scene, *body.parts)) return error_answer(std::move(*error));
+    // The canonical scene's answer (files' text escaped, meshes as base64) before it is written.
+    CostInputs cost;
+    cost.work = Work::validate;
+    cost.parse_bytes = parse_bytes;
+    if (auto error = check_request_cost(scene, cost, limits))
+      return error_answer(std::move(*error));
     return validate_scene(scene);
   });
 }

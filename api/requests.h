@@ -9,6 +9,7 @@
 
 #include "api/api_error.h"
 #include "api/file_parts.h"
+#include "api/request_cost.h"
 #include "core/limits.h"
 #include "core/render.h"
 #include "core/scene.h"
@@ -25,6 +26,9 @@ struct RequestBody {
   bool padded = false;
   // The multipart body's parts, which `file` geometries name (attach_parts); null: none.
   const FileParts* parts = nullptr;
+  // What will be computed from it, which decides what parse_request's memory estimate covers
+  // (api/request_cost.h); `unknown` admits only what both render and vertex-colors could do.
+  Work work = Work::unknown;
 };
 
 struct Answer {
@@ -32,6 +36,9 @@ struct Answer {
   std::string content_type = "application/json";
   std::string body;  // the answer, or error_json(error) when status != 200
   ApiError error;    // meaningful when status != 200
+  // For the operator's log only, never sent: what an internal error (500) really was. The
+  // client's message says no more than that it was internal.
+  std::string internal_detail;
   // What was computed, for the server's metrics.
   size_t pixels = 0, samples = 0, vertices = 0, triangles = 0;
   bool ok() const { return status == 200; }
@@ -41,7 +48,11 @@ struct Answer {
 Answer error_answer(ApiError error);
 
 // Parses and validates a request body into a scene (every default filled in), attaches the
-// parts and loads the model files (load_files): the scene ready to shade. Never throws.
+// parts and loads the model files (load_files): the scene ready to shade. Admission by cost
+// (api/request_cost.h) for body.work: the body before it is parsed, the scene before its files
+// are loaded (which may then use only what is left of the memory budget) and again after, all
+// before any normal, tessellation or image exists: 413 too_large with the field's JSON Pointer.
+// Never throws.
 std::variant<Scene, ApiError> parse_request(RequestBody body, const Limits& limits);
 
 // parse_request for a body and its parts (the CLI's --part, tests).
@@ -49,7 +60,11 @@ std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FilePar
                                             const Limits& limits);
 
 // Renders a parsed scene and encodes the image. `default_format` is used when the scene has no
-// output.format (the CLI passes the output file's extension). Never throws.
+// output.format (the CLI passes the output file's extension). Never throws: what the work
+// throws becomes an error answer (guarded in requests.cpp): SceneError 422; Cancelled 504
+// deadline_exceeded (the server answers its own 504 from the task group's status anyway);
+// std::bad_alloc and std::length_error 413 too_large; anything else 500 internal_error with a
+// fixed message (the exception's text goes to internal_detail, not to the client).
 Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format = std::nullopt,
                     RenderStats* stats = nullptr);
 

@@ -1,5 +1,6 @@
 #include "api/scene_dump.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -7,6 +8,8 @@
 #include <variant>
 
 #include "api/base64.h"
+#include "api/request_cost.h"
+#include "core/cancellation.h"
 #include "core/primitives.h"
 
 namespace lightcast::api {
@@ -94,7 +97,9 @@ class Writer {
   template <class T>
   void numbers(const std::vector<T>& values) {
     open('[');
+    CancelPoll poll;  // smoothing groups are one number a triangle: millions
     for (const T& v : values) {
+      poll.tick();
       if constexpr (std::is_same_v<T, float>) {
         number(v);
       } else {
@@ -107,7 +112,8 @@ class Writer {
   void base64(const std::vector<T>& values) {
     separate();
     out_ += '"';
-    base64_encode_append(values.data(), values.size() * sizeof(T), out_);  // little-endian hosts
+    // Little-endian hosts; in pieces, checking for cancellation (a mesh of hundreds of MB).
+    base64_encode_append_polled(values.data(), values.size() * sizeof(T), out_);
     out_ += '"';
   }
 
@@ -123,7 +129,28 @@ class Writer {
     }
   }
   void string_text(std::string_view s) {
-    out_ += nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    // Long strings (a model file's text) in pieces cut before an ASCII byte, so that every piece
+    // is escaped and its invalid UTF-8 replaced exactly as in the whole string (nlohmann resets
+    // its decoder on a byte below 0x80), with a cancellation check between pieces and no copy
+    // of the whole string.
+    constexpr size_t kPiece = size_t{1} << 20;
+    if (s.size() <= kPiece) {
+      out_ += dump_string(s);
+      return;
+    }
+    out_ += '"';
+    while (!s.empty()) {
+      throw_if_cancelled();
+      size_t cut = std::min(s.size(), kPiece);
+      while (cut < s.size() && static_cast<unsigned char>(s[cut]) >= 0x80) ++cut;
+      const std::string piece = dump_string(s.substr(0, cut));
+      out_.append(piece, 1, piece.size() - 2);  // without its quotes
+      s.remove_prefix(cut);
+    }
+    out_ += '"';
+  }
+  static std::string dump_string(std::string_view s) {
+    return nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   }
 
   std::string& out_;
@@ -421,26 +448,36 @@ void write_scene(Writer& w, const Scene& s) {
   w.close('}');
 }
 
-size_t reserve_for(const Scene& s) {
-  size_t bytes = 4096 + 1024 * (s.objects.size() + s.lights.size() + s.materials.size());
+}  // namespace
+
+size_t scene_json_bound(const Scene& s) {
+  // Upper bounds of what write_scene() writes: a number is at most 24 characters (FLT_MAX as a
+  // double, 22, and a comma), an integer 20 + a comma; strings escaped (json_string_bytes).
+  constexpr size_t kNumber = 24, kUint = 11;
+  size_t bytes = 4096 + 1024 * s.lights.size();
+  for (const auto& [name, m] : s.materials) bytes += 512 + json_string_bytes(name);
   for (const Object& o : s.objects) {
+    bytes += 2048 + json_string_bytes(o.name);
     if (const auto* m = std::get_if<Mesh>(&o.geometry)) {
       const size_t n =
           m->positions.size() + m->indices.size() + m->normals.size() + m->colors.size();
-      bytes += n > kDumpInlineMeshNumbers ? n * 6 : n * 12;
+      // As base64 (over the inline limit) each array is 4 characters per 3 bytes + its padding.
+      bytes += n > kDumpInlineMeshNumbers ? (4 * n * 4 + 2) / 3 + 4 * 32 : n * kNumber;
     } else if (const auto* f = std::get_if<FileGeometry>(&o.geometry)) {
-      bytes += f->data.size() + f->data.size() / 8;
+      bytes += f->part.empty() ? json_string_bytes(f->data.view()) : json_string_bytes(f->part);
+      bytes +=
+          f->mtl_part.empty() ? json_string_bytes(f->mtl.view()) : json_string_bytes(f->mtl_part);
+    } else if (const auto* p = std::get_if<Primitive>(&o.geometry)) {
+      if (const auto* fs = std::get_if<FunctionSurface>(p)) bytes += json_string_bytes(fs->z);
     }
-    if (o.normals.smoothing_groups) bytes += o.normals.smoothing_groups->size() * 11;
+    if (o.normals.smoothing_groups) bytes += o.normals.smoothing_groups->size() * kUint;
   }
   return bytes;
 }
 
-}  // namespace
-
 std::string scene_json(const Scene& scene) {
   std::string out;
-  out.reserve(reserve_for(scene));
+  out.reserve(scene_json_bound(scene));
   Writer w(out);
   write_scene(w, scene);
   return out;
@@ -484,7 +521,7 @@ std::string scene_stats_json(const Scene& s) {
 
 std::string validate_answer_json(const Scene& scene) {
   std::string out;
-  out.reserve(reserve_for(scene) + 512);
+  out.reserve(scene_json_bound(scene) + 512);
   Writer w(out);  // the scene straight into the answer: no copy of a large mesh's text
   w.open('{');
   w.key("valid").boolean(true);

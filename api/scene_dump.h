@@ -28,6 +28,10 @@ std::string scene_json(const Scene& scene);
 //  "input_vertices":..,"triangles":..,"pixels":..,"samples":..,"rays":..}
 std::string scene_stats_json(const Scene& scene);
 
+// An upper bound of scene_json(scene)'s size (for the request's memory estimate, and reserved up
+// front so that the answer never grows by copying).
+size_t scene_json_bound(const Scene& scene);
+
 // {"valid":true,"scene":<scene_json>,"stats":<scene_stats_json>}
 std::string validate_answer_json(const Scene& scene);
 

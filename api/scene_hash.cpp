@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <type_traits>
 
+#include "core/cancellation.h"
+
 namespace lightcast::api {
 namespace {
 
@@ -20,7 +22,18 @@ class Hasher {
   Hasher(const Hasher&) = delete;
   Hasher& operator=(const Hasher&) = delete;
 
-  void bytes(const void* data, size_t size) { XXH3_128bits_update(state_, data, size); }
+  // Large buffers (meshes, model files: hundreds of MB) in pieces, checking for cancellation
+  // between them; XXH3's streaming state makes the hash the same however the input is cut.
+  void bytes(const void* data, size_t size) {
+    constexpr size_t kPiece = size_t{4} << 20;
+    const auto* p = static_cast<const char*>(data);
+    while (size > kPiece) {
+      XXH3_128bits_update(state_, p, kPiece);
+      throw_if_cancelled();
+      p += kPiece, size -= kPiece;
+    }
+    XXH3_128bits_update(state_, p, size);
+  }
 
   template <class T>
   requires std::is_arithmetic_v<T> || std::is_enum_v<T>

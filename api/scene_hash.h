@@ -11,7 +11,8 @@ namespace lightcast::api {
 
 // 128-bit XXH3 over every field of the scene, salted with `salt` (the server passes its version
 // and the answer kind, so that a new release or another endpoint never reuses an old tag).
-// Returned as 32 hex digits.
+// Returned as 32 hex digits. Checks for cancellation while it hashes large buffers (throws
+// Cancelled, core/cancellation.h).
 std::string scene_hash(const Scene& scene, const std::string& salt);
 
 }  // namespace lightcast::api

@@ -13,6 +13,8 @@
 #include "api/json_objects.h"
 #include "api/json_reader.h"
 #include "api/json_settings.h"
+#include "api/request_cost.h"
+#include "core/cancellation.h"
 
 namespace lightcast::api {
 namespace {
@@ -147,9 +149,35 @@ void set_parser_buffer_retention(size_t max_body_bytes) {
 
 static_assert(simdjson::SIMDJSON_PADDING == 64, "api::kBodyPadding must equal SIMDJSON_PADDING");
 
+namespace {
+
+// What the parse made resident (request_cost.h), from simdjson's counts: its structural indexes
+// and, after a successful parse, the tape's length (the root entry holds the index of its end;
+// a failed parse has at most two entries per structural). These are simdjson 3.0's public
+// members marked "private" (kept for benchmarks); nothing else reports them.
+size_t parsed_bytes(const simdjson::dom::parser& parser, size_t body_size, bool padded, bool ok) {
+  const size_t structurals =
+      parser.implementation ? parser.implementation->n_structural_indexes : 0;
+  size_t tape = 2 * structurals + 2;
+  if (ok && parser.doc.tape) {
+    tape = size_t(parser.doc.tape[0] & simdjson::internal::JSON_VALUE_MASK) + 1;
+  }
+  return json_parsed_bytes(body_size, padded, structurals, tape);
+}
+
+// Whether the pool may keep the parser's buffers: at most 4x the retention limit resident.
+bool worth_keeping(size_t resident) {
+  return resident <= 4 * g_retain_bytes.load(std::memory_order_relaxed);
+}
+
+}  // namespace
+
 std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits,
-                                          bool body_is_padded) {
+                                          bool body_is_padded, size_t* parse_bytes) {
   try {
+    size_t cost = 0;
+    if (auto error = check_body_cost(body, body_is_padded, limits, cost)) return *error;
+    if (parse_bytes) *parse_bytes = cost;
     ParserLease lease(body.size());
     simdjson::dom::parser& parser = *lease;
     // Buffers only grow (simdjson keeps the larger capacity); the depth limit is set each time.
@@ -163,18 +191,22 @@ std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& l
     simdjson::dom::element root;
     // realloc_if_needed: simdjson reads past the end, so it copies an unpadded body into a
     // padded buffer of its own.
-    if (const auto error = parser.parse(body.data(), body.size(), !body_is_padded).get(root)) {
-      return parse_error(error, body);
-    }
+    const auto error = parser.parse(body.data(), body.size(), !body_is_padded).get(root);
+    const size_t resident = parsed_bytes(parser, body.size(), body_is_padded, !error);
+    if (!worth_keeping(resident)) lease.discard();
+    if (error) return parse_error(error, body);
+    // The request's estimate goes on with what the parse really holds, when that is less.
+    if (parse_bytes) *parse_bytes = std::min(cost, body.size() + resident);
     return read_scene(JsonValue(root, "", "scene"), limits);
   } catch (const ApiException& e) {
     return e.error();
+  } catch (const Cancelled& e) {
+    return ApiError{504, "deadline_exceeded", e.what(), ""};
   } catch (const std::bad_alloc&) {
     return too_large("", "the scene does not fit in the memory available");
-  } catch (const std::exception& e) {
-    return ApiError{500, "internal_error", std::string("scene parser failed: ") + e.what(), ""};
   } catch (...) {
-    return ApiError{500, "internal_error", "scene parser failed", ""};
+    // A bug, not the body's fault; what it was is no business of the client's.
+    return ApiError{500, "internal_error", "internal error while parsing the scene", ""};
   }
 }
 

@@ -27,10 +27,17 @@ namespace lightcast::api {
 // retention limit (resident: about 2x that body for base64 meshes, 4x for JSON arrays of
 // numbers), because faulting fresh buffers in costs more than parsing; bodies over the limit use
 // buffers that are freed on return.
+//
+// Before parsing, the body with what its DOM can make resident (api/request_cost.h,
+// json_parse_bytes) is checked against limits.max_request_memory: over it, 413 too_large at "".
+// `parse_bytes`, when given, receives that figure (body included) for the request's estimate.
 std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits,
-                                          bool body_is_padded = false);
+                                          bool body_is_padded = false,
+                                          size_t* parse_bytes = nullptr);
 
-// Largest body whose parser buffers are kept (default 64 MB; 0: never keep). Process-wide.
+// Largest body whose parser buffers are kept (default 64 MB; 0: never keep), and then only when
+// what its parse made resident is at most 4x that (a body of JSON numbers touches ~12 B a byte:
+// such parsers are freed). Process-wide.
 void set_parser_buffer_retention(size_t max_body_bytes);
 
 // Frees the kept parsers' buffers (e.g. after a huge request); parsers in use are unaffected.

@@ -34,6 +34,8 @@ constexpr const char* kUsage =
     "  -o, --output FILE                        where the answer goes\n"
     "  --threads N                              worker threads (default: all cores)\n"
     "  --stats                                  print where the time went (render) on stderr\n"
+    "  --max-request-memory MIB                 memory the request may take (default 1536, the\n"
+    "                                           server's default); more: refused with 413\n"
     "  --part NAME=FILE                         a model file for the scene's \"part\": NAME, as a\n"
     "                                           multipart part (repeatable; the server's path)\n"
     "  --help                                   this text\n"
@@ -83,6 +85,7 @@ int main(int argc, char** argv) {
   std::string input, output;
   int threads = 0;
   bool print_stats = false;
+  lightcast::Limits limits;
   lightcast::api::FileParts parts;  // --part NAME=FILE, read below
   std::vector<std::pair<std::string, std::string>> part_files;
   for (int i = 2; i < argc; ++i) {
@@ -97,6 +100,14 @@ int main(int argc, char** argv) {
         return 2;
       }
       threads = static_cast<int>(n);
+    } else if (arg == "--max-request-memory" && i + 1 < argc) {
+      char* end = nullptr;
+      const long long mib = std::strtoll(argv[++i], &end, 10);
+      if (!end || *end || mib < 1 || mib > (1ll << 20)) {
+        std::cerr << "lightcast: --max-request-memory needs MiB from 1 to 1048576\n";
+        return 2;
+      }
+      limits.max_request_memory = static_cast<size_t>(mib) << 20;
     } else if (arg == "--stats") {
       print_stats = true;
     } else if (arg == "--part" && i + 1 < argc) {
@@ -148,9 +159,8 @@ int main(int argc, char** argv) {
   arena.execute([&] {
     // The parts go through attach_parts exactly as the server's multipart parts do.
     result = command == "render"
-                 ? lightcast::api::render_request(body, parts, lightcast::Limits{},
-                                                  extension_format, &stats)
-                 : lightcast::api::vertex_colors_request(body, parts, lightcast::Limits{});
+                 ? lightcast::api::render_request(body, parts, limits, extension_format, &stats)
+                 : lightcast::api::vertex_colors_request(body, parts, limits);
   });
   if (!result.ok()) {
     const auto& e = result.error;

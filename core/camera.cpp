@@ -1,7 +1,6 @@
 #include "core/camera.h"
 
 #include <cmath>
-
 #include <glm/gtc/matrix_transform.hpp>
 
 namespace lightcast {
@@ -33,7 +32,8 @@ std::optional<CameraProblem> check_camera(const Camera& camera) {
       return CameraProblem{"target", "camera target equals its position: no view direction"};
     if (glm::length(camera.up) <= 0.0f) return CameraProblem{"up", "camera up vector is zero"};
     const float s = glm::length(glm::cross(glm::normalize(dir), glm::normalize(camera.up)));
-    if (!(s > 1e-6f)) return CameraProblem{"up", "camera up vector is parallel to the view direction"};
+    if (!(s > 1e-6f))
+      return CameraProblem{"up", "camera up vector is parallel to the view direction"};
   } else if (std::abs(glm::determinant(*camera.view_matrix)) < 1e-12f) {
     return CameraProblem{"view_matrix", "view_matrix is singular"};
   }
@@ -43,7 +43,8 @@ std::optional<CameraProblem> check_camera(const Camera& camera) {
     return std::nullopt;
   }
   if (camera.projection == ProjectionKind::perspective) {
-    if (!(camera.near > 0.0f)) return CameraProblem{"near", "near must be > 0 for a perspective camera"};
+    if (!(camera.near > 0.0f))
+      return CameraProblem{"near", "near must be > 0 for a perspective camera"};
     if (!(camera.fov_y > 0.0f && camera.fov_y < 180.0f))
       return CameraProblem{"fov_y", "fov_y must be in (0, 180) degrees"};
   } else {

@@ -7,6 +7,9 @@ namespace lightcast {
 namespace {
 
 void report_error(void*, RTCError code, const char* message) {
+  // A build stopped by its progress monitor (a cancelled request) is expected, and reported to
+  // the caller by rtcGetDeviceError; it is not worth a line on stderr per cancelled render.
+  if (code == RTC_ERROR_CANCELLED) return;
   // Embree reports misuse here; lightcast treats any of it as a bug in the caller, not user input.
   std::fprintf(stderr, "embree error %d: %s\n", static_cast<int>(code), message ? message : "");
 }

@@ -1,4 +1,5 @@
-// Renders a scene: Embree finds what every camera ray sees, the OpenGL lighting equation colours it.
+// Renders a scene: Embree finds what every camera ray sees, the OpenGL lighting equation colours
+// it.
 #pragma once
 
 #include "core/image.h"

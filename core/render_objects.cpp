@@ -2,9 +2,13 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
+#include <new>
 #include <stdexcept>
+#include <string>
 
 #include "core/cancellation.h"
 #include "core/prefault.h"
@@ -103,6 +107,13 @@ bool make_quads(RenderObject& ro, const uint32_t* kept, size_t count) {
       });
   throw_if_cancelled();
   return true;
+}
+
+// Embree's progress monitor: false stops the build (rtcCommitScene then reports
+// RTC_ERROR_CANCELLED). `context` is the request's TBB context, or null.
+bool continue_build(void* context, double) {
+  auto* request = static_cast<tbb::task_group_context*>(context);
+  return request == nullptr || !request->is_group_execution_cancelled();
 }
 
 }  // namespace
@@ -263,11 +274,22 @@ RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& o
     rtcAttachGeometryByID(scene, geom, static_cast<unsigned>(id));
     rtcReleaseGeometry(geom);
   }
+  // Embree builds in a TBB context of its own, isolated from the caller's, so cancelling the
+  // request does not reach the build: the progress monitor, which Embree's builders call every
+  // few thousand primitives, tells it to stop instead. The request's context is taken here, on
+  // the calling thread; the monitor runs on Embree's threads.
+  tbb::task_group_context* request = tbb::task::current_context();
+  rtcSetSceneProgressMonitorFunction(scene, continue_build, request);
+  rtcGetDeviceError(device);  // clears this thread's last error, so that the next is the build's
   rtcCommitScene(scene);
-  // Embree's builder runs on TBB too; cancelled, it leaves the scene unusable.
-  if (tbb::is_current_task_group_canceling()) {
+  const RTCError error = rtcGetDeviceError(device);
+  // A stopped or failed build leaves the scene unusable: it is released, never traced.
+  if (error != RTC_ERROR_NONE || tbb::is_current_task_group_canceling()) {
     rtcReleaseScene(scene);
-    throw Cancelled();
+    if (error == RTC_ERROR_CANCELLED || tbb::is_current_task_group_canceling()) throw Cancelled();
+    if (error == RTC_ERROR_OUT_OF_MEMORY) throw std::bad_alloc();
+    throw std::runtime_error("Embree could not build the scene (error " +
+                             std::to_string(int(error)) + ")");
   }
   return scene;
 }

@@ -2,9 +2,8 @@
 #pragma once
 
 #include <cmath>
-#include <vector>
-
 #include <glm/glm.hpp>
+#include <vector>
 
 namespace lightcast {
 
@@ -19,8 +18,7 @@ inline std::vector<glm::vec2> sample_offsets(int samples) {
   const int rows = (samples + cols - 1) / cols;
   for (int r = 0; r < rows; ++r) {
     const int in_row = r + 1 < rows ? cols : samples - cols * (rows - 1);
-    for (int c = 0; c < in_row; ++c)
-      out.emplace_back((c + 0.5f) / in_row, (r + 0.5f) / rows);
+    for (int c = 0; c < in_row; ++c) out.emplace_back((c + 0.5f) / in_row, (r + 0.5f) / rows);
   }
   return out;
 }

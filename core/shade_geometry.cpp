@@ -4,6 +4,7 @@
 #include <string>
 #include <variant>
 
+#include "core/cancellation.h"
 #include "core/error.h"
 #include "core/mesh_indices.h"
 #include "core/normals.h"
@@ -77,7 +78,14 @@ ShadedMesh shade_file(const FileGeometry& file, const NormalsOptions& options) {
     resolved.smoothing_groups = loaded.smoothing_groups;
   }
   ShadedMesh out = build_normals(loaded.mesh, resolved);
-  for (uint32_t& s : out.source_vertex) s = loaded.file_vertex[s];
+  // In blocks, checking for cancellation between them (a gather over tens of millions).
+  constexpr size_t kBlock = size_t{1} << 18;
+  for (size_t begin = 0; begin < out.source_vertex.size(); begin += kBlock) {
+    throw_if_cancelled();
+    const size_t end = std::min(out.source_vertex.size(), begin + kBlock);
+    for (size_t i = begin; i < end; ++i)
+      out.source_vertex[i] = loaded.file_vertex[out.source_vertex[i]];
+  }
   out.vertex_set_changed = true;  // the file's vertices are never the mesh the client sent
   return out;
 }

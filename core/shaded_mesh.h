@@ -10,9 +10,9 @@ namespace lightcast {
 inline constexpr uint32_t kNoSourceVertex = std::numeric_limits<uint32_t>::max();
 
 struct ShadedMesh {
-  std::vector<float> positions;  // xyz per vertex, object space
-  std::vector<float> normals;    // xyz per vertex, object space, unit (or zero where undefined)
-  std::vector<float> colors;     // RGBA per vertex, carried from the input mesh, or empty
+  std::vector<float> positions;   // xyz per vertex, object space
+  std::vector<float> normals;     // xyz per vertex, object space, unit (or zero where undefined)
+  std::vector<float> colors;      // RGBA per vertex, carried from the input mesh, or empty
   std::vector<uint32_t> indices;  // 3 per triangle, counter-clockwise front faces
   // For each vertex, the input vertex it was made from (kNoSourceVertex for generated geometry).
   std::vector<uint32_t> source_vertex;

@@ -32,6 +32,12 @@ class BodyMemory {
       held_ += bytes;
       return true;
     }
+    // Gives `bytes` of what it holds back (a buffer that went).
+    void give(size_t bytes) {
+      bytes = bytes < held_ ? bytes : held_;
+      owner_.used_.fetch_sub(bytes, std::memory_order_relaxed);
+      held_ -= bytes;
+    }
     size_t held() const { return held_; }
 
    private:

@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cctype>
 #include <stdexcept>
 #include <string>
@@ -59,13 +60,29 @@ std::string gzip(std::string_view data, int level) {
   z_stream z{};
   if (deflateInit2(&z, level, Z_DEFLATED, 16 + MAX_WBITS, 8, Z_DEFAULT_STRATEGY) != Z_OK)
     throw std::runtime_error("deflateInit2 failed");
-  std::string out(deflateBound(&z, static_cast<uLong>(data.size())), '\0');
+  // The answer grows as deflate writes it, through a small buffer: a deflateBound-sized string
+  // would be resident in full (zero-filled) beside the answer it compresses, while JSON answers
+  // compress to a third or less.
+  std::string out;
+  out.reserve(data.size() / 4 + 64);
+  char chunk[64 * 1024];
   z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
-  z.avail_in = static_cast<uInt>(data.size());
-  z.next_out = reinterpret_cast<Bytef*>(out.data());
-  z.avail_out = static_cast<uInt>(out.size());
-  const int rc = deflate(&z, Z_FINISH);
-  out.resize(out.size() - z.avail_out);
+  int rc = Z_OK;
+  size_t offered = 0;
+  while (rc != Z_STREAM_END) {
+    if (z.avail_in == 0 && offered < data.size()) {
+      // avail_in is 32-bit: feed at most 1 GiB at a time.
+      const size_t n = std::min<size_t>(data.size() - offered, size_t{1} << 30);
+      z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data() + offered));
+      z.avail_in = static_cast<uInt>(n);
+      offered += n;
+    }
+    z.next_out = reinterpret_cast<Bytef*>(chunk);
+    z.avail_out = sizeof chunk;
+    rc = deflate(&z, offered == data.size() ? Z_FINISH : Z_NO_FLUSH);
+    if (rc != Z_OK && rc != Z_STREAM_END && rc != Z_BUF_ERROR) break;
+    out.append(chunk, sizeof chunk - z.avail_out);
+  }
   deflateEnd(&z);
   if (rc != Z_STREAM_END) throw std::runtime_error("deflate failed");
   return out;

@@ -18,6 +18,7 @@
 #include "api/scene_hash.h"
 #include "core/cancellation.h"
 #include "server/admission.h"
+#include "server/body_buffer.h"
 #include "server/body_memory.h"
 #include "server/compression.h"
 #include "server/connection_pool.h"
@@ -453,8 +454,8 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
   BodyMemory::Hold hold(*body_memory_);
   enum class Stop { none, too_large, no_memory, too_many_parts, duplicate_part, long_part_header };
   Stop stop = Stop::none;
-  std::string body;
-  std::map<std::string, std::string, std::less<>> received_parts;
+  BodyBuffer body;
+  std::map<std::string, BodyBuffer, std::less<>> received_parts;
   size_t received = 0;
   bool over_limit = false;
   auto count = [&](size_t n) {
@@ -469,27 +470,34 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
     return received <= discard_bound;
   };
   // Appends to a buffer whose growth is taken from the bodies' memory first.
-  auto append = [&](std::string& to, const char* data, size_t n) {
+  auto append = [&](BodyBuffer& to, const char* data, size_t n) {
     const size_t need = to.size() + n + api::kBodyPadding;
     if (to.capacity() < need) {
       const size_t grown = std::max(need, std::min(to.capacity() * 2, limit + api::kBodyPadding));
-      if (!hold.take(grown - to.capacity())) {
+      const size_t old_capacity = to.capacity();
+      if (!hold.take(grown - old_capacity) || !to.reserve(grown)) {
         stop = Stop::no_memory;
         return false;
       }
-      to.reserve(grown);
+      // Pages are rounded up: what the mapping has beyond `grown` is held too.
+      if (!hold.take(to.capacity() - grown)) {
+        stop = Stop::no_memory;
+        return false;
+      }
     }
     to.append(data, n);
     return true;
   };
   bool read_ok;
   if (!multipart) {
+    // A body that gives its length is sized for it at once (never beyond the limit).
     const size_t first = std::min(announced, limit);
-    if (first > 0 && !hold.take(first + api::kBodyPadding)) {
+    if (first > 0 &&
+        !(hold.take(first + api::kBodyPadding) && body.reserve(first + api::kBodyPadding) &&
+          hold.take(body.capacity() - (first + api::kBodyPadding)))) {
       stop = Stop::no_memory;
       read_ok = false;
     } else {
-      if (first > 0) body.reserve(first + api::kBodyPadding);
       read_ok = reader([&](const char* data, size_t n) {
         if (!count(n)) return false;
         if (over_limit) return true;
@@ -497,7 +505,7 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
       });
     }
   } else {
-    std::string* current = nullptr;
+    BodyBuffer* current = nullptr;
     // Part headers cost their names and types; bounded so that thousands of parts with long
     // names cannot add up to what a body may not.
     constexpr size_t kMaxPartHeaderBytes = 8 * 1024;
@@ -517,7 +525,7 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
             if (stop == Stop::none) stop = Stop::no_memory;
             return false;
           }
-          auto [it, inserted] = received_parts.emplace(part.name, std::string());
+          auto [it, inserted] = received_parts.emplace(part.name, BodyBuffer());
           if (!inserted) {
             stop = Stop::duplicate_part;
             return false;
@@ -579,11 +587,17 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
     body = std::move(scene_part->second);
     received_parts.erase(scene_part);
     if (body.capacity() < body.size() + api::kBodyPadding) {
-      if (!hold.take(api::kBodyPadding)) return too_large();
-      body.reserve(body.size() + api::kBodyPadding);
+      const size_t old_capacity = body.capacity();
+      if (!hold.take(body.size() + api::kBodyPadding - old_capacity) ||
+          !body.reserve(body.size() + api::kBodyPadding))
+        return too_large();
     }
     // Moved, not copied: every object naming a part shares its one buffer.
-    for (auto& [name, bytes] : received_parts) parts.emplace(name, SharedBytes(std::move(bytes)));
+    for (auto& [name, bytes] : received_parts) {
+      auto owner = std::make_shared<const BodyBuffer>(std::move(bytes));
+      const std::string_view view = owner->view();
+      parts.emplace(name, SharedBytes(std::move(owner), view));
+    }
     received_parts.clear();
   }
 
@@ -604,7 +618,7 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
                         "every worker is busy and the queue is full; retry after a second");
   }
   try {
-    run_compute(kind, req, res, body, parts, deadline);
+    run_compute(kind, req, res, body.view(), parts, deadline);
   } catch (const std::bad_alloc&) {
     // The cost estimate let through what memory could not hold right now: the server's state,
     // not the request, so it may succeed later or elsewhere.
@@ -622,13 +636,17 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
 }
 
 void Service::run_compute(Kind kind, const httplib::Request& req, httplib::Response& res,
-                          std::string& body, api::FileParts& parts, Clock::time_point deadline) {
+                          std::string_view body, api::FileParts& parts,
+                          Clock::time_point deadline) {
   api::Answer answer;
   bool not_modified = false;
   std::string etag;
   const std::string if_none_match = req.get_header_value("If-None-Match");
   const bool finished = arena_->run(*deadlines_, deadline, [&] {
-    const api::RequestBody request{body, true, &parts};
+    const api::Work work = kind == Kind::render          ? api::Work::render
+                           : kind == Kind::vertex_colors ? api::Work::vertex_colors
+                                                         : api::Work::validate;
+    const api::RequestBody request{body, true, &parts, work};
     if (kind == Kind::validate) {
       answer = api::validate_request(request, config_.limits);
       return;
@@ -669,6 +687,11 @@ void Service::run_compute(Kind kind, const httplib::Request& req, httplib::Respo
     return;
   }
   if (!answer.ok()) {
+    if (answer.status >= 500 && answer.status != 503 && answer.status != 504) {
+      log_.write(LogLevel::error, "internal_error",
+                 {{"request_id", log_string(res.get_header_value("X-Request-Id"))},
+                  {"message", log_string(answer.internal_detail)}});
+    }
     res.status = answer.status;
     move_content(res, std::move(answer.body), "application/json");
     return;

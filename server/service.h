@@ -7,6 +7,7 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "api/file_parts.h"
 #include "server/config.h"
@@ -53,7 +54,7 @@ class Service {
                const httplib::ContentReader& reader);
   // The scene's computation in the arena; what it made goes into `res`.
   void run_compute(Kind kind, const httplib::Request& req, httplib::Response& res,
-                   std::string& body, api::FileParts& parts,
+                   std::string_view body, api::FileParts& parts,
                    std::chrono::steady_clock::time_point deadline);
   // A 200 answer; JSON and text gzip-compressed when the client accepts it.
   // Moves `body` into the answer (gzip-compressed when the client accepts it and it is text).

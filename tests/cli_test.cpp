@@ -103,6 +103,34 @@ TEST_F(Cli, BadSceneExitsNonZeroWithThePathAndWritesNothing) {
     EXPECT_EQ(entry.path().filename().string().find("out.json"), std::string::npos);
 }
 
+TEST_F(Cli, RequestMemoryBudgetIsTheServersAndCanBeRaised) {
+  // The plane of issue 11, 3200x3200 quads, faceted: several GiB; refused by default
+  // (the server's 1.5 GiB) with the field that makes it big, and nothing written.
+  const fs::path scene =
+      write("plane.json",
+            R"({"lights":[{}],"objects":[{"primitive":{"type":"plane","resolution":[3200,3200]},)"
+            R"("normals":{"mode":"faceted"}}]})");
+  const fs::path out = dir_ / "out.json";
+  CliRun r = run("vertex-colors " + scene.string() + " -o " + out.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("too_large"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/objects/0/"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  // A sphere of 256x128 (33k vertices, some MiB) under a budget of 1 MiB is refused too; with
+  // the default it is lit.
+  const fs::path small = write(
+      "sphere.json",
+      R"({"lights":[{}],"objects":[{"primitive":{"type":"sphere","segments":256,"rings":128}}]})");
+  r = run("vertex-colors " + small.string() + " -o " + out.string() + " --max-request-memory 1");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("too_large"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  r = run("vertex-colors " + small.string() + " -o " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = run("vertex-colors " + small.string() + " --max-request-memory 0");
+  EXPECT_EQ(r.exit_code, 2);
+}
+
 TEST_F(Cli, MalformedJsonExitsNonZero) {
   const fs::path scene = write("scene.json", "{\"objects\": [");
   const fs::path out = dir_ / "out.json";

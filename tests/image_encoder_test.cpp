@@ -330,6 +330,46 @@ TEST(EncodeImage, PngBytesDoNotDependOnThreadCount) {
   EXPECT_EQ(encode_image(image, output(ImageFormat::png, 8)), one);
 }
 
+TEST(EncodeImage, OiioBytesDoNotDependOnHowRowsAreHandedOver) {
+  // encode_image hands the OIIO writers a few MB of rows at a time (to check for cancellation in
+  // between): the same file as one write_image call, and as one row at a time. 1100 x 1000 RGBA
+  // floats are 17.6 KB a row: 238 rows a piece, 5 pieces.
+  const Image image = test_image(1100, 1000);
+  for (const OutputSettings& o :
+       {output(ImageFormat::jpeg, 8), output(ImageFormat::tiff, 8), output(ImageFormat::tiff, 16),
+        output(ImageFormat::exr, 16), output(ImageFormat::exr, 32)}) {
+    const std::string whole = detail::encode_image_in_pieces(image, o, -1);
+    EXPECT_EQ(encode_image(image, o), whole) << content_type(o.format) << " " << o.bit_depth;
+    EXPECT_EQ(detail::encode_image_in_pieces(image, o, 1), whole)
+        << content_type(o.format) << " " << o.bit_depth;
+    EXPECT_EQ(detail::encode_image_in_pieces(image, o, 7), whole)
+        << content_type(o.format) << " " << o.bit_depth;
+  }
+}
+
+TEST(EncodeImage, SizeBoundHoldsForNoise) {
+  // encoded_size_bound is what memory admission counts and what the writers reserve: an upper
+  // bound even for pixels that do not compress (every pixel its own hash noise).
+  Image noise{301, 203, Buffer<float>(4 * 301 * 203, 0.0f)};
+  uint32_t h = 12345;
+  for (float& v : noise.rgba) {
+    h = h * 1664525u + 1013904223u;
+    v = static_cast<float>(h >> 8) / 16777216.0f;
+  }
+  for (const Image* image : {&noise}) {
+    for (const OutputSettings& o :
+         {output(ImageFormat::png, 8), output(ImageFormat::png, 16), output(ImageFormat::jpeg, 8),
+          output(ImageFormat::tiff, 8), output(ImageFormat::tiff, 16), output(ImageFormat::exr, 16),
+          output(ImageFormat::exr, 32)}) {
+      const size_t bound = encoded_size_bound(image->width, image->height, o.format, o.bit_depth);
+      const size_t size = encode_image(*image, o).size();
+      EXPECT_LE(size, bound) << content_type(o.format) << " " << o.bit_depth;
+      // And not wildly above: what the file takes when nothing compresses, plus framing.
+      EXPECT_GT(size * 2 + 70000, bound) << content_type(o.format) << " " << o.bit_depth;
+    }
+  }
+}
+
 TEST(EncodeImage, RejectsEmptyOrMalformedImages) {
   for (ImageFormat f : {ImageFormat::png, ImageFormat::jpeg, ImageFormat::tiff}) {
     EXPECT_THROW(encode_image(Image{}, output(f, 8)), std::runtime_error);

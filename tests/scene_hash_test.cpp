@@ -29,10 +29,12 @@ TEST(SceneHash, SameSceneWrittenDifferentlyHashesTheSame) {
   const std::string base = hash_of(kBase);
   EXPECT_EQ(base.size(), 32u);
   // Whitespace, key order, number spelling, defaults spelled out.
-  EXPECT_EQ(hash_of(R"({ "objects":[{"material":{"diffuse":[1.0,0,0,1]},"mesh":{"positions":[0,0,0,1e0,0,0,0,1,0]}}],
+  EXPECT_EQ(
+      hash_of(
+          R"({ "objects":[{"material":{"diffuse":[1.0,0,0,1]},"mesh":{"positions":[0,0,0,1e0,0,0,0,1,0]}}],
                         "lights":[{"position":[1,1,1,1]}], "image":{"height":48,"width":64,"samples":1},
                         "camera":{"target":[0,0,0],"position":[1,2,5]}, "shading":"gouraud" })"),
-            base);
+      base);
   // Arrays and base64 of the same floats.
   const float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const std::string b64 = base64_encode(positions, sizeof positions);

@@ -425,7 +425,7 @@ TEST(SceneParser, FileGeometryIsStoredAsGiven) {
                                           {"file":{"format":"glb","part":"bunny"}}]})");
   const auto& a = std::get<FileGeometry>(s.objects[0].geometry);
   EXPECT_EQ(a.format, FileFormat::obj);
-  EXPECT_EQ(a.data, "v 0 0 0\nf 1 1 1\n");
+  EXPECT_EQ(a.data.view(), "v 0 0 0\nf 1 1 1\n");
   EXPECT_TRUE(a.part.empty());
   const auto& b = std::get<FileGeometry>(s.objects[1].geometry);
   EXPECT_EQ(b.format, FileFormat::glb);

@@ -3,10 +3,10 @@
 
 #include <gtest/gtest.h>
 
-#include "core/lighting.h"
-
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
+
+#include "core/lighting.h"
 
 namespace lightcast {
 namespace {

@@ -86,9 +86,14 @@ TEST(ConnectionPool, GrowsWhileEveryThreadIsBusyUpToItsBound) {
 
 TEST(ConnectionPool, JobsBeyondTheWaitingBoundRunAtOnceAsRefusals) {
   ConnectionPool pool(1, /*max_waiting=*/2, /*max_threads=*/1);
-  std::promise<void> release;
+  wait_all_idle(pool, 1);
+  std::promise<void> release, holding;
   std::shared_future<void> released = release.get_future().share();
-  pool.enqueue([released] { released.wait(); });
+  pool.enqueue([&holding, released] {
+    holding.set_value();
+    released.wait();
+  });
+  holding.get_future().wait();  // the one thread is taken: what follows waits or is refused
   std::atomic<int> waited{0}, refused{0}, served_as_refusal{0};
   for (int i = 0; i < 2; ++i)
     pool.enqueue([&] {

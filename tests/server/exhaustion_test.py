@@ -319,7 +319,7 @@ def group_pinning(server):
         hostile(server, f"PLY element with no properties, count {count}",
                 lambda: post_json(p, "/v1/render", json.dumps(
                     {"objects": [{"file": {"format": "ply", "data": ply_no_properties(count)}}]})),
-                (413, 422), 2.0, REFUSAL_PEAK)
+                (200, 413, 422), 2.0, REFUSAL_PEAK)  # rows of no bytes: skipped in O(1)
     stl = stl_binary_same_points(100_000)
     hostile(server, "STL: 100k triangles on the same three points (welding)",
             lambda: post_json(p, "/v1/vertex-colors", json.dumps(
@@ -558,12 +558,14 @@ def group_drain(binary):
     server = Server(binary, ["--deadline-ms", "60000", "--body-timeout-ms", "60000",
                              "--header-timeout-ms", "60000"])
     p = server.port
-    heavy = json.dumps({"lights": [{} for _ in range(8)], "objects": [{"primitive": {
-        "type": "function", "z": "sin(x*y)*cos(x)", "resolution": [2500, 2500]},
-        "normals": {"mode": "faceted"}}]})
+    # About 7 s of rendering on 2 cores: still running when the drain time is up.
+    heavy = json.dumps({"image": {"width": 2048, "height": 1024, "samples": 64},
+                        "shading": "phong", "lights": [{} for _ in range(8)],
+                        "objects": [{"primitive": {"type": "sphere", "segments": 512,
+                                                   "rings": 256}}]})
     result = {}
     t = threading.Thread(target=lambda: result.update(
-        r=post_json(p, "/v1/vertex-colors", heavy, timeout=60)))
+        r=post_json(p, "/v1/render", heavy, timeout=60)))
     t.start()
     stop = threading.Event()
     slow = threading.Thread(target=trickle, args=(
@@ -584,7 +586,7 @@ def group_drain(binary):
     t.join(10)
     slow.join(10)
     status = result.get("r", (None,))[0]
-    check(status in (200, 504, None), f"drain: the computation in flight got {status}")
+    check(status == 504, f"drain: the computation in flight got {status}, not its 504")
     print(f"  exit {code} after {seconds:.1f} s; in-flight computation got {status}", flush=True)
     server.stop()
 
