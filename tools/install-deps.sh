@@ -18,7 +18,7 @@ packages=(
 test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev pngcheck
   libosmesa6-dev
-  python3-yaml python3-kubernetes python3-jsonschema
+  python3-yaml python3-kubernetes python3-jsonschema python3-brotli
   curl wrk glmark2-data
 )
 

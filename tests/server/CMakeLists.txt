@@ -13,10 +13,12 @@ gtest_discover_tests(lightcast_server_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABE
 
 # Resource exhaustion (issue 11): hostile requests against the real binary, one ctest per group;
 # serial, because each checks answer times and the server's peak RSS.
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# Debian's python3, which has python3-brotli (tools/install-deps.sh), before any other on PATH.
+find_program(LIGHTCAST_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(LIGHTCAST_PYTHON3 NAMES python3)
 foreach(group nesting pinning memory slow state drain)
   add_test(NAME exhaustion.${group}
-           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/exhaustion_test.py
+           COMMAND ${LIGHTCAST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/exhaustion_test.py
                    $<TARGET_FILE:lightcast-server> ${group})
   set_tests_properties(exhaustion.${group} PROPERTIES LABELS "server;exhaustion" RUN_SERIAL TRUE
                        TIMEOUT 300)

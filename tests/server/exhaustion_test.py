@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Resource exhaustion: hostile requests against the real lightcast-server binary.
 
 Each case sends a small or slow hostile request to a server with 2 workers and short deadlines,
@@ -14,6 +14,8 @@ and checks:
   exhaustion_test.py SERVER_BINARY GROUP     (GROUP: one of GROUPS below, or "all")
 """
 import base64
+
+import brotli  # Debian's python3-brotli (tools/install-deps.sh)
 import gzip
 import http.client
 import json
@@ -377,6 +379,7 @@ def group_memory(server):
             (1 << 30, lambda b: gzip.compress(b, 9), "gzip", (413,)),
             (MAX_BODY + 1, lambda b: gzip.compress(b, 9), "gzip", (413,)),
             (1 << 30, lambda b: zlib.compress(b, 9), "deflate", (413,)),
+            (1 << 30, lambda b: brotli.compress(b, quality=5), "br", (413,)),
             (MAX_BODY - 1024, lambda b: gzip.compress(b, 9), "gzip", (200, 413, 422))):
         body, enc = inflating(size, compress, encoding)
         # Within the limit the body itself is held; beyond it reading stops at the limit.
