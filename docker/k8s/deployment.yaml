@@ -50,6 +50,12 @@ spec:
               value: "25000"
             - name: LIGHTCAST_MAX_BODY_BYTES
               value: "268435456"
+            # What one request may take (413 beyond it), and all bodies held at once: with two
+            # workers they fit limits.memory (README, Memory budget).
+            - name: LIGHTCAST_MAX_REQUEST_MEMORY
+              value: "1536M"
+            - name: LIGHTCAST_MAX_BODY_MEMORY
+              value: "512M"
             # No LIGHTCAST_WORKERS / LIGHTCAST_RENDER_THREADS: the server reads the cgroup CPU
             # quota that limits.cpu sets (2 -> 2 threads), not the node's core count.
           resources:
@@ -58,7 +64,7 @@ spec:
               memory: 1Gi
             limits:
               cpu: "2"
-              memory: 4Gi  # a 16384x16384 RGBA float frame alone is 4 GiB: lower max-pixels to fit
+              memory: 4Gi  # 2 workers x max-request-memory 1.5 GiB + max-body-memory 512 MiB + ~140 MiB
           readinessProbe:
             httpGet:
               path: /v1/ready
