@@ -54,6 +54,47 @@ TEST(ServerConfig, EveryLimitIsSettable) {
   EXPECT_EQ(c.drain_timeout.count(), 700);
 }
 
+TEST(ServerConfig, HardeningLimitsHaveTheirDefaultsAndAreSettable) {
+  auto d = parse({});
+  ASSERT_TRUE(d.config) << d.error;
+  EXPECT_EQ(d.config->limits.max_request_memory, size_t{1536} << 20);
+  EXPECT_EQ(d.config->max_body_memory, size_t{512} << 20);
+  EXPECT_EQ(d.config->header_timeout.count(), 10000);
+  EXPECT_EQ(d.config->body_timeout.count(), 60000);
+  EXPECT_EQ(d.config->answer_timeout.count(), 60000);
+  EXPECT_EQ(d.config->max_header_bytes, size_t{64} << 10);
+  EXPECT_EQ(d.config->max_parts, 1024u);
+  EXPECT_EQ(d.config->max_connections, 0u);
+  EXPECT_EQ(d.config->max_waiting_connections, 256u);
+  auto r = parse({"--max-request-memory", "2G", "--max-body-memory", "300M", "--header-timeout-ms",
+                  "500", "--body-timeout-ms", "600", "--answer-timeout-ms", "700",
+                  "--max-header-bytes", "8k", "--max-parts", "9", "--max-connections", "100",
+                  "--max-waiting-connections", "10"});
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_EQ(r.config->limits.max_request_memory, size_t{2} << 30);
+  EXPECT_EQ(r.config->max_body_memory, size_t{300} << 20);
+  EXPECT_EQ(r.config->header_timeout.count(), 500);
+  EXPECT_EQ(r.config->body_timeout.count(), 600);
+  EXPECT_EQ(r.config->answer_timeout.count(), 700);
+  EXPECT_EQ(r.config->max_header_bytes, size_t{8} << 10);
+  EXPECT_EQ(r.config->max_parts, 9u);
+  EXPECT_EQ(r.config->max_connections, 100u);
+  EXPECT_EQ(r.config->max_waiting_connections, 10u);
+}
+
+TEST(ServerConfig, SettingsThatCannotWorkTogetherAreRefused) {
+  // A body at its limit could never be held.
+  auto r = parse({"--max-body-bytes", "600M", "--max-body-memory", "512M"});
+  EXPECT_FALSE(r.config);
+  EXPECT_NE(r.error.find("max-body-memory"), std::string::npos) << r.error;
+  // Sockets numbered 1024 or more get a 500 from cpp-httplib: connections are bounded below it.
+  r = parse({"--max-connections", "700", "--max-waiting-connections", "300"});
+  EXPECT_FALSE(r.config);
+  EXPECT_NE(r.error.find("960"), std::string::npos) << r.error;
+  r = parse({"--max-connections", "700", "--max-waiting-connections", "260"});
+  EXPECT_TRUE(r.config) << r.error;
+}
+
 TEST(ServerConfig, CorsOrigins) {
   auto r = parse({}, {{"LIGHTCAST_CORS_ORIGINS", "https://a.example, http://localhost:3000"}});
   ASSERT_TRUE(r.config) << r.error;
