@@ -2,7 +2,7 @@
 # pkg-config) and prometheus-cpp's registry.
 add_library(lightcast_server STATIC
   admission.cpp body_buffer.cpp compression.cpp config.cpp connection_pool.cpp cors.cpp deadline_watch.cpp
-  guarded_stream.cpp http_server.cpp info.cpp log.cpp metrics.cpp service.cpp)
+  guarded_stream.cpp http_server.cpp info.cpp log.cpp metrics.cpp process_stats.cpp service.cpp)
 target_include_directories(lightcast_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(lightcast_server PRIVATE LIGHTCAST_VERSION="${PROJECT_VERSION}")
 target_link_libraries(lightcast_server

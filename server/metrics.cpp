@@ -7,6 +7,8 @@
 #include <prometheus/registry.h>
 #include <prometheus/text_serializer.h>
 
+#include "server/process_stats.h"
+
 namespace lightcast::server {
 
 struct Metrics::Families {
@@ -24,6 +26,12 @@ struct Metrics::Families {
   prometheus::Gauge& workers;
   prometheus::Gauge& queue_capacity;
   prometheus::Gauge& ready;
+  prometheus::Gauge& resident;
+  prometheus::Gauge& virtual_memory;
+  prometheus::Counter& cpu;
+  prometheus::Gauge& start_time;
+  prometheus::Gauge& open_fds;
+  prometheus::Gauge& max_fds;
 };
 
 namespace {
@@ -72,6 +80,12 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
       gauge("lightcast_workers", "Compute requests that may run at once"),
       gauge("lightcast_queue_capacity", "Compute requests that may wait"),
       gauge("lightcast_ready", "1 when the server takes work (GET /v1/ready is 200)"),
+      gauge("process_resident_memory_bytes", "Resident memory size in bytes"),
+      gauge("process_virtual_memory_bytes", "Virtual memory size in bytes"),
+      counter("process_cpu_seconds_total", "Total user and system CPU time spent in seconds"),
+      gauge("process_start_time_seconds", "Start time of the process since unix epoch in seconds"),
+      gauge("process_open_fds", "Number of open file descriptors"),
+      gauge("process_max_fds", "Maximum number of open file descriptors"),
   });
 }
 
@@ -116,6 +130,16 @@ std::string Metrics::text(size_t in_flight, size_t queue_depth, size_t workers,
   families_->workers.Set(static_cast<double>(workers));
   families_->queue_capacity.Set(static_cast<double>(queue_capacity));
   families_->ready.Set(ready ? 1 : 0);
+  const ProcessStats p = read_process_stats();
+  families_->resident.Set(p.resident_bytes);
+  families_->virtual_memory.Set(p.virtual_bytes);
+  // A counter only goes up: it is moved to the CPU time read now (text() runs under no lock, so
+  // two scrapes at once may both see the old value; the larger wins).
+  if (const double delta = p.cpu_seconds - families_->cpu.Value(); delta > 0)
+    families_->cpu.Increment(delta);
+  families_->start_time.Set(p.start_time_seconds);
+  families_->open_fds.Set(p.open_fds);
+  families_->max_fds.Set(p.max_fds);
   return prometheus::TextSerializer().Serialize(registry_->Collect());
 }
 
