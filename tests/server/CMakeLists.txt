@@ -23,3 +23,9 @@ foreach(group nesting pinning memory slow state drain)
   set_tests_properties(exhaustion.${group} PROPERTIES LABELS "server;exhaustion" RUN_SERIAL TRUE
                        TIMEOUT 300)
 endforeach()
+
+# Soak (issue 12): a minute at twice the server's capacity with a mix of valid, bad, slow and
+# oversized requests; no 5xx but 503/504, flat RSS and descriptors (tools/soak.sh runs it longer).
+add_test(NAME soak COMMAND ${LIGHTCAST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/soak.py
+                           $<TARGET_FILE:lightcast-server> --seconds 60)
+set_tests_properties(soak PROPERTIES LABELS "server;soak" RUN_SERIAL TRUE TIMEOUT 180)
