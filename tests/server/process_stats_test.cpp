@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -44,11 +45,19 @@ TEST(ProcessStats, AgreeWithTheKernelsOtherFigures) {
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   EXPECT_LE(before.start_time_seconds, now + 1);
   EXPECT_GT(before.start_time_seconds, now - 86400);
-  // CPU time moves with work.
+  // CPU time moves with work: spin until the kernel's process CPU clock has moved 0.3 s (on a
+  // loaded machine that takes longer than 0.3 s of wall time), then /proc must show it too.
+  auto cpu_clock = [] {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + double(t.tv_nsec) * 1e-9;
+  };
+  const double start_cpu = cpu_clock();
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   volatile double x = 0;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
-  while (std::chrono::steady_clock::now() < until) x = x + 1;
-  EXPECT_GT(read_process_stats().cpu_seconds, before.cpu_seconds + 0.1);
+  while (cpu_clock() < start_cpu + 0.3 && std::chrono::steady_clock::now() < give_up) x = x + 1;
+  ASSERT_GE(cpu_clock(), start_cpu + 0.3);
+  EXPECT_GT(read_process_stats().cpu_seconds, before.cpu_seconds + 0.2);  // 10 ms ticks
 }
 
 TEST(ProcessStats, AreInTheMetrics) {
