@@ -1,6 +1,8 @@
 #include "api/json_settings.h"
 
 #include <glm/geometric.hpp>
+#include <string>
+#include <tuple>
 
 #include "api/json_values.h"
 #include "core/camera.h"
@@ -57,18 +59,32 @@ Camera read_camera(const JsonValue& value) {
   return c;
 }
 
+void check_image_size(const ImageSettings& im, const Limits& limits, const std::string& path) {
+  // A width or height given was held to its limit as it was read; the default's (640x480) is
+  // held to it here (a server may set the limits below it).
+  for (const auto& [name, size, limit] : {std::tuple{"width", im.width, limits.max_width},
+                                          std::tuple{"height", im.height, limits.max_height}}) {
+    if (size > limit) {
+      throw ApiException(too_large(path, std::string("the default image ") + name + " " +
+                                             std::to_string(size) + " is over the limit of " +
+                                             std::to_string(limit) + " (give image." + name + ")"));
+    }
+  }
+  const size_t pixels = size_t(im.width) * size_t(im.height);
+  if (pixels > limits.max_pixels) {
+    throw ApiException(
+        too_large(path, "image of " + std::to_string(im.width) + "x" + std::to_string(im.height) +
+                            " = " + std::to_string(pixels) + " pixels is over the limit of " +
+                            std::to_string(limits.max_pixels)));
+  }
+}
+
 ImageSettings read_image(const JsonValue& value, const Limits& limits) {
   JsonObject o = value.object({"width", "height", "background", "samples", "region"});
   ImageSettings im;
   if (auto v = o.take("width")) im.width = int(v->integer_up_to_limit(1, limits.max_width));
   if (auto v = o.take("height")) im.height = int(v->integer_up_to_limit(1, limits.max_height));
-  const size_t pixels = size_t(im.width) * size_t(im.height);
-  if (pixels > limits.max_pixels) {
-    throw ApiException(too_large(
-        value.path(), "image of " + std::to_string(im.width) + "x" + std::to_string(im.height) +
-                          " = " + std::to_string(pixels) + " pixels is over the limit of " +
-                          std::to_string(limits.max_pixels)));
-  }
+  check_image_size(im, limits, value.path());
   if (auto v = o.take("background")) im.background = read_color(*v);
   if (auto v = o.take("samples")) {
     im.samples = int(v->integer_up_to_limit(1, limits.max_samples));

@@ -13,6 +13,9 @@ namespace lightcast::api {
 
 Camera read_camera(const JsonValue& value);
 ImageSettings read_image(const JsonValue& value, const Limits& limits);
+// 413 too_large at `path` for an image over the limits (read_image calls it; the scene parser
+// for the default image of a scene that gives none).
+void check_image_size(const ImageSettings& image, const Limits& limits, const std::string& path);
 OutputSettings read_output(const JsonValue& value);
 LightModel read_lighting(const JsonValue& value);
 VertexEncoding read_vertex_output(const JsonValue& value);

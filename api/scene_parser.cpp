@@ -52,7 +52,11 @@ Scene read_scene(const JsonValue& root, const Limits& limits) {
                               "vertex_output", "lights", "materials", "objects"});
   Scene scene;
   // The image first: its size is the cheapest 413 to give.
-  if (auto v = o.take("image")) scene.image = read_image(*v, limits);
+  if (auto v = o.take("image")) {
+    scene.image = read_image(*v, limits);
+  } else {
+    check_image_size(scene.image, limits, "/image");
+  }
   if (auto v = o.take("camera")) scene.camera = read_camera(*v);
   if (auto v = o.take("output")) scene.output = read_output(*v);
   if (auto v = o.take("lighting")) scene.lighting = read_lighting(*v);
@@ -174,6 +178,12 @@ bool worth_keeping(size_t resident) {
 
 std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits,
                                           bool body_is_padded, size_t* parse_bytes) {
+  // An empty view may have no data at all; simdjson copies it with memcpy, which must not be
+  // given a null pointer even for 0 bytes (found by UBSan replaying the fuzz corpus).
+  if (body.data() == nullptr) {
+    body = std::string_view("", 0);
+    body_is_padded = false;
+  }
   try {
     size_t cost = 0;
     if (auto error = check_body_cost(body, body_is_padded, limits, cost)) return *error;

@@ -20,6 +20,7 @@ static_assert(kLightLanes == simd::kLanes);
 
 using simd::vf;
 
+#if !defined(__clang__)  // see below
 // 1/sqrt per instruction set: the hardware estimate (AVX-512 14 bits, AVX 12 bits) and one
 // Newton step is as close as the baseline's bit-trick estimate after three steps (a float ulp or
 // two; the kernel test holds every variant to the scalar equation) for a fraction of the work. x
@@ -31,11 +32,15 @@ using simd::vf;
 [[gnu::always_inline]] inline vf at_least_min_normal(vf x) {
   return simd::select(x > FLT_MIN, x, simd::splat(FLT_MIN));
 }
+#endif
 
 }  // namespace
 
 // Why not target_clones: its clones share one body, and the hardware estimates are instructions
-// only some of the clones may contain.
+// only some of the clones may contain. Clang (the fuzz build) has no #pragma GCC target, and it
+// refuses 64-byte vectors passed between functions of different targets (simd_math.h's helpers
+// have none): built with clang, there is the baseline kernel only.
+#if !defined(__clang__)
 #pragma GCC push_options
 #pragma GCC target("arch=x86-64-v4")
 namespace avx512 {
@@ -65,6 +70,7 @@ namespace {
 #include "core/lighting_kernel.inc"
 }  // namespace avx2
 #pragma GCC pop_options
+#endif
 
 namespace baseline {
 namespace {
@@ -80,6 +86,7 @@ namespace {
 using Kernel = void (*)(const LightingContext&, float, const VertexBlock&, float, LightSumsBlock&);
 
 Kernel kernel_for(KernelIsa isa) {
+#if !defined(__clang__)
   switch (isa) {
     case KernelIsa::avx512:
       return avx512::light_sums;
@@ -88,12 +95,16 @@ Kernel kernel_for(KernelIsa isa) {
     case KernelIsa::baseline:
       break;
   }
+#endif
   return baseline::light_sums;
 }
 
 }  // namespace
 
 bool kernel_supported(KernelIsa isa) {
+#if defined(__clang__)
+  return isa == KernelIsa::baseline;
+#else
   __builtin_cpu_init();
   switch (isa) {
     case KernelIsa::avx512:
@@ -104,6 +115,7 @@ bool kernel_supported(KernelIsa isa) {
       break;
   }
   return true;
+#endif
 }
 
 KernelIsa best_kernel_isa() {

@@ -6,6 +6,8 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
+#include <cfloat>
+#include <cmath>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -118,6 +120,23 @@ bool continue_build(void* context, double) {
 
 }  // namespace
 
+namespace {
+
+float flush_denormal(float x) {
+  return std::fabs(x) < FLT_MIN ? 0.0f : x;
+}
+
+}  // namespace
+
+bool has_extent(const float* a, const float* b, const float* c) {
+  for (int d = 0; d < 3; ++d) {
+    const float x = flush_denormal(a[d]), y = flush_denormal(b[d]), z = flush_denormal(c[d]);
+    // An exact difference of at least FLT_MIN rounds to a normal float, which no flush removes.
+    if (std::max({x, y, z}) - std::min({x, y, z}) >= FLT_MIN) return true;
+  }
+  return false;  // also for a NaN corner, which Embree leaves out anyway
+}
+
 bool frustum_cull_valid(const glm::mat4& projection) {
   // A ray runs from unproject(x, y, -1) to unproject(x, y, 1). Its clip coordinates are
   // (x, y, -1, 1) / a.w and (x, y, 1, 1) / b.w at its ends (a, b: the unprojected homogeneous
@@ -166,39 +185,39 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
   const bool ccw_is_front = ro.object->front_face == FrontFace::ccw;
   ro.front.clear();
   if (needs.facing) ro.front.resize(t);
-  const bool culling = cull != Cull::none || frustum_cull;
-  std::vector<uint8_t> keep;
-  if (culling) keep.resize(t);
+  // Triangles without extent are left out too: no ray hits them, and Embree's two-level builder
+  // fails an assertion (diag[dim] > 0, aborting the process) on objects that are only such
+  // triangles in one place (found by fuzz/request_fuzz). Embree computes bounds with denormals
+  // flushed to zero, so an extent is what is left of it after flushing (has_extent()).
+  std::vector<uint8_t> keep(t);
   const size_t chunks = (t + kChunk - 1) / kChunk;
   std::vector<size_t> kept_in(chunks + 1, 0);  // kept triangles per chunk, then offsets
-  if (needs.facing || culling) {
-    tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
-          for (size_t chunk = r.begin(); chunk != r.end(); ++chunk) {
-            size_t kept = 0;
-            for (size_t i = chunk * kChunk, end = std::min(t, i + kChunk); i < end; ++i) {
-              const uint32_t* v = &mesh.indices[3 * i];
-              bool k = true;
-              if (needs.facing) {
-                const float det = glm::determinant(
-                    glm::mat3(ro.clip_xyw[v[0]], ro.clip_xyw[v[1]], ro.clip_xyw[v[2]]));
-                const bool front = (det > 0.0f) == ccw_is_front;
-                ro.front[i] = front ? 1 : 0;
-                // Culled faces are invisible to camera rays: they are left out of the BVH.
-                if (cull == Cull::back) k = front;
-                if (cull == Cull::front) k = !front;
-              }
-              if (frustum_cull) k = k && (outside[v[0]] & outside[v[1]] & outside[v[2]]) == 0;
-              if (culling) keep[i] = k ? 1 : 0;
-              kept += k;
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t chunk = r.begin(); chunk != r.end(); ++chunk) {
+          size_t kept = 0;
+          for (size_t i = chunk * kChunk, end = std::min(t, i + kChunk); i < end; ++i) {
+            const uint32_t* v = &mesh.indices[3 * i];
+            bool k = has_extent(eye + 3 * v[0], eye + 3 * v[1], eye + 3 * v[2]);
+            if (needs.facing) {
+              const float det = glm::determinant(
+                  glm::mat3(ro.clip_xyw[v[0]], ro.clip_xyw[v[1]], ro.clip_xyw[v[2]]));
+              const bool front = (det > 0.0f) == ccw_is_front;
+              ro.front[i] = front ? 1 : 0;
+              // Culled faces are invisible to camera rays: they are left out of the BVH.
+              if (cull == Cull::back) k = k && front;
+              if (cull == Cull::front) k = k && !front;
             }
-            kept_in[chunk + 1] = kept;
+            if (frustum_cull) k = k && (outside[v[0]] & outside[v[1]] & outside[v[2]]) == 0;
+            keep[i] = k ? 1 : 0;
+            kept += k;
           }
-        });
-    throw_if_cancelled();
-  }
+          kept_in[chunk + 1] = kept;
+        }
+      });
+  throw_if_cancelled();
   for (size_t c = 0; c < chunks; ++c) kept_in[c + 1] += kept_in[c];
-  const size_t total = culling ? kept_in[chunks] : t;
+  const size_t total = kept_in[chunks];
 
   ro.prim_to_triangle.clear();
   ro.kept_indices.clear();

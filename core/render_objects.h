@@ -101,9 +101,14 @@ struct RenderNeeds {
 };
 
 // Facing and clip coordinates of the triangles under `projection` as `needs` asks (cull != none
-// always computes facing); the subset of triangles camera rays can hit: not culled by face and
-// not entirely outside the view frustum. `frustum_cull` false keeps every triangle the face test
-// keeps (for projections where the frustum test is not valid, see frustum_cull_valid()).
+// always computes facing); the subset of triangles camera rays can hit: not culled by face, not
+// entirely outside the view frustum, and not without extent (has_extent()). `frustum_cull` false
+// keeps every triangle the other tests keep (for projections where the frustum test is not
+// valid, see frustum_cull_valid()).
+// Whether the triangle (a, b, c) (xyz each) spans at least FLT_MIN along some axis once its
+// denormal coordinates are read as zero, as Embree's bounds read them.
+bool has_extent(const float* a, const float* b, const float* c);
+
 void prepare_render_object(RenderObject& ro, const glm::mat4& projection, RenderNeeds needs,
                            bool frustum_cull);
 

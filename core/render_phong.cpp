@@ -148,9 +148,18 @@ template <class Offset>
 
 }  // namespace
 
-// Compiled for AVX-512, AVX2 and baseline x86-64 like the lighting kernel.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void
-interpolate_eye_samples(const float* positions, const float* normals, size_t vertices,
+// Compiled for AVX-512, AVX2 and baseline x86-64 like the lighting kernel. Not under TSan: built
+// with clang 16's -fsanitize=thread, the dispatcher chose the x86-64-v4 clone on a CPU without
+// AVX-512 (SIGILL), so the tsan preset has the baseline only.
+#if defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define LIGHTCAST_NO_TARGET_CLONES
+#endif
+#endif
+#if !defined(LIGHTCAST_NO_TARGET_CLONES)
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#endif
+void interpolate_eye_samples(const float* positions, const float* normals, size_t vertices,
                         const uint32_t* i0, const uint32_t* i1, const uint32_t* i2, const float* w0,
                         const float* w1, const float* w2, size_t count, float* px, float* py,
                         float* pz, float* nx, float* ny, float* nz) {

@@ -535,6 +535,9 @@ struct Loader {
       }
     }
     const size_t triangles = tri.size() / 3;
+    // No triangle (no indices, or a strip of two): nothing to light. Kept, its vertices without
+    // indices would read as a triangle list of them, triangles no limit counted.
+    if (triangles == 0) return;
     check_triangle_budget(out.triangles + triangles, options);
     out.vertices += n;
     out.triangles += triangles;

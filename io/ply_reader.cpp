@@ -4,6 +4,7 @@
 // the header's counts; this reader checks every count against the bytes there are first.
 #include <algorithm>
 #include <bit>
+#include <cfloat>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -49,6 +50,18 @@ size_t type_size(Type t) {
       return 8;
   }
   return 4;
+}
+
+// A vertex value the mesh can hold as a float: finite and within float's range (a double of
+// 1e300 is finite, but inf as a float). False for NaN.
+bool fits_float(double v) {
+  return std::fabs(v) <= double(FLT_MAX);
+}
+
+// A list count or vertex index as a file may give it: a whole number in [0, 2^32 - 1] (a float
+// type may hold 3.5, -1, 1e30 or NaN).
+bool is_whole_count(double v) {
+  return v >= 0.0 && v <= 4294967295.0 && v == std::floor(v);
 }
 
 // 1 for floats; else the largest value, which scales integer colours to [0,1].
@@ -239,7 +252,7 @@ class Body {
   uint64_t count(Type t, const char* what) {
     const Mark at = mark();
     const double v = value(t);
-    if (!(v >= 0.0) || v != std::floor(v) || v > 4294967295.0)
+    if (!is_whole_count(v))
       throw FileError(std::string(what) + " must be a whole number >= 0", where(at));
     return uint64_t(v);
   }
@@ -370,6 +383,9 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
     face_list = face_list_of(*face);
     if (face_list < 0) throw FileError("the face element has no vertex_indices list", {});
   }
+  // A face has at least 3 corners (fewer is refused below), so faces make triangles; without
+  // any the vertices would be a mesh without indices, which reads as a triangle list of them.
+  if (!face || face->count == 0) throw FileError("the file has no faces: nothing to light", {});
   const size_t vertices = size_t(vertex->count);
   check_vertex_budget(vertices, options);
   if (face) check_triangle_budget(size_t(face->count), options);  // a face is >= 1 triangle
@@ -404,8 +420,11 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
     const bool fixed_row = std::none_of(e.properties.begin(), e.properties.end(),
                                         [](const Property& p) { return p.list; });
     if (binary && is_vertex && fixed_row) {
-      // Fixed-size rows: the header check above saw that all of them are in the data.
+      // Fixed-size rows, all checked to be in the data here: the header check above counted
+      // the lists of the elements before this one at their fewest entries.
       const size_t row_bytes = min_row_bytes(e, h.format);
+      if (vertices > body.remaining() / row_bytes)
+        throw FileError("the file ends in the middle of its data (truncated?)", body.where());
       std::vector<size_t> offset(e.properties.size());
       for (size_t k = 1; k < offset.size(); ++k)
         offset[k] = offset[k - 1] + type_size(e.properties[k - 1].type);
@@ -414,7 +433,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
       const auto get = [&](size_t r, int k) {
         const double v =
             load(e.properties[size_t(k)].type, base + r * row_bytes + offset[size_t(k)], swap);
-        if (!std::isfinite(v)) {
+        if (!fits_float(v)) {
           throw FileError(
               "vertex " + std::to_string(r) + " has a non-finite " + e.properties[size_t(k)].name,
               at_byte(size_t(base - reinterpret_cast<const unsigned char*>(bytes.data())) +
@@ -454,7 +473,10 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
           throw FileError("the file ends in the middle of its data (truncated?)", body.where());
         const double count = load(p.count_type, body.here(), swap);
         const Body::Mark list_at = body.mark();
-        if (!(count >= 3.0) || count > 4294967295.0) {
+        // As Body::count reads them (the other paths): whole numbers first, then at least 3.
+        if (!is_whole_count(count))
+          throw FileError("a list's count must be a whole number >= 0", body.where(list_at));
+        if (count < 3.0) {
           throw FileError("face " + std::to_string(r) + " has " + std::to_string(int64_t(count)) +
                               " vertices; a face needs at least 3",
                           body.where(list_at));
@@ -474,7 +496,13 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
         } else {
           for (size_t j = 0; j < n; ++j) {
             const double v = load(p.type, body.here() + j * isize, swap);
-            corners[at + j] = v >= 0.0 && v < 4294967296.0 ? uint32_t(v) : UINT32_MAX;
+            if (!is_whole_count(v)) {
+              throw FileError(
+                  "a vertex index must be a whole number >= 0",
+                  at_byte(size_t(body.here() + j * isize -
+                                 reinterpret_cast<const unsigned char*>(bytes.data()))));
+            }
+            corners[at + j] = uint32_t(v);
           }
         }
         body.advance(n * isize);
@@ -523,7 +551,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
         if (!p.list) {
           const Body::Mark at = body.mark();
           row[k] = body.value(p.type);
-          if (is_vertex && !std::isfinite(row[k])) {
+          if (is_vertex && !fits_float(row[k])) {
             throw FileError("vertex " + std::to_string(r) + " has a non-finite " + p.name,
                             body.where(at));
           }

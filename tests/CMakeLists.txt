@@ -13,6 +13,9 @@ gtest_discover_tests(lightcast_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(server)
 
+# The fuzz targets' regressions and seed corpora, replayed without libFuzzer (fuzz/replay/).
+add_subdirectory(${PROJECT_SOURCE_DIR}/fuzz/replay ${CMAKE_CURRENT_BINARY_DIR}/fuzz_replay)
+
 if(LIGHTCAST_MESA_TESTS)
   add_subdirectory(mesa)
 endif()

@@ -179,8 +179,11 @@ TEST(PlyLimits, AFaceCountIsCheckedAgainstThreeIndicesPerFace) {
   std::string big =
       ply_header("binary_little_endian",
                  "element vertex 100000\nproperty float x\nproperty float y\nproperty float z\n"
-                 "property float nx\nproperty float ny\nproperty float nz\n");
+                 "property float nx\nproperty float ny\nproperty float nz\n"
+                 "element face 1\nproperty list uchar int vertex_indices\n");
   big.append(100000 * 24, '\0');
+  put(big, uint8_t(3));
+  for (int32_t i : {0, 1, 2}) put(big, i);
   LoadOptions o;
   o.max_memory = size_t{1} << 20;
   EXPECT_TRUE(error_of([&] { load_ply(big, o); }).too_large());
@@ -420,8 +423,12 @@ TEST(GltfLimits, PiecesAreCountedBeforeTheyAreMade) {
   j["scenes"][0]["nodes"] = {0};
   e = error_of([&] { load_gltf(j.dump(), false, o); });
   EXPECT_TRUE(e.too_large()) << e.what();
+  // 1000 are within the limit; as they have no triangle, none is kept (the one piece left is
+  // the empty one that keeps the file's place among the objects).
   o.max_pieces = 1000;
-  EXPECT_EQ(load_gltf(j.dump(), false, o).pieces.size(), 1000u);
+  const auto loaded = load_gltf(j.dump(), false, o);
+  EXPECT_EQ(loaded.pieces.size(), 1u);
+  EXPECT_EQ(loaded.triangles, 0u);
   // Vertices and triangles over all nodes, before any is read: the triangle named by 10 nodes.
   j = triangle_gltf(true);
   j["nodes"] = json::array();

@@ -373,6 +373,22 @@ end_header
 4 0 1 2 3
 )";
 
+// Found by fuzz/ply_fuzz: without faces the vertices were handed on without indices, which
+// reads as a triangle list of them.
+TEST(PlyFile, AFileWithoutFacesIsRefused) {
+  const std::string vertices =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\n";
+  for (const std::string& faces :
+       {std::string(), std::string("element face 0\nproperty list uchar int vertex_indices\n")}) {
+    const auto e = refused(file_scene(
+        {{"format", "ply"}, {"data", vertices + faces + "end_header\n0 0 0\n1 0 0\n0 1 0\n"}}));
+    EXPECT_EQ(e.status, 422);
+    EXPECT_EQ(e.path, "/objects/0/file/data");
+    EXPECT_EQ(e.message, "inline data: the file has no faces: nothing to light");
+  }
+}
+
 template <class T>
 void put(std::string& out, T value, bool big) {
   char b[sizeof(T)];
@@ -399,6 +415,82 @@ std::string binary_ply(bool big, uint32_t claimed_vertices = 4) {
   put(out, uint8_t(4), big);
   for (int32_t i : {0, 1, 2, 3}) put(out, i, big);
   return out;
+}
+
+// Found by fuzz/ply_fuzz: a double of 1e300 is finite, and was stored as the float inf.
+TEST(PlyFile, VertexValuesBeyondFloatAreRefused) {
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+      "property double z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "1e300 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const auto e = refused(file_scene({{"format", "ply"}, {"data", ply}}));
+  EXPECT_EQ(e.status, 422);
+  EXPECT_EQ(e.message, "inline data: vertex 0 has a non-finite x (line 10)");
+}
+
+// Found by fuzz/ply_fuzz: the vertex rows of a binary file were read in place where the header
+// check had counted the lists before them at their fewest entries (a face of 3 corners), so
+// longer faces before the vertices put the rows' end past the file's.
+TEST(PlyFile, BinaryVertexRowsAfterLongerFacesAreCheckedAgainstTheFile) {
+  std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement face 1\nproperty list uchar int "
+      "vertex_indices\nelement vertex 3\nproperty float x\nproperty float y\nproperty float "
+      "z\nend_header\n";
+  put(ply, uint8_t(4), false);
+  for (int32_t i : {0, 1, 2, 0}) put(ply, i, false);
+  for (float x : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f}) put(ply, x, false);  // a float short
+  const auto e = refused(file_scene({{"format", "ply"}, {"part", "m.ply"}}), {{"m.ply", ply}});
+  EXPECT_EQ(e.status, 422);
+  EXPECT_NE(e.message.find("the file ends in the middle of its data (truncated?)"),
+            std::string::npos)
+      << e.message;
+}
+
+// Found by fuzz/ply_fuzz: float-typed indices of a binary face element with only its list (the
+// fast path) turned an index of 1e25 into an int64 for its message (undefined behaviour), and
+// read 2.5 as vertex 2 where the other path refuses it. Both paths now refuse an index that is
+// not a whole number in [0, 2^32) with the same message, and name its byte.
+TEST(PlyFile, FloatIndicesMustBeWholeNumbers) {
+  const std::string vertices =
+      "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  for (const bool only_the_list : {true, false}) {
+    std::string header = "ply\nformat binary_little_endian 1.0\n" + vertices +
+                         "element face 1\nproperty list uchar float vertex_indices\n" +
+                         (only_the_list ? "" : "property uchar flags\n") + "end_header\n";
+    std::string body;
+    for (float x : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put(body, x, false);
+    const auto with_face = [&](uint8_t count, std::vector<float> indices) {
+      std::string ply = header + body;
+      put(ply, count, false);
+      for (float i : indices) put(ply, i, false);
+      if (!only_the_list) put(ply, uint8_t(0), false);
+      return ply;
+    };
+    const size_t list_at = header.size() + body.size();  // the count (1 byte), then 4 per index
+    const auto message_of = [&](const std::string& ply) {
+      return refused(file_scene({{"format", "ply"}, {"part", "m.ply"}}), {{"m.ply", ply}}).message;
+    };
+    EXPECT_EQ(message_of(with_face(3, {0, 1, 2.5f})),
+              "part \"m.ply\": a vertex index must be a whole number >= 0 (byte " +
+                  std::to_string(list_at + 9) + ")")
+        << only_the_list;
+    EXPECT_EQ(message_of(with_face(3, {0, 1e25f, 2})),
+              "part \"m.ply\": a vertex index must be a whole number >= 0 (byte " +
+                  std::to_string(list_at + 5) + ")")
+        << only_the_list;
+    EXPECT_EQ(message_of(with_face(3, {0, -1, 2})),
+              "part \"m.ply\": a vertex index must be a whole number >= 0 (byte " +
+                  std::to_string(list_at + 5) + ")")
+        << only_the_list;
+    EXPECT_EQ(message_of(with_face(3, {0, 1, 7})),
+              "part \"m.ply\": face 0 uses vertex 7, but the file has 3 vertices (byte " +
+                  std::to_string(list_at + 9) + ")")
+        << only_the_list;
+    const Scene scene = prepared(file_scene({{"format", "ply"}, {"part", "m.ply"}}),
+                                 {{"m.ply", with_face(3, {0, 1, 2})}});
+    const auto& file = std::get<FileGeometry>(scene.objects[0].geometry);
+    EXPECT_EQ(file.loaded->mesh.indices, (std::vector<uint32_t>{0, 1, 2})) << only_the_list;
+  }
 }
 
 void expect_square(const ShadedMesh& s) {
@@ -758,6 +850,27 @@ TEST(GltfFile, BadInputIsAClearError) {
             "part \"g\": mesh \"triangle\" primitive 0 index 2 is 9, but POSITION has 3 vertices");
   e = error("gltf", "{\"asset\": ");
   EXPECT_EQ(e.status, 422);
+}
+
+// Found by fuzz/gltf_fuzz (fuzz/regressions/): a primitive whose indices make no triangle kept its
+// vertices without indices, which read as a triangle list of them: triangles no limit counted,
+// and, with the object's own smoothing_groups (one per file triangle: none), a read past them.
+TEST(GltfFile, APrimitiveWithoutTrianglesIsSkipped) {
+  const std::string uri =
+      "data:application/octet-stream;base64," + api::base64_encode(gltf_buffer());
+  json j = gltf_json(uri);
+  j["accessors"][2]["count"] = 0;
+  for (const json& normals :
+       {json{{"mode", "auto"}}, json{{"mode", "smooth"}, {"smoothing_groups", json::array()}}}) {
+    const Scene scene =
+        prepared(file_scene({{"format", "gltf"}, {"data", j.dump()}}, {{"normals", normals}}));
+    ASSERT_EQ(scene.objects.size(), 1u);  // the empty object that keeps the file's place
+    const auto& file = std::get<FileGeometry>(scene.objects[0].geometry);
+    ASSERT_TRUE(file.loaded);
+    EXPECT_EQ(file.loaded->mesh.vertex_count(), 0u);
+    EXPECT_EQ(file.loaded->mesh.triangle_count(), 0u);
+    EXPECT_EQ(scene.lights.size(), 1u);  // the file's spot light
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cfloat>
+#include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/embree_device.h"
@@ -138,6 +140,55 @@ TEST(RenderObjects, FrustumCullingKeepsWhatRaysCanHit) {
   const MeshHit hit = t.ro.hit(1, 0.25f, 0.5f);
   EXPECT_EQ(hit.triangle, 2u);
   EXPECT_EQ(std::vector<uint32_t>(hit.v, hit.v + 3), (std::vector<uint32_t>{6, 7, 8}));
+}
+
+// Found by fuzz/request_fuzz (fuzz/regressions/request/): Embree 3.13's two-level builder failed
+// an assertion and aborted the process on objects that were only triangles without extent: their
+// corners at one point, or apart by denormals only, which Embree's bounds flush to zero.
+TEST(RenderObjects, HasExtentReadsDenormalsAsZero) {
+  const float o[3] = {0, 0, 0}, p[3] = {1, 0, 0}, q[3] = {0, 1, 0};
+  EXPECT_TRUE(has_extent(o, p, q));
+  EXPECT_FALSE(has_extent(p, p, p));
+  const float tiny = FLT_MIN / 2;  // denormal
+  const float dx[3] = {tiny, 0, 0}, dy[3] = {0, -tiny, 0};
+  EXPECT_FALSE(has_extent(o, dx, dy));
+  // -tiny and +tiny are 2 * tiny = FLT_MIN apart, but both read as zero.
+  const float mx[3] = {-tiny, 0, 0}, px[3] = {tiny, 0, 0};
+  EXPECT_FALSE(has_extent(mx, px, o));
+  // Two normal floats closer than FLT_MIN: their difference is denormal, flushed by Embree.
+  const float n1[3] = {2 * FLT_MIN, 0, 0}, n2[3] = {2.5f * FLT_MIN, 0, 0};
+  EXPECT_FALSE(has_extent(n1, n2, n1));
+  const float n3[3] = {3 * FLT_MIN, 0, 0};
+  EXPECT_TRUE(has_extent(n1, n3, n1));
+  const float far1[3] = {1e30f, 5, 5}, far2[3] = {1e30f, 5, 5.5f};
+  EXPECT_TRUE(has_extent(far1, far2, far1));
+  const float nan[3] = {NAN, 0, 0};
+  EXPECT_FALSE(has_extent(nan, nan, nan));
+}
+
+TEST(RenderObjects, TrianglesWithoutExtentAreLeftOut) {
+  TestObject t({0, 0, -2, 0, 0, -2, 0, 0, -2, 1, 0, -2, 0, 1, -2}, {0, 1, 2, 0, 3, 4});
+  prepare_render_object(t.ro, glm::mat4(1.0f), RenderNeeds{}, false);
+  ASSERT_TRUE(t.ro.subset);
+  EXPECT_EQ(t.ro.prim_to_triangle, (std::vector<uint32_t>{1}));
+  EXPECT_EQ(t.ro.kept_indices, (std::vector<uint32_t>{0, 3, 4}));
+
+  // The fuzzer's case: two objects, each a triangle at the origin spanning 5.8e-39 (denormal).
+  const float d = 5.831554e-39f;
+  TestObject a({1, 1, -2, 1, 1, -2, 1, 1, -2}, {0, 1, 2}),
+      b({0, 0, 0, d, 0, 0, 0, d, 0, d, d, 0}, {0, 1, 2, 2, 1, 3});
+  std::vector<RenderObject> objects;
+  for (TestObject* o : {&a, &b}) {
+    prepare_render_object(o->ro, glm::mat4(1.0f), RenderNeeds{}, false);
+    EXPECT_TRUE(o->ro.subset);
+    EXPECT_TRUE(o->ro.kept_indices.empty());
+    EXPECT_TRUE(o->ro.quad_list.empty());
+    objects.push_back(o->ro);
+  }
+  objects.push_back(objects.back());
+  RTCScene scene = build_embree_scene(embree_device(), objects);
+  ASSERT_NE(scene, nullptr);
+  rtcReleaseScene(scene);
 }
 
 }  // namespace

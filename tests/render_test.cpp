@@ -133,7 +133,8 @@ TEST(Render, FlatAverageAndProvokingVertex) {
   o.material.diffuse = o.material.ambient = Color(0, 0, 0, 1);
   o.color_material = ColorMaterial::emission;
   s.objects = {o};
-  const float* avg = render(s).pixel(15, 15);
+  const Image first = render(s);
+  const float* avg = first.pixel(15, 15);
   EXPECT_NEAR(avg[0], 0.3f, 1e-6f);
   EXPECT_NEAR(avg[1], 0.2f, 1e-6f);
   EXPECT_NEAR(avg[2], 0.1f, 1e-6f);

@@ -787,6 +787,11 @@ TEST(SceneParser, ImageLimitsAreConfigurable) {
   expect_error({image(R"("width":101,"height":10)"), 413, "/image/width"}, limits);
   expect_error({image(R"("width":100,"height":51)"), 413, "/image"}, limits);
   EXPECT_EQ(parse_ok(image(R"("width":100,"height":50)"), limits).image.height, 50);
+  // The default size (640x480) is held to the limits too (found by fuzz/scene_json_fuzz: a
+  // scene without an image rendered 640x480 under a limit of 64x64).
+  expect_error({R"({"objects":[]})", 413, "/image", "the default image width 640"}, limits);
+  expect_error({image(R"("height":5)"), 413, "/image", "the default image width 640"}, limits);
+  expect_error({image(R"("width":5)"), 413, "/image", "the default image height 480"}, limits);
 }
 
 TEST(SceneParser, ArraysLongerThanSimdjsonCounts) {

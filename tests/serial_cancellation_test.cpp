@@ -127,13 +127,18 @@ TEST(SerialCancellation, ModelFileLoadersStopAndLetCancelledThrough) {
 
   std::string ply_ascii =
       "ply\nformat ascii 1.0\nelement vertex 100000\nproperty float x\n"
-      "property float y\nproperty float z\nend_header\n";
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n";
   for (int i = 0; i < 100000; ++i) ply_ascii += "1 2 3\n";
+  ply_ascii += "3 0 1 2\n";
   EXPECT_CANCELLED(run_cancelled([&] { io::load_ply(ply_ascii, io::LoadOptions{}); }));
   std::string ply_binary =
       "ply\nformat binary_little_endian 1.0\nelement vertex 100000\n"
-      "property float x\nproperty float y\nproperty float z\nend_header\n";
+      "property float x\nproperty float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n";
   ply_binary.append(size_t{12} * 100000, '\0');
+  put(ply_binary, uint8_t(3));
+  for (int32_t i : {0, 1, 2}) put(ply_binary, i);
   EXPECT_CANCELLED(run_cancelled([&] { io::load_ply(ply_binary, io::LoadOptions{}); }));
 
   std::string stl(80, ' ');

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages lightcast needs to build, test and benchmark.
 # Idempotent: packages already present are left alone; apt is only run when something is missing.
-#   bash tools/install-deps.sh               everything: build, tests, benchmarks, Mesa conformance
+#   bash tools/install-deps.sh               everything: build, tests, benchmarks, Mesa conformance,
+#                                            the sanitizer and fuzz builds (clang 16)
 #   bash tools/install-deps.sh --build-only  only what the build needs with
 #     -DLIGHTCAST_BUILD_TESTS=OFF -DLIGHTCAST_BUILD_BENCH=OFF -DLIGHTCAST_MESA_TESTS=OFF
 #     (the container image's build stage, docker/Dockerfile)
@@ -20,6 +21,7 @@ test_packages=(
   libosmesa6-dev
   python3-yaml python3-kubernetes python3-jsonschema python3-brotli
   curl wrk glmark2-data
+  clang-16 libclang-rt-16-dev libfuzzer-16-dev llvm-16
 )
 
 case "${1:-}" in

@@ -27,7 +27,7 @@ std::string slow_scene() {
     lights.push_back({{"type", "point"},
                       {"position", {i - 4.0, 2.0, 3.0}},
                       {"attenuation", {{"quadratic", 0.1}}}});
-  return json{{"image", {{"width", 2048}, {"height", 2048}, {"samples", 16}}},
+  return json{{"image", {{"width", 2048}, {"height", 2048}, {"samples", kSanitized ? 2 : 16}}},
               {"shading", "phong"},
               {"lights", lights},
               {"objects",
@@ -117,11 +117,12 @@ TEST_F(ServerTest, RenderGivesTheSameBytesAsTheCli) {
     const std::string scene_path = kSource + "/examples/" + name + ".json";
     const std::string scene = read_file(scene_path);
     auto r = client->Post("/v1/render", scene, "application/json");
-    ASSERT_TRUE(r);
+    ASSERT_TRUE(r) << httplib::to_string(r.error()) << "\n" << server_->log();
     ASSERT_EQ(r->status, 200) << r->body;
     EXPECT_EQ(r->get_header_value("Content-Type"), "image/png");
     const std::string out = "/tmp/lightcast-server-test-" + std::string(name) + ".png";
-    const std::string command = std::string(LIGHTCAST_CLI) + " render " + scene_path + " -o " + out;
+    const std::string command =
+        std::string(LIGHTCAST_CLI) + " render " + scene_path + cli_threads() + " -o " + out;
     ASSERT_EQ(std::system(command.c_str()), 0);
     EXPECT_EQ(r->body, read_file(out)) << name;
     std::remove(out.c_str());
@@ -361,7 +362,7 @@ TEST(ServerMultipart, ObjPartRendersAsTheCliWithPart) {
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
   const std::string out = "/tmp/lightcast-server-test-bunny.png";
-  const std::string command = std::string(LIGHTCAST_CLI) + " render " + scene_path +
+  const std::string command = std::string(LIGHTCAST_CLI) + " render " + scene_path + cli_threads() +
                               " --part bunny=" + bunny + " -o " + out;
   ASSERT_EQ(std::system(command.c_str()), 0);
   EXPECT_EQ(r->body, read_file(out));
@@ -469,7 +470,9 @@ bool wait_for_load(ServerProcess& server, double running, double waiting) {
 }
 
 TEST(ServerBackPressure, FullQueueAnswers503WithRetryAfter) {
-  ServerProcess server({"--workers", "1", "--queue", "1", "--render-threads", "1"});
+  // No deadline in the way: the slow render takes seconds here, and ten times that under ASan.
+  ServerProcess server(
+      {"--workers", "1", "--queue", "1", "--render-threads", "1", "--deadline-ms", "600000"});
   const std::string slow = slow_scene();
   auto post = [&] { return server.client()->Post("/v1/render", slow, "application/json"); };
   auto first = std::async(std::launch::async, post);
@@ -525,7 +528,8 @@ TEST(ServerDeadline, ARequestPastItsDeadlineIs504AndFreesItsWorker) {
 }
 
 TEST(ServerShutdown, SigtermLetsTheInFlightRenderFinishAndExitsZero) {
-  ServerProcess server;
+  // The drain waits for the render however long it takes (ten times longer under ASan).
+  ServerProcess server({"--deadline-ms", "600000", "--drain-timeout-ms", "600000"});
   auto client = server.client();
   auto render = std::async(std::launch::async, [&] {
     return server.client()->Post("/v1/render", slow_scene(), "application/json");

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -76,6 +77,8 @@ ServerProcess::ServerProcess(std::vector<std::string> args, std::vector<std::str
     : log_path_(temp_path()) {
   std::vector<std::string> all = {"--host", "127.0.0.1", "--port", "0"};
   all.insert(all.end(), args.begin(), args.end());
+  if (kThreadSanitized && std::find(args.begin(), args.end(), "--render-threads") == args.end())
+    all.insert(all.end(), {"--render-threads", "1"});  // see kThreadSanitized
   pid_ = spawn(all, env, log_path_);
   const std::regex listening(R"re("event":"listening".*"port":([0-9]+))re");
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);

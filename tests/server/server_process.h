@@ -10,6 +10,36 @@
 
 namespace lightcast::testing {
 
+// Whether this build runs under ASan or TSan (the asan and tsan presets), where the same render
+// takes 10 to 30 times longer: tests that need a render seconds long make a smaller one.
+#if defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define LIGHTCAST_TEST_TSAN 1
+#endif
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define LIGHTCAST_TEST_SANITIZED 1
+#endif
+#endif
+#if defined(LIGHTCAST_TEST_SANITIZED)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+// Under TSan the server and the CLI render on one thread (--render-threads 1, --threads 1):
+// TBB is Debian's uninstrumented build, so TSan cannot see a parallel_for hand work over and
+// back, and would report each such hand-over as a race (suppressed, but each report costs
+// milliseconds, and a render makes thousands). The server's own threads (connections, workers,
+// admission, the deadline watch, the drain) are what the TSan run is for.
+#if defined(LIGHTCAST_TEST_TSAN)
+inline constexpr bool kThreadSanitized = true;
+#else
+inline constexpr bool kThreadSanitized = false;
+#endif
+// " --threads 1" under TSan (see above), else nothing: for command lines of the CLI.
+inline std::string cli_threads() {
+  return kThreadSanitized ? " --threads 1" : "";
+}
+
 class ServerProcess {
  public:
   // Starts `lightcast-server --host 127.0.0.1 --port 0 <args>` with `env` added to the

@@ -1,0 +1,11 @@
+// The glTF 2.0 loader, JSON form (.gltf; buffers as data: URIs, no file is ever opened).
+#include "fuzz/fuzz_common.h"
+
+using namespace lightcast;
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string_view bytes = fuzz::as_text(data, size);
+  const io::LoadOptions options = fuzz::small_load_options(size);
+  fuzz::load_and_check([&] { return io::load_gltf(bytes, false, options); }, options);
+  return 0;
+}
