@@ -25,6 +25,9 @@ services:
       LIGHTCAST_DRAIN_TIMEOUT_MS: "25000"
     # SIGTERM, then this long to drain before SIGKILL: longer than the drain timeout.
     stop_grace_period: 30s
+    # A replica that crashes or is killed comes back by itself; nginx retries its requests on the
+    # others meanwhile (nginx.conf, proxy_next_upstream).
+    restart: unless-stopped
     expose:
       - "8080"
     # The image's HEALTHCHECK (lightcast-server --health-check, GET /v1/health) applies.
@@ -42,3 +45,4 @@ services:
       lightcast:
         condition: service_healthy  # nginx resolves `lightcast` at start: all replicas up first
     stop_grace_period: 80s  # nginx.conf's longest request (proxy_next_upstream_timeout)
+    restart: unless-stopped

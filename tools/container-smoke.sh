@@ -11,7 +11,11 @@
 #   6. load balancing: Debian's nginx on 127.0.0.1 with docker/nginx.conf (the compose stack's
 #      file, only the upstream addresses and listen port rewritten) in front of three replicas of
 #      the image: requests spread across them, and a replica killed mid-request is retried on
-#      another.
+#      another;
+#   7. faults survived: under a load run through nginx (wrk, 20 s), one replica's server process
+#      is SIGKILLed: no request may fail at the client, and the replica must come back by itself
+#      (podman's restart policy, as compose's `restart:` and the kubelet do). Prints requests
+#      sent, failed and retried, and the time until the killed replica was ready again.
 # Each step prints its time. Needs root (podman rootful, apt-get). Leaves nothing running.
 #   bash tools/container-smoke.sh
 # Environment: LC_SMOKE_CACHE (default /var/cache/lightcast: the base tarball and podman's
@@ -196,7 +200,7 @@ replica_ports=()
 for i in 1 2 3; do
   p=$(free_port)
   replica_ports+=("$p")
-  pm_run -d --name "lightcast-replica-$i" "${run_limits[@]}" --network host \
+  pm_run -d --name "lightcast-replica-$i" "${run_limits[@]}" --network host --restart always \
     -e LIGHTCAST_HOST=127.0.0.1 -e LIGHTCAST_PORT="$p" "$image" >/dev/null
   containers+=("lightcast-replica-$i")
 done
@@ -277,5 +281,59 @@ for j in 1 2 3 4 5 6; do
   [ "$code" = 200 ] || fail "render after the kill: $code"
 done
 echo "   6 renders after the kill: all 200"
+step_done
+
+step "faults survived: a replica SIGKILLed under load comes back, no request fails"
+# `podman kill` counts as a stop by hand, which no restart policy undoes: replica 2 is started
+# again, and the crash below is a SIGKILL of a replica's server process from outside.
+pm start lightcast-replica-2 >/dev/null
+wait_healthy lightcast-replica-2
+for i in 1 2 3; do
+  curl -sf "http://127.0.0.1:${replica_ports[$((i - 1))]}/v1/ready" >/dev/null || fail "replica $i not ready"
+done
+cat > "$work/post.lua" <<'EOF'
+wrk.method = "POST"
+wrk.headers["Content-Type"] = "application/json"
+local f = assert(io.open(os.getenv("LC_BODY"), "rb"))
+wrk.body = f:read("*a")
+f:close()
+EOF
+log_lines=$(wc -l < "$work/nginx/access.log")
+LC_BODY=examples/lit-sphere.json wrk -t 2 -c 6 -d 20s --latency -s "$work/post.lua" \
+  "http://127.0.0.1:$lb_port/v1/render" > "$work/wrk.txt" 2>&1 &
+wrk_pid=$!
+pids+=("$wrk_pid")
+sleep 6
+victim_pid=$(pm inspect -f '{{.State.Pid}}' lightcast-replica-1)
+[ "${victim_pid:-0}" -gt 1 ] || fail "no process id for replica 1"
+kill -KILL "$victim_pid"
+killed_at=$(date +%s.%N)
+recovered=""
+for _ in $(seq 1 300); do
+  if curl -sf -o /dev/null "http://127.0.0.1:${replica_ports[0]}/v1/ready"; then
+    recovered=$(echo "$(date +%s.%N) - $killed_at" | bc)
+    break
+  fi
+  sleep 0.1
+done
+wait "$wrk_pid" || fail "wrk: $(cat "$work/wrk.txt")"
+sed 's/^/   wrk: /' "$work/wrk.txt" | grep -E 'requests in|Socket errors|Non-2xx|Latency|99%' || true
+[ -n "$recovered" ] || fail "replica 1 not ready 30 s after it was killed"
+restarts=$(pm inspect -f '{{.RestartCount}}' lightcast-replica-1)
+sent=$(sed -n 's/^ *\([0-9]*\) requests in.*/\1/p' "$work/wrk.txt")
+non2xx=$(sed -n 's/^ *Non-2xx or 3xx responses: *\([0-9]*\).*/\1/p' "$work/wrk.txt")
+socket_errors=$(sed -n 's/^ *Socket errors: *\(.*\)/\1/p' "$work/wrk.txt")
+run_log=$(tail -n +"$((log_lines + 1))" "$work/nginx/access.log" | grep '"uri":"/v1/render"' || true)
+retried=$(grep -c '"upstream":"[^"]*, ' <<<"$run_log" || true)
+not_200=$(grep -vc '"status":200' <<<"$run_log" || true)
+printf '   sent %s, failed %s (non-2xx %s, socket errors: %s), retried by nginx %s\n' \
+  "${sent:-?}" "$((${non2xx:-0} + not_200))" "${non2xx:-0}" "${socket_errors:-none}" "$retried"
+printf '   replica 1 ready again %.2f s after its SIGKILL (restarts: %s)\n' "$recovered" "$restarts"
+[ "${sent:-0}" -gt 0 ] || fail "wrk sent nothing"
+[ -z "$non2xx" ] || fail "$non2xx requests failed at the client"
+[ -z "$socket_errors" ] || fail "socket errors at the client: $socket_errors"
+[ "$not_200" = 0 ] || fail "nginx answered $not_200 renders with another status than 200"
+[ "$retried" -ge 1 ] || fail "no request was retried: the kill did not land in the load run"
+[ "$restarts" -ge 1 ] || fail "podman did not restart replica 1"
 step_done
 echo "container-smoke: all passed"

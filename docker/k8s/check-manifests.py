@@ -12,7 +12,8 @@ has the same fields.
 Then lightcast's own rules: probes on /v1/ready and /v1/health, CPU and memory requests and
 limits, a preStop sleep, terminationGracePeriodSeconds longer than sleep + drain timeout, the
 Service selecting the pods and targeting a named container port, the HPA scaling the Deployment
-on CPU.
+on CPU, a PodDisruptionBudget over the Deployment's pods that leaves a drain some replica, and
+no restartPolicy other than Always (a killed replica comes back by itself).
 
     /usr/bin/python3 docker/k8s/check-manifests.py [files...]   (default: docker/k8s/*.yaml)
 """
@@ -31,6 +32,7 @@ MODELS = {
     ("v1", "Service"): client.V1Service,
     ("autoscaling/v2", "HorizontalPodAutoscaler"): client.V2beta2HorizontalPodAutoscaler,
     ("autoscaling/v1", "HorizontalPodAutoscaler"): client.V1HorizontalPodAutoscaler,
+    ("policy/v1", "PodDisruptionBudget"): client.V1PodDisruptionBudget,
 }
 
 errors = []
@@ -143,6 +145,9 @@ def check_deployment(doc, where):
         if not grace > sleep_s + drain_ms / 1000:
             error(f"{where}/spec/template/spec/terminationGracePeriodSeconds",
                   f"{grace} s is not longer than preStop {sleep_s} s + drain {drain_ms / 1000} s")
+    if pod.get("restartPolicy", "Always") != "Always":
+        error(f"{where}/spec/template/spec/restartPolicy",
+              "must be Always: a killed replica must come back by itself")
     if pod.get("enableServiceLinks", True) is not False:
         error(f"{where}/spec/template/spec/enableServiceLinks",
               "must be false: a Service named lightcast would inject LIGHTCAST_PORT=tcp://..., "
@@ -204,6 +209,29 @@ def main(paths):
                 error(where, "the HPA does not scale on CPU")
             if spec.get("minReplicas", 1) > spec.get("maxReplicas", 0):
                 error(where, "minReplicas > maxReplicas")
+
+    budgets = [(w, d) for w, d in docs if d.get("kind") == "PodDisruptionBudget"]
+    if not budgets:
+        error("manifests", "no PodDisruptionBudget: a node drain could take every replica at once")
+    for where, doc in budgets:
+        spec = doc.get("spec", {})
+        selector = (spec.get("selector") or {}).get("matchLabels") or {}
+        matched = [name for name, (labels, _) in pods.items()
+                   if selector and all(labels.get(k) == v for k, v in selector.items())]
+        if not matched:
+            error(where, "the PodDisruptionBudget's selector matches no Deployment's pods")
+        for name in matched:
+            replicas = deployments[name][1].get("spec", {}).get("replicas", 1)
+            unavailable = spec.get("maxUnavailable")
+            available = spec.get("minAvailable")
+            if isinstance(unavailable, int) and not 0 < unavailable < replicas:
+                error(where, f"maxUnavailable {unavailable} must be in [1, {replicas - 1}] for "
+                      f"{replicas} replicas (0 blocks every drain, {replicas} allows an outage)")
+            if isinstance(available, int) and not 0 < available < replicas:
+                error(where, f"minAvailable {available} must be in [1, {replicas - 1}] for "
+                      f"{replicas} replicas")
+            if unavailable is None and available is None:
+                error(where, "neither maxUnavailable nor minAvailable")
 
     for e in errors:
         print(f"check-manifests: {e}", file=sys.stderr)
