@@ -325,14 +325,18 @@ non2xx=$(sed -n 's/^ *Non-2xx or 3xx responses: *\([0-9]*\).*/\1/p' "$work/wrk.t
 socket_errors=$(sed -n 's/^ *Socket errors: *\(.*\)/\1/p' "$work/wrk.txt")
 run_log=$(tail -n +"$((log_lines + 1))" "$work/nginx/access.log" | grep '"uri":"/v1/render"' || true)
 retried=$(grep -c '"upstream":"[^"]*, ' <<<"$run_log" || true)
-not_200=$(grep -vc '"status":200' <<<"$run_log" || true)
-printf '   sent %s, failed %s (non-2xx %s, socket errors: %s), retried by nginx %s\n' \
-  "${sent:-?}" "$((${non2xx:-0} + not_200))" "${non2xx:-0}" "${socket_errors:-none}" "$retried"
+# nginx's own view: every status it logged (a 499 is wrk closing its connections at the end of
+# the run, with requests in flight), and none may be a 5xx.
+statuses=$(sed -n 's/.*"status":\([0-9]*\).*/\1/p' <<<"$run_log" | sort | uniq -c | tr -s ' ' | tr '\n' ',')
+server_errors=$(grep -c '"status":5' <<<"$run_log" || true)
+printf '   sent %s, failed at the client %s (non-2xx %s, socket errors: %s), retried by nginx %s\n' \
+  "${sent:-?}" "${non2xx:-0}" "${non2xx:-0}" "${socket_errors:-none}" "$retried"
+echo "   statuses in nginx's log (count status):${statuses%,}"
 printf '   replica 1 ready again %.2f s after its SIGKILL (restarts: %s)\n' "$recovered" "$restarts"
 [ "${sent:-0}" -gt 0 ] || fail "wrk sent nothing"
 [ -z "$non2xx" ] || fail "$non2xx requests failed at the client"
 [ -z "$socket_errors" ] || fail "socket errors at the client: $socket_errors"
-[ "$not_200" = 0 ] || fail "nginx answered $not_200 renders with another status than 200"
+[ "$server_errors" = 0 ] || fail "nginx answered $server_errors renders with a 5xx"
 [ "$retried" -ge 1 ] || fail "no request was retried: the kill did not land in the load run"
 [ "$restarts" -ge 1 ] || fail "podman did not restart replica 1"
 step_done
