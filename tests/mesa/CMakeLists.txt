@@ -7,10 +7,12 @@ find_path(LIGHTCAST_GL_INCLUDE_DIR GL/gl.h HINTS ${OSMESA_INCLUDE_DIRS} REQUIRED
 find_path(LIGHTCAST_OSMESA_INCLUDE_DIR GL/osmesa.h HINTS ${OSMESA_INCLUDE_DIRS} REQUIRED)
 
 # mesa_image: whole scenes rendered by OSMesa, for the image conformance tests.
-add_library(lightcast_mesa_reference STATIC mesa_reference.cpp mesa_image.cpp)
+add_library(lightcast_mesa_reference STATIC gl_state.cpp mesa_reference.cpp mesa_image.cpp
+            glsl_reference.cpp image_agreement.cpp image_scenes.cpp)
 target_include_directories(lightcast_mesa_reference PUBLIC ${LIGHTCAST_GL_INCLUDE_DIR}
                            ${LIGHTCAST_OSMESA_INCLUDE_DIR})
-target_link_libraries(lightcast_mesa_reference PUBLIC lightcast_core PRIVATE PkgConfig::OSMESA)
+target_link_libraries(lightcast_mesa_reference PUBLIC lightcast_core GTest::gtest TBB::tbb
+                      PRIVATE PkgConfig::OSMESA)
 
 file(GLOB LIGHTCAST_MESA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(lightcast_mesa_tests ${LIGHTCAST_MESA_TEST_SOURCES} random_scene.cpp)

@@ -1,9 +1,5 @@
 #include "tests/mesa/mesa_image.h"
 
-#include <GL/gl.h>
-#include <GL/osmesa.h>
-#include <stdlib.h>  // setenv
-
 #include <algorithm>
 #include <glm/gtc/type_ptr.hpp>
 #include <stdexcept>
@@ -11,54 +7,27 @@
 
 #include "core/camera.h"
 #include "core/shade_geometry.h"
+#include "tests/mesa/gl_state.h"
+#include "tests/mesa/mesa_reference.h"
 
 namespace lightcast::mesa {
 namespace {
-
-class ImageContext {
- public:
-  // Makes the context current on a fresh float colour buffer (and depth buffer) of w x h.
-  static ImageContext& current(int w, int h) {
-    static ImageContext context;
-    context.buffer_.assign(static_cast<size_t>(w) * h * 4, 0.0f);
-    if (!OSMesaMakeCurrent(context.ctx_, context.buffer_.data(), GL_FLOAT, w, h))
-      throw std::runtime_error("OSMesaMakeCurrent failed for a " + std::to_string(w) + "x" +
-                               std::to_string(h) + " image");
-    return context;
-  }
-
- private:
-  ImageContext() {
-    // As in mesa_reference.cpp: every new lighting state is a new llvmpipe shader, and LLVM's
-    // optimisation passes dominate the time without changing the results. One rasteriser thread:
-    // the images are small and the machine is shared. Both only matter before the first OSMesa
-    // context of the process; an environment that sets them wins.
-    setenv("GALLIVM_PERF", "nopt", 0);
-    setenv("LP_NUM_THREADS", "1", 0);
-    ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
-    if (!ctx_) throw std::runtime_error("OSMesaCreateContextExt failed");
-  }
-  ~ImageContext() { OSMesaDestroyContext(ctx_); }
-  OSMesaContext ctx_ = nullptr;
-  std::vector<float> buffer_;
-};
-
-void check_gl(const char* where) {
-  const GLenum e = glGetError();
-  if (e != GL_NO_ERROR)
-    throw std::runtime_error(std::string("GL error 0x") + std::to_string(e) + " in " + where);
-}
 
 void refuse(const std::string& what) {
   throw std::invalid_argument("mesa_render: " + what + " has no OpenGL 1.x equivalent here");
 }
 
-// Refuses what the fixed-function pipeline cannot draw as lightcast would.
-void check_scene(const Scene& scene) {
-  if (scene.lighting.model != LightingModel::opengl) refuse("the lecture lighting model");
-  if (scene.image.samples != 1) refuse("samples > 1");
+// Refuses a frame GL cannot draw as lightcast would: one sample per pixel, the whole frame.
+void check_frame(const Scene& scene) {
+  if (scene.image.samples != 1) refuse("samples > 1 (draw once per sample offset instead)");
   if (scene.image.region) refuse("an image region");
   if (scene.image.width <= 0 || scene.image.height <= 0) refuse("an empty image");
+}
+
+// Refuses what the fixed-function pipeline cannot light as lightcast would.
+void check_scene(const Scene& scene) {
+  check_frame(scene);
+  if (scene.lighting.model != LightingModel::opengl) refuse("the lecture lighting model");
   for (const Object& o : scene.objects) {
     const Shading shading = o.shading.value_or(scene.shading);
     if (shading == Shading::phong) refuse("phong shading");
@@ -68,6 +37,31 @@ void check_scene(const Scene& scene) {
         o.interpolation.value_or(scene.interpolation) == Interpolation::screen)
       refuse("screen-space interpolation");
   }
+}
+
+// Draws triangles of unshared vertices, each in its own flat colour (RGBA per triangle), with
+// lighting off: the ID buffer and the flat-average reference.
+void draw_flat_triangles(const ShadedMesh& mesh, const std::vector<Color>& triangle_colors) {
+  std::vector<float> positions, colors;
+  positions.reserve(9 * mesh.triangle_count());
+  colors.reserve(12 * mesh.triangle_count());
+  for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+    const Color& c = triangle_colors[t];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = mesh.indices[3 * t + k];
+      positions.insert(positions.end(), &mesh.positions[3 * v], &mesh.positions[3 * v + 3]);
+      colors.insert(colors.end(), {c.r, c.g, c.b, c.a});
+    }
+  }
+  if (positions.empty()) return;
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glEnableClientState(GL_COLOR_ARRAY);
+  glVertexPointer(3, GL_FLOAT, 0, positions.data());
+  glColorPointer(4, GL_FLOAT, 0, colors.data());
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(positions.size() / 3));
+  glDisableClientState(GL_COLOR_ARRAY);
+  glDisableClientState(GL_VERTEX_ARRAY);
+  check_gl("draw_flat_triangles");
 }
 
 GLenum gl_color_material(ColorMaterial mode) {
@@ -88,110 +82,12 @@ GLenum gl_color_material(ColorMaterial mode) {
   return GL_NONE;
 }
 
-void load_material(GLenum face, const Material& m) {
-  glMaterialfv(face, GL_AMBIENT, glm::value_ptr(m.ambient));
-  glMaterialfv(face, GL_DIFFUSE, glm::value_ptr(m.diffuse));
-  glMaterialfv(face, GL_SPECULAR, glm::value_ptr(m.specular));
-  glMaterialfv(face, GL_EMISSION, glm::value_ptr(m.emission));
-  glMaterialf(face, GL_SHININESS, m.shininess);
-}
-
-// Viewport, projection, depth test and the cleared buffers: everything both passes share. Leaves
-// GL_MODELVIEW current.
-glm::mat4 begin_frame(const Scene& scene, const Color& clear) {
-  const int w = scene.image.width, h = scene.image.height;
-  glViewport(0, 0, w, h);
-  glDepthRange(0.0, 1.0);
-  glDisable(GL_SCISSOR_TEST);
-  glDisable(GL_BLEND);
-  glDisable(GL_DITHER);
-  glDisable(GL_ALPHA_TEST);
-  glDisable(GL_POLYGON_OFFSET_FILL);
-  glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glDepthMask(GL_TRUE);
-  glClearColor(clear.r, clear.g, clear.b, clear.a);
-  glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-
-  glMatrixMode(GL_PROJECTION);
-  glLoadMatrixf(glm::value_ptr(
-      projection_matrix(scene.camera, static_cast<float>(w) / static_cast<float>(h))));
-  glMatrixMode(GL_MODELVIEW);
-  return view_matrix(scene.camera);
-}
-
-// glFrontFace / glCullFace of one object, and its ModelView.
-void load_object_state(const Object& o, const glm::mat4& view) {
-  glFrontFace(o.front_face == FrontFace::ccw ? GL_CCW : GL_CW);
-  if (o.cull == Cull::none) {
-    glDisable(GL_CULL_FACE);
-  } else {
-    glCullFace(o.cull == Cull::back ? GL_BACK : GL_FRONT);
-    glEnable(GL_CULL_FACE);
-  }
-  glLoadMatrixf(glm::value_ptr(view));
-  glMultMatrixf(glm::value_ptr(o.model));
-}
-
-void load_lights(const Scene& scene, const glm::mat4& view) {
-  GLint max = 0;
-  glGetIntegerv(GL_MAX_LIGHTS, &max);
-  if (static_cast<GLint>(scene.lights.size()) > max)
-    throw std::invalid_argument("mesa_render: more lights than GL_MAX_LIGHTS");
-  const LightModel& lm = scene.lighting;
-  glLightModelfv(GL_LIGHT_MODEL_AMBIENT, glm::value_ptr(lm.ambient));
-  glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, lm.local_viewer ? GL_TRUE : GL_FALSE);
-  glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, lm.two_side ? GL_TRUE : GL_FALSE);
-  glLightModeli(GL_LIGHT_MODEL_COLOR_CONTROL,
-                lm.separate_specular ? GL_SEPARATE_SPECULAR_COLOR : GL_SINGLE_COLOR);
-  for (GLint i = 0; i < max; ++i) glDisable(GL_LIGHT0 + i);
-  // glLight carries POSITION and SPOT_DIRECTION by the ModelView current at the call: the view for
-  // a light placed in the world, the identity for one fixed to the eye.
-  for (size_t i = 0; i < scene.lights.size(); ++i) {
-    const Light& l = scene.lights[i];
-    const GLenum id = GL_LIGHT0 + static_cast<GLenum>(i);
-    if (l.space == LightSpace::world)
-      glLoadMatrixf(glm::value_ptr(view));
-    else
-      glLoadIdentity();
-    glLightfv(id, GL_AMBIENT, glm::value_ptr(l.ambient));
-    glLightfv(id, GL_DIFFUSE, glm::value_ptr(l.diffuse));
-    glLightfv(id, GL_SPECULAR, glm::value_ptr(l.specular));
-    glLightfv(id, GL_POSITION, glm::value_ptr(l.position));
-    glLightfv(id, GL_SPOT_DIRECTION, glm::value_ptr(l.spot_direction));
-    glLightf(id, GL_SPOT_EXPONENT, l.spot_exponent);
-    glLightf(id, GL_SPOT_CUTOFF, l.spot_cutoff);
-    glLightf(id, GL_CONSTANT_ATTENUATION, l.attenuation.constant);
-    glLightf(id, GL_LINEAR_ATTENUATION, l.attenuation.linear);
-    glLightf(id, GL_QUADRATIC_ATTENUATION, l.attenuation.quadratic);
-    glEnable(id);
-  }
-}
-
-// The colour buffer, flipped from GL's bottom-up rows to the image's top-down ones.
-Image read_back(int w, int h) {
-  std::vector<float> gl(static_cast<size_t>(w) * h * 4);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, gl.data());
-  check_gl("glReadPixels");
-  Image image;
-  image.width = w;
-  image.height = h;
-  image.rgba.resize(gl.size());
-  const size_t row = static_cast<size_t>(w) * 4;
-  for (int y = 0; y < h; ++y)
-    std::copy_n(&gl[static_cast<size_t>(h - 1 - y) * row], row, &image.rgba[y * row]);
-  return image;
-}
-
 }  // namespace
 
-Image mesa_render(const Scene& scene) {
+Image mesa_render(const Scene& scene, PixelOffset offset) {
   check_scene(scene);
-  ImageContext::current(scene.image.width, scene.image.height);
-  const glm::mat4 view = begin_frame(scene, scene.image.background);
+  make_image_context_current(scene.image.width, scene.image.height);
+  const glm::mat4 view = begin_frame(scene, scene.image.background, offset);
 
   glEnable(GL_LIGHTING);
   glEnable(GL_NORMALIZE);
@@ -236,10 +132,10 @@ Image mesa_render(const Scene& scene) {
   return read_back(scene.image.width, scene.image.height);
 }
 
-std::vector<uint32_t> mesa_triangle_ids(const Scene& scene) {
-  check_scene(scene);
-  ImageContext::current(scene.image.width, scene.image.height);
-  const glm::mat4 view = begin_frame(scene, Color(0.0f, 0.0f, 0.0f, 0.0f));
+std::vector<uint32_t> mesa_triangle_ids(const Scene& scene, PixelOffset offset) {
+  check_frame(scene);
+  make_image_context_current(scene.image.width, scene.image.height);
+  const glm::mat4 view = begin_frame(scene, Color(0.0f, 0.0f, 0.0f, 0.0f), offset);
   glDisable(GL_LIGHTING);
   glDisable(GL_COLOR_MATERIAL);
   glShadeModel(GL_FLAT);
@@ -249,30 +145,15 @@ std::vector<uint32_t> mesa_triangle_ids(const Scene& scene) {
     const ShadedMesh mesh = shade_geometry(o);
     const size_t triangles = mesh.triangle_count();
     if (next_id + triangles >= (1u << 24)) throw std::runtime_error("too many triangles for ids");
-    // Vertices unshared, so that each triangle can carry its own colour: id in 8-bit steps of
-    // R, G, B, which a float buffer stores exactly enough to decode by rounding.
-    std::vector<float> positions, colors;
-    positions.reserve(9 * triangles);
-    colors.reserve(12 * triangles);
-    for (size_t t = 0; t < triangles; ++t, ++next_id) {
-      const Color c((next_id & 0xFFu) / 255.0f, ((next_id >> 8) & 0xFFu) / 255.0f,
-                    ((next_id >> 16) & 0xFFu) / 255.0f, 1.0f);
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t v = mesh.indices[3 * t + k];
-        positions.insert(positions.end(), &mesh.positions[3 * v], &mesh.positions[3 * v + 3]);
-        colors.insert(colors.end(), {c.r, c.g, c.b, c.a});
-      }
-    }
-    if (triangles == 0) continue;
+    // The id in 8-bit steps of R, G, B, which a float buffer stores exactly enough to decode by
+    // rounding.
+    std::vector<Color> id_colors;
+    id_colors.reserve(triangles);
+    for (size_t t = 0; t < triangles; ++t, ++next_id)
+      id_colors.emplace_back((next_id & 0xFFu) / 255.0f, ((next_id >> 8) & 0xFFu) / 255.0f,
+                             ((next_id >> 16) & 0xFFu) / 255.0f, 1.0f);
     load_object_state(o, view);
-    glEnableClientState(GL_VERTEX_ARRAY);
-    glEnableClientState(GL_COLOR_ARRAY);
-    glVertexPointer(3, GL_FLOAT, 0, positions.data());
-    glColorPointer(4, GL_FLOAT, 0, colors.data());
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * triangles));
-    glDisableClientState(GL_COLOR_ARRAY);
-    glDisableClientState(GL_VERTEX_ARRAY);
-    check_gl("mesa_triangle_ids draw");
+    draw_flat_triangles(mesh, id_colors);
   }
 
   const Image image = read_back(scene.image.width, scene.image.height);
@@ -284,6 +165,56 @@ std::vector<uint32_t> mesa_triangle_ids(const Scene& scene) {
     ids[i] = byte(p[0]) | byte(p[1]) << 8 | byte(p[2]) << 16;
   }
   return ids;
+}
+
+Image mesa_flat_average(const Scene& scene, PixelOffset offset) {
+  check_frame(scene);
+  if (scene.lighting.model != LightingModel::opengl) refuse("the lecture lighting model");
+  // GL's vertex colours first: mesa_vertex_colors draws in its own context.
+  struct Faces {
+    ShadedMesh mesh;
+    std::vector<Color> front, back;  // per triangle: the mean of its vertices' colours
+    std::vector<bool> facing_front;  // per triangle, in window space (only with two-sided lighting)
+  };
+  std::vector<Faces> faces;
+  for (const Object& o : scene.objects) {
+    Faces f;
+    f.mesh = shade_geometry(o);
+    const MesaColors c = mesa_vertex_colors(vertex_scene(scene, o, f.mesh));
+    const auto mean = [&](const std::vector<Color>& colors, size_t t) {
+      const uint32_t* v = &f.mesh.indices[3 * t];
+      return (colors[v[0]] + colors[v[1]] + colors[v[2]]) / 3.0f;
+    };
+    for (size_t t = 0; t < f.mesh.triangle_count(); ++t) {
+      f.front.push_back(mean(c.front, t));
+      if (scene.lighting.two_side) f.back.push_back(mean(c.back, t));
+    }
+    faces.push_back(std::move(f));
+  }
+
+  make_image_context_current(scene.image.width, scene.image.height);
+  const glm::mat4 view = begin_frame(scene, scene.image.background, offset);
+  glDisable(GL_LIGHTING);
+  glDisable(GL_COLOR_MATERIAL);
+  glShadeModel(GL_FLAT);
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const Object& o = scene.objects[i];
+    load_object_state(o, view);
+    if (!scene.lighting.two_side) {
+      draw_flat_triangles(faces[i].mesh, faces[i].front);
+      continue;
+    }
+    // Two-sided: GL picks the back colour where the triangle faces away in window space. Drawn
+    // twice, front faces with the front colours and back faces with the back colours, each pass
+    // culling the other side (and nothing the object culls itself).
+    for (const bool front : {true, false}) {
+      if ((o.cull == Cull::back && !front) || (o.cull == Cull::front && front)) continue;
+      glCullFace(front ? GL_BACK : GL_FRONT);
+      glEnable(GL_CULL_FACE);
+      draw_flat_triangles(faces[i].mesh, front ? faces[i].front : faces[i].back);
+    }
+  }
+  return read_back(scene.image.width, scene.image.height);
 }
 
 }  // namespace lightcast::mesa

@@ -1,20 +1,18 @@
 // Mesa as a reference renderer: a lightcast Scene drawn by OSMesa (Mesa 22.3's llvmpipe) the way an
 // OpenGL 1.x program draws it, to compare with lightcast::render pixel by pixel.
 //
-// Set up as a GL program would: glViewport at the image size; glLoadMatrixf of
-// lightcast::projection_matrix and view_matrix (the same matrices lightcast uses); glLight under
-// the view for world lights, under the identity for eye lights; per object glMultMatrixf(model),
-// glMaterial for both faces, glShadeModel, glFrontFace / glCullFace, and the object's shaded mesh
+// Set up as a GL program would (gl_state.h): the matrices lightcast uses, glLight, glMaterial for
+// both faces; per object glShadeModel, glFrontFace / glCullFace and the object's shaded mesh
 // (lightcast::shade_geometry: the very triangles lightcast lights) as client arrays drawn with
 // glDrawElements(GL_TRIANGLES); GL_DEPTH_TEST with GL_LESS, GL_NORMALIZE, clear to the background.
 //
-// What GL cannot express is refused (std::invalid_argument): phong shading, flat shading with
-// flat_color average (GL's flat colour is the provoking vertex's), interpolation "screen",
-// samples > 1, image regions, the lecture lighting model, more lights than GL_MAX_LIGHTS.
+// What the fixed function cannot express is refused (std::invalid_argument): phong shading, flat
+// shading with flat_color average (GL's flat colour is the provoking vertex's; mesa_flat_average
+// is its reference), interpolation "screen" and the lecture model (glsl_reference.h has them),
+// samples > 1 (draw once per sample offset: `offset`), image regions, more lights than
+// GL_MAX_LIGHTS.
 //
-// Own OSMesa context (a float colour buffer of the image's size, 24-bit depth), separate from
-// mesa_reference's; not thread-safe. GALLIVM_PERF=nopt and LP_NUM_THREADS=1 are set unless the
-// environment has them (they only take effect if no OSMesa context existed before).
+// The image context of gl_state.h, separate from mesa_reference's; not thread-safe.
 #pragma once
 
 #include <cstdint>
@@ -22,6 +20,7 @@
 
 #include "core/image.h"
 #include "core/scene.h"
+#include "tests/mesa/gl_state.h"
 
 namespace lightcast::mesa {
 
@@ -30,12 +29,19 @@ namespace lightcast::mesa {
 // colour sum of separate specular comes out clamped to 1 here, although mesa_reference.h found
 // it unclamped for GL_POINTS in the same kind of buffer; clamp before comparing all the same, as
 // an 8-bit framebuffer would.
-Image mesa_render(const Scene& scene);
+Image mesa_render(const Scene& scene, PixelOffset offset = kPixelCentre);
 
 // Which triangle GL drew at each pixel (rows from the top): 0 for the background, else 1 + the
 // triangle's index counted over all objects in order (object 0's triangles first), each object's
 // triangles being those of shade_geometry(object). Drawn with the same matrices, depth test and
-// culling as mesa_render, lighting off, each triangle in its own flat colour.
-std::vector<uint32_t> mesa_triangle_ids(const Scene& scene);
+// culling as mesa_render, lighting off, each triangle in its own flat colour. Any shading and
+// lighting model: only the geometry counts.
+std::vector<uint32_t> mesa_triangle_ids(const Scene& scene, PixelOffset offset = kPixelCentre);
+
+// The reference for flat shading with flat_color "average": each triangle drawn in the mean of
+// its three vertices' colours as GL lights them (mesa_vertex_colors: Mesa's fixed function, front
+// colours, or the back colours where the triangle faces away under two-sided lighting). Every
+// object is taken as flat average, whatever its shading; the opengl lighting model only.
+Image mesa_flat_average(const Scene& scene, PixelOffset offset = kPixelCentre);
 
 }  // namespace lightcast::mesa

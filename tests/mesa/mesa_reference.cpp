@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/camera.h"
+
 namespace lightcast::mesa {
 namespace {
 
@@ -285,6 +287,27 @@ Color color_sum(const Color& primary, const Color& secondary) {
 }
 
 }  // namespace
+
+MesaScene vertex_scene(const Scene& scene, const Object& object, const ShadedMesh& mesh) {
+  MesaScene m;
+  m.model = scene.lighting;
+  m.lights = scene.lights;
+  m.view = view_matrix(scene.camera);
+  m.model_matrix = object.model;
+  m.front = object.material;
+  m.back = object.back_material;
+  m.color_material = object.color_material;
+  const bool colors = mesh.colors.size() == 4 * mesh.vertex_count();
+  for (size_t i = 0; i < mesh.vertex_count(); ++i) {
+    m.positions.emplace_back(mesh.positions[3 * i], mesh.positions[3 * i + 1],
+                             mesh.positions[3 * i + 2]);
+    m.normals.emplace_back(mesh.normals[3 * i], mesh.normals[3 * i + 1], mesh.normals[3 * i + 2]);
+    m.colors.push_back(colors ? Color(mesh.colors[4 * i], mesh.colors[4 * i + 1],
+                                      mesh.colors[4 * i + 2], mesh.colors[4 * i + 3])
+                              : Color(1.0f));
+  }
+  return m;
+}
 
 int max_lights() {
   Context::current();

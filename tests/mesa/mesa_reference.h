@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/scene.h"
+#include "core/shaded_mesh.h"
 
 namespace lightcast::mesa {
 
@@ -40,6 +41,11 @@ struct MesaColors {
   std::vector<Color> front_primary, front_secondary;
   std::vector<Color> back_primary, back_secondary;
 };
+
+// The vertices of one object of a scene (its shaded mesh) with the scene's lights, light model
+// and camera: what mesa_vertex_colors lights. Vertices without a colour track white, as
+// lightcast's do.
+MesaScene vertex_scene(const Scene& scene, const Object& object, const ShadedMesh& mesh);
 
 // GL_MAX_LIGHTS of the reference context (8 on Mesa 22.3).
 int max_lights();
