@@ -46,6 +46,11 @@ if(LIGHTCAST_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+# Mesa as a real OpenGL: the conformance tests, and the GL state helper the benchmarks against
+# Mesa link too.
+if(LIGHTCAST_MESA_TESTS AND (LIGHTCAST_BUILD_TESTS OR LIGHTCAST_BUILD_BENCH))
+  add_subdirectory(tests/mesa)
+endif()
 if(LIGHTCAST_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -4,7 +4,7 @@
 #include <cstddef>
 
 #include "api/json_reader.h"
-#include "core/limits.h"
+#include "api/limits.h"
 #include "core/scene.h"
 
 namespace lightcast::api {

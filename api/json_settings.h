@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "api/json_reader.h"
-#include "core/limits.h"
+#include "api/limits.h"
 #include "core/scene.h"
 
 namespace lightcast::api {

@@ -6,7 +6,7 @@
 #include <optional>
 
 #include "api/api_error.h"
-#include "core/limits.h"
+#include "api/limits.h"
 #include "core/scene.h"
 
 namespace lightcast::api {

@@ -134,8 +134,8 @@ JsonShape shape_range(const unsigned char* p, size_t begin, size_t end) {
 
 JsonShape json_shape(std::string_view body) {
   const auto* p = reinterpret_cast<const unsigned char*>(body.data());
-  // In parallel in 1 MiB pieces (each reads the byte before it): a 256 MB body in ~60 ms on two
-  // cores instead of ~120 ms.
+  // In parallel in 1 MiB pieces (each reads the byte before it): the largest bodies are hundreds
+  // of MB.
   constexpr size_t kPiece = size_t{1} << 20;
   return tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, (body.size() + kPiece - 1) / kPiece, 1), JsonShape{},

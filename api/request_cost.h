@@ -53,7 +53,7 @@
 #include <string_view>
 
 #include "api/api_error.h"
-#include "core/limits.h"
+#include "api/limits.h"
 #include "core/scene.h"
 
 namespace lightcast::api {

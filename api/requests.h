@@ -10,7 +10,7 @@
 #include "api/api_error.h"
 #include "api/file_parts.h"
 #include "api/request_cost.h"
-#include "core/limits.h"
+#include "api/limits.h"
 #include "core/render.h"
 #include "core/scene.h"
 

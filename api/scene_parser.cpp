@@ -72,14 +72,12 @@ Scene read_scene(const JsonValue& root, const Limits& limits) {
 
 // Parsers are kept between calls, and with them the buffers of the largest body each has parsed
 // (a padded copy of the body, the string buffer, the tape): fresh buffers must be page-faulted
-// in, which costs more than the parse itself (measured on the development VM: 260 ms of 270 ms
-// for a fresh parser on a 48 MB base64 body, 11 ms warm; 1.2 s cold against 95 ms warm for 71 MB
-// of JSON arrays). They wait in one pool, most recently used first, so that any thread takes a
-// warm one: a server's connections land on many threads (one per connection), and parsers kept
-// per thread were cold for most of them. The pool holds at most as many parsers as have parsed
-// at once (the server's workers). Bodies above the retention limit get a parser of their own
-// that is freed after, so what is kept stays bounded (about 2x the body for base64 meshes, 4x
-// for JSON arrays).
+// in, which costs far more than the parse itself (bench/parse_bench). They wait in one pool, most
+// recently used first, so that any thread takes a warm one: a server's connections land on many
+// threads (one per connection), and parsers kept per thread were cold for most of them. The pool
+// holds at most as many parsers as have parsed at once (the server's workers). Bodies above the
+// retention limit get a parser of their own that is freed after, so what is kept stays bounded
+// (about 2x the body for base64 meshes, 4x for JSON arrays).
 std::atomic<size_t> g_retain_bytes{size_t{64} << 20};
 
 class ParserPool {

@@ -11,13 +11,12 @@ endforeach()
 add_executable(http_bench http_bench.cpp)
 target_link_libraries(http_bench PRIVATE lightcast_server benchmark::benchmark)
 if(LIGHTCAST_MESA_TESTS)
-  # libOSMesa carries the GL entry points; do not link glvnd's libGL too (see tests/mesa).
-  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  # Mesa through the tests' GL state helper (tests/mesa/gl_state.h).
   add_executable(mesa_lighting_bench mesa_lighting_bench.cpp)
-  target_link_libraries(mesa_lighting_bench PRIVATE lightcast_core benchmark::benchmark
-                        PkgConfig::OSMESA TBB::tbb)
+  target_link_libraries(mesa_lighting_bench PRIVATE lightcast_gl_state lightcast_core
+                        benchmark::benchmark TBB::tbb)
   # A whole render answer (render + PNG) against Mesa's frame + the same PNG encoder.
   add_executable(render_bench render_bench.cpp)
-  target_link_libraries(render_bench PRIVATE lightcast_api lightcast_core PkgConfig::OSMESA
+  target_link_libraries(render_bench PRIVATE lightcast_gl_state lightcast_api lightcast_core
                         TBB::tbb)
 endif()

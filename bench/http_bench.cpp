@@ -103,8 +103,8 @@ LocalServer& local_server() {
 
 void in_process(benchmark::State& state, const std::string& body, bool render) {
   for (auto _ : state) {
-    auto a =
-        render ? api::render_request(body, Limits{}) : api::vertex_colors_request(body, Limits{});
+    auto a = render ? api::render_request(body, api::Limits{})
+                    : api::vertex_colors_request(body, api::Limits{});
     if (!a.ok()) state.SkipWithError(a.body.c_str());
     benchmark::DoNotOptimize(a.body.data());
   }
@@ -150,7 +150,7 @@ void BM_Render256_InArena(benchmark::State& state) {
     arena.execute([&] {
       tbb::task_group_context context;
       tbb::task_group group(context);
-      group.run_and_wait([&] { a = api::render_request(kSphere256, Limits{}); });
+      group.run_and_wait([&] { a = api::render_request(kSphere256, api::Limits{}); });
     });
     benchmark::DoNotOptimize(a.body.data());
   }
@@ -184,7 +184,7 @@ void BM_Render256_HttpShare(benchmark::State& state) {
     std::vector<double> local(kBlock), http(kBlock);
     for (int i = 0; i < kBlock; ++i) {
       const auto t0 = Clock::now();
-      auto a = api::render_request(kSphere256, Limits{});
+      auto a = api::render_request(kSphere256, api::Limits{});
       local[i] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
       if (!a.ok()) state.SkipWithError(a.body.c_str());
       expected = std::move(a.body);

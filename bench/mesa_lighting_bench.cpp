@@ -23,7 +23,6 @@
 
 #define GL_GLEXT_PROTOTYPES  // glGenBuffers & co. are declared by glext.h only with this
 #include <GL/gl.h>
-#include <GL/osmesa.h>
 
 #include <algorithm>
 #include <chrono>
@@ -39,6 +38,7 @@
 #include "core/lighting.h"
 #include "core/lighting_batch.h"
 #include "core/vertex_colors.h"
+#include "tests/mesa/gl_state.h"
 
 namespace lightcast {
 namespace {
@@ -206,10 +206,11 @@ class Mesa {
   const std::string& error() const { return error_; }
 
  private:
-  Mesa() : pixels_(64 * 64 * 4), feedback_(kVertices * 8 + 64) {
-    ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
-    if (!ctx_ || !OSMesaMakeCurrent(ctx_, pixels_.data(), GL_UNSIGNED_BYTE, 64, 64)) {
-      error_ = "no OSMesa context";
+  Mesa() : feedback_(kVertices * 8 + 64) {
+    try {
+      mesa::make_context_current(64, 64, GL_UNSIGNED_BYTE);
+    } catch (const std::exception& e) {
+      error_ = e.what();
       return;
     }
     const char* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
@@ -235,28 +236,10 @@ class Mesa {
     const Setup& s = setup();
     glEnable(GL_LIGHTING);
     glEnable(GL_NORMALIZE);
-    glLightModelfv(GL_LIGHT_MODEL_AMBIENT, glm::value_ptr(s.model.ambient));
-    glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, GL_TRUE);
+    mesa::load_lights(s.model, s.lights, s.view);  // world lights: given under the view matrix
+    mesa::load_material(GL_FRONT_AND_BACK, s.material);
     glMatrixMode(GL_MODELVIEW);
-    glLoadMatrixf(glm::value_ptr(s.view));  // world lights: given under the view matrix
-    for (int i = 0; i < kLights; ++i) {
-      const Light& l = s.lights[i];
-      const GLenum id = GL_LIGHT0 + i;
-      glLightfv(id, GL_AMBIENT, glm::value_ptr(l.ambient));
-      glLightfv(id, GL_DIFFUSE, glm::value_ptr(l.diffuse));
-      glLightfv(id, GL_SPECULAR, glm::value_ptr(l.specular));
-      glLightfv(id, GL_POSITION, glm::value_ptr(l.position));
-      glLightf(id, GL_CONSTANT_ATTENUATION, l.attenuation.constant);
-      glLightf(id, GL_LINEAR_ATTENUATION, l.attenuation.linear);
-      glLightf(id, GL_QUADRATIC_ATTENUATION, l.attenuation.quadratic);
-      glEnable(id);
-    }
-    const Material& m = s.material;
-    glMaterialfv(GL_FRONT_AND_BACK, GL_AMBIENT, glm::value_ptr(m.ambient));
-    glMaterialfv(GL_FRONT_AND_BACK, GL_DIFFUSE, glm::value_ptr(m.diffuse));
-    glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, glm::value_ptr(m.specular));
-    glMaterialfv(GL_FRONT_AND_BACK, GL_EMISSION, glm::value_ptr(m.emission));
-    glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, m.shininess);
+    glLoadMatrixf(glm::value_ptr(s.view));
     glMultMatrixf(glm::value_ptr(s.model_matrix));
     // An orthographic box around the object, so that feedback points are not clipped away
     // (lighting does not depend on the projection).
@@ -315,8 +298,6 @@ class Mesa {
     if (max_diff > 1e-3 || hi - lo < 0.1) error_ = "Mesa's colours are not lightcast's";
   }
 
-  OSMesaContext ctx_ = nullptr;
-  std::vector<unsigned char> pixels_;
   std::vector<GLfloat> feedback_;
   GLuint vbo_ = 0;
   std::string error_;

@@ -86,13 +86,13 @@ void stage(benchmark::State& state, const char* format, const std::string& bytes
   const std::string body =
       std::string(R"({"objects":[{"name":"m","file":{"format":")") + format + R"(","part":"m"}}]})";
   const api::FileParts parts = {{"m", bytes}};
-  auto parsed = api::parse_scene(body, Limits{});
+  auto parsed = api::parse_scene(body, api::Limits{});
   const Scene parsed_scene = std::get<Scene>(parsed);
   for (auto _ : state) {
     state.PauseTiming();
     Scene scene = parsed_scene;
     state.ResumeTiming();
-    if (api::attach_parts(scene, parts) || api::load_files(scene, Limits{})) {
+    if (api::attach_parts(scene, parts) || api::load_files(scene, api::Limits{})) {
       state.SkipWithError("the file did not load");
       return;
     }

@@ -80,7 +80,7 @@ const std::string& json_body() {
 // Warm: the thread's parser buffers already hold a body this size (the steady state of a worker).
 // Cold: they are freed before each iteration, so every parse faults its buffers in anew.
 void parse(benchmark::State& state, const std::string& body, bool cold) {
-  const lightcast::Limits limits;
+  const lightcast::api::Limits limits;
   (void)lightcast::api::parse_scene(body, limits);
   for (auto _ : state) {
     if (cold) {

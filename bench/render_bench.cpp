@@ -10,11 +10,11 @@
 //              PNG encoder on that frame (bytes -> float Image outside the timing). Also timed:
 //              the same frame from client arrays (Mesa copies the mesh on every draw), for a
 //              mesh that arrives with the request and is not resident in a VBO.
-//   embree     the BVH alone: core's build (scene and geometry quality LOW: the Morton builder)
-//              against scene LOW with Embree's default geometry quality, MEDIUM and HIGH, and
-//              without RTC_SCENE_FLAG_ROBUST for its cost; each traced with the same primary rays
-//              as core traces them (16x16 tiles, coherent packets) with rtcIntersect16/8/4/1, so
-//              that "which build gives the lower build + trace" is a measurement.
+//   embree     the BVH and trace choices through render() itself (RenderOptions): core's build
+//              (scene and geometry quality LOW: the Morton builder) against geometry MEDIUM,
+//              MEDIUM and HIGH, without RTC_SCENE_FLAG_ROBUST for its cost, and with triangles not
+//              paired into quads; core's build also with rtcIntersect16/8/4, so that "which build
+//              gives the lower build + trace" is a measurement of the product's code path.
 //
 // Repetitions interleave the three (lightcast gouraud, phong, Mesa) so that load from other users
 // of the machine falls on all of them alike; the table shows medians, wall clock unless marked
@@ -27,17 +27,13 @@
 //
 // --only runs just that lightcast frame (N times, no Mesa, no Embree section): for perf record.
 #include <stdlib.h>  // setenv
-#include <tbb/blocked_range2d.h>
-#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 #include <time.h>  // clock_gettime
 
 #define GL_GLEXT_PROTOTYPES  // glGenBuffers & co. are declared by glext.h only with this
 #include <GL/gl.h>
-#include <GL/osmesa.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -48,7 +44,6 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <map>
 #include <memory>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -59,6 +54,7 @@
 #include "core/render.h"
 #include "core/render_objects.h"
 #include "core/vertex_colors.h"
+#include "tests/mesa/gl_state.h"
 
 namespace lightcast {
 namespace {
@@ -233,11 +229,8 @@ void record_lightcast(const std::string& tag, const LightcastFrame& f) {
 
 class Mesa {
  public:
-  explicit Mesa(const Scene& scene)
-      : color_(4 * static_cast<size_t>(kWidth) * kHeight), readback_(color_.size()) {
-    ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
-    if (!ctx_ || !OSMesaMakeCurrent(ctx_, color_.data(), GL_UNSIGNED_BYTE, kWidth, kHeight))
-      throw std::runtime_error("no OSMesa context");
+  explicit Mesa(const Scene& scene) : readback_(4 * static_cast<size_t>(kWidth) * kHeight) {
+    mesa::make_context_current(kWidth, kHeight, GL_UNSIGNED_BYTE);
     std::printf("Mesa: %s, %s\n", reinterpret_cast<const char*>(glGetString(GL_VERSION)),
                 reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
     load_state(scene);
@@ -248,10 +241,7 @@ class Mesa {
     draw(true);
     if (glGetError() != GL_NO_ERROR) throw std::runtime_error("GL error during Mesa setup");
   }
-  ~Mesa() {
-    glDeleteBuffers(2, buffers_);
-    OSMesaDestroyContext(ctx_);
-  }
+  ~Mesa() { glDeleteBuffers(2, buffers_); }
 
   // One frame: clear, draw, finish, read back RGBA8 (rows bottom-up, as GL gives them). With
   // `client`, the mesh comes from client arrays instead of the VBOs: Mesa then copies the vertices
@@ -293,45 +283,18 @@ class Mesa {
   double upload_ms() const { return upload_ms_; }
 
  private:
-  // The fixed-function state an OpenGL 1.x program would set for lightcast's scene.
+  // The fixed-function state an OpenGL 1.x program would set for lightcast's scene
+  // (tests/mesa/gl_state.h), smooth shading, one object.
   void load_state(const Scene& scene) {
-    const glm::mat4 projection =
-        projection_matrix(scene.camera, static_cast<float>(kWidth) / kHeight);
-    const glm::mat4 view = view_matrix(scene.camera);
-    glViewport(0, 0, kWidth, kHeight);
-    glMatrixMode(GL_PROJECTION);
-    glLoadMatrixf(glm::value_ptr(projection));
-    glMatrixMode(GL_MODELVIEW);
-    glLoadMatrixf(glm::value_ptr(view));  // world lights are given under the view matrix
+    const glm::mat4 view = mesa::begin_frame(scene, scene.image.background);
     glEnable(GL_LIGHTING);
     glEnable(GL_NORMALIZE);  // lightcast normalizes given normals too
     glShadeModel(GL_SMOOTH);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glDisable(GL_CULL_FACE);
-    const Color bg = scene.image.background;
-    glClearColor(bg.r, bg.g, bg.b, bg.a);
-    glLightModelfv(GL_LIGHT_MODEL_AMBIENT, glm::value_ptr(scene.lighting.ambient));
-    glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, scene.lighting.local_viewer ? GL_TRUE : GL_FALSE);
-    for (size_t i = 0; i < scene.lights.size(); ++i) {
-      const Light& l = scene.lights[i];
-      const GLenum id = GL_LIGHT0 + static_cast<GLenum>(i);
-      glLightfv(id, GL_AMBIENT, glm::value_ptr(l.ambient));
-      glLightfv(id, GL_DIFFUSE, glm::value_ptr(l.diffuse));
-      glLightfv(id, GL_SPECULAR, glm::value_ptr(l.specular));
-      glLightfv(id, GL_POSITION, glm::value_ptr(l.position));
-      glLightf(id, GL_CONSTANT_ATTENUATION, l.attenuation.constant);
-      glLightf(id, GL_LINEAR_ATTENUATION, l.attenuation.linear);
-      glLightf(id, GL_QUADRATIC_ATTENUATION, l.attenuation.quadratic);
-      glEnable(id);
-    }
-    const Material& m = scene.objects[0].material;
-    glMaterialfv(GL_FRONT_AND_BACK, GL_AMBIENT, glm::value_ptr(m.ambient));
-    glMaterialfv(GL_FRONT_AND_BACK, GL_DIFFUSE, glm::value_ptr(m.diffuse));
-    glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, glm::value_ptr(m.specular));
-    glMaterialfv(GL_FRONT_AND_BACK, GL_EMISSION, glm::value_ptr(m.emission));
-    glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, m.shininess);
-    glMultMatrixf(glm::value_ptr(scene.objects[0].model));
+    mesa::load_lights(scene, view);
+    const Object& o = scene.objects[0];
+    mesa::load_material(GL_FRONT, o.material);
+    mesa::load_material(GL_BACK, o.back_material);
+    mesa::load_object_state(o, view);
   }
 
   // Interleaved position + normal and the indices in buffer objects, as a GL program keeps a
@@ -357,8 +320,6 @@ class Mesa {
     glEnableClientState(GL_NORMAL_ARRAY);
   }
 
-  OSMesaContext ctx_ = nullptr;
-  std::vector<uint8_t> color_;     // OSMesa's colour buffer
   std::vector<uint8_t> readback_;  // glReadPixels' copy
   GLuint buffers_[2] = {0, 0};
   std::vector<float> interleaved_;  // the client arrays (and the VBO's contents)
@@ -394,268 +355,68 @@ void mesa_frame(tbb::task_arena& arena, Mesa& mesa, bool warm_up, std::string* p
   record("mesa.total", frame + encode);
 }
 
-// ---- Embree: build quality and packet width ----
+// ---- Embree: build quality, quads and packet width ----
 
-struct Prepared {
-  std::vector<ObjectVertexColors> lit;
-  std::vector<RenderObject> objects;
-  std::vector<RenderObject> as_triangles;  // the same kept triangles, not paired into quads
-};
-
-// What render() makes before it builds the BVH (vertex lighting, clip coordinates).
-void prepare(const Scene& scene, Prepared& p) {
-  p.lit = shade_vertices(scene);
-  const glm::mat4 projection =
-      projection_matrix(scene.camera, static_cast<float>(kWidth) / kHeight);
-  p.objects.resize(scene.objects.size());
-  for (size_t i = 0; i < p.objects.size(); ++i) {
-    RenderObject& ro = p.objects[i];
-    ro.object = &scene.objects[i];
-    ro.lit = &p.lit[i];
-    ro.shading = scene.shading;
-    ro.interpolation = scene.interpolation;
-    prepare_render_object(ro, projection, RenderNeeds{}, frustum_cull_valid(projection));
-    RenderObject tri = ro;
-    tri.quads = false;
-    if (tri.subset) {
-      tri.kept_indices.clear();
-      for (uint32_t t : tri.prim_to_triangle)
-        tri.kept_indices.insert(tri.kept_indices.end(), &p.lit[i].mesh.indices[3 * t],
-                                &p.lit[i].mesh.indices[3 * t + 3]);
-    }
-    p.as_triangles.push_back(std::move(tri));
-  }
-}
-
-// How the BVH is built. Embree 3 reads the per-geometry quality only when the scene quality is
-// LOW, and then builds a two-level structure with one BVH per geometry of the geometry's quality,
-// whose default is MEDIUM: scene LOW alone is a two-level SAH (MEDIUM) build; the fast Morton
-// builder needs geometry LOW as well, which build_embree_scene() sets.
+// The BVH and trace choices, each through render() itself (RenderOptions): the build and trace
+// figures are RenderStats' of the product's own code path.
 struct BvhVariant {
   const char* name;
-  RTCBuildQuality scene;
-  std::optional<RTCBuildQuality> geometry;  // nullopt: Embree's default (MEDIUM)
-  bool robust;
-  bool core;               // what build_embree_scene() does now
-  bool triangles = false;  // the kept triangles as triangles even where core pairs them into quads
+  BvhOptions bvh;
+  bool pair_quads = true;
+  bool core = false;  // what every request gets
 };
-constexpr BvhVariant kVariants[] = {
-    {"LOW + geometry LOW (core)", RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, true, true},
-    {"LOW, geometry default", RTC_BUILD_QUALITY_LOW, std::nullopt, true, false},
-    {"MEDIUM", RTC_BUILD_QUALITY_MEDIUM, std::nullopt, true, false},
-    {"HIGH", RTC_BUILD_QUALITY_HIGH, std::nullopt, true, false},
+const BvhVariant kVariants[] = {
+    {"LOW + geometry LOW (core)", {}, true, true},
+    {"LOW, geometry MEDIUM", {RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_MEDIUM, true}},
+    {"MEDIUM", {RTC_BUILD_QUALITY_MEDIUM, RTC_BUILD_QUALITY_MEDIUM, true}},
+    {"HIGH", {RTC_BUILD_QUALITY_HIGH, RTC_BUILD_QUALITY_MEDIUM, true}},
     // Only to show what RTC_SCENE_FLAG_ROBUST costs; core needs it (no cracks along edges).
-    {"LOW + geom LOW, no ROBUST", RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, false, false},
-    {"MEDIUM, no ROBUST", RTC_BUILD_QUALITY_MEDIUM, std::nullopt, false, false},
-    // What pairing triangles into quads gains (core pairs them where at least half pair up).
-    {"LOW + geom LOW, triangles", RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, true, false, true},
-    {"MEDIUM, triangles", RTC_BUILD_QUALITY_MEDIUM, std::nullopt, true, false, true}};
+    {"LOW + geom LOW, no ROBUST", {RTC_BUILD_QUALITY_LOW, RTC_BUILD_QUALITY_LOW, false}},
+    // What pairing triangles into quads gains.
+    {"LOW + geom LOW, triangles", {}, false}};
 
-// build_embree_scene() (render_objects.cpp) with the qualities and the robust flag as parameters.
-RTCScene build_bvh(const Prepared& p, const BvhVariant& v) {
-  RTCDevice device = embree_device();
-  RTCScene scene = rtcNewScene(device);
-  rtcSetSceneBuildQuality(scene, v.scene);
-  rtcSetSceneFlags(scene, v.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
-  for (size_t id = 0; id < p.objects.size(); ++id) {
-    // core's geometry: the triangles left by frustum culling, as quads where they pair up.
-    RTCGeometry geom =
-        new_embree_geometry(device, v.triangles ? p.as_triangles[id] : p.objects[id]);
-    if (v.geometry) rtcSetGeometryBuildQuality(geom, *v.geometry);
-    rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(scene, geom, static_cast<unsigned>(id));
-    rtcReleaseGeometry(geom);
-  }
-  rtcCommitScene(scene);
-  return scene;
-}
-
-template <int N>
-struct Packet;
-template <>
-struct Packet<16> {
-  using T = RTCRayHit16;
-  static constexpr int w = 4, h = 4;
-  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, T* r) {
-    rtcIntersect16(v, s, c, r);
-  }
-};
-template <>
-struct Packet<8> {
-  using T = RTCRayHit8;
-  static constexpr int w = 4, h = 2;
-  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, T* r) {
-    rtcIntersect8(v, s, c, r);
-  }
-};
-template <>
-struct Packet<4> {
-  using T = RTCRayHit4;
-  static constexpr int w = 2, h = 2;
-  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, T* r) {
-    rtcIntersect4(v, s, c, r);
-  }
-};
-
-struct TraceResult {
-  double wall = 0, thread_sum = 0;  // ms
-  size_t hits = 0;
-};
-
-// The camera rays of render() (pixel centres, near to far plane, eye space), traced in 16x16
-// tiles over the arena as core does, in packets of N (N == 1: rtcIntersect1 per ray).
-template <int N>
-TraceResult trace_frame(RTCScene bvh, const Scene& scene) {
-  const glm::mat4 inv =
-      glm::inverse(projection_matrix(scene.camera, static_cast<float>(kWidth) / kHeight));
-  const auto ray = [&](int px, int py, glm::vec3& org, glm::vec3& dir) {
-    const float x = 2.0f * (px + 0.5f) / kWidth - 1.0f;
-    const float y = 2.0f * (kHeight - py - 1 + 0.5f) / kHeight - 1.0f;
-    const glm::vec4 a = inv * glm::vec4(x, y, -1.0f, 1.0f), b = inv * glm::vec4(x, y, 1.0f, 1.0f);
-    org = glm::vec3(a) / a.w;
-    dir = glm::vec3(b) / b.w - org;
-  };
-  std::atomic<int64_t> ns{0};
-  std::atomic<size_t> hits{0};
-  const Stopwatch sw;
-  constexpr int kTile = 16;
-  tbb::parallel_for(
-      tbb::blocked_range2d<int>(0, (kHeight + kTile - 1) / kTile, 1, 0,
-                                (kWidth + kTile - 1) / kTile, 1),
-      [&](const tbb::blocked_range2d<int>& r) {
-        const auto t0 = std::chrono::steady_clock::now();
-        size_t h = 0;
-        RTCIntersectContext context;
-        rtcInitIntersectContext(&context);
-        context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        for (int ty = r.rows().begin(); ty != r.rows().end(); ++ty)
-          for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
-            const int x0 = tx * kTile, y0 = ty * kTile;
-            const int w = std::min(kTile, kWidth - x0), hh = std::min(kTile, kHeight - y0);
-            if constexpr (N == 1) {
-              for (int y = 0; y < hh; ++y)
-                for (int x = 0; x < w; ++x) {
-                  RTCRayHit rh;
-                  glm::vec3 o, d;
-                  ray(x0 + x, y0 + y, o, d);
-                  rh.ray = {o.x, o.y, o.z, 0.0f, d.x, d.y, d.z, 0.0f, 1.0f, 0xFFFFFFFFu, 0, 0};
-                  rh.hit.geomID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                  rtcIntersect1(bvh, &context, &rh);
-                  h += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-                }
-            } else {
-              using P = Packet<N>;
-              alignas(64) typename P::T rh;
-              alignas(64) int valid[N];
-              for (int py = 0; py < hh; py += P::h)
-                for (int px = 0; px < w; px += P::w) {
-                  for (int lane = 0; lane < N; ++lane) {
-                    const int lx = px + lane % P::w, ly = py + lane / P::w;
-                    valid[lane] = lx < w && ly < hh ? -1 : 0;
-                    glm::vec3 o, d;
-                    ray(x0 + lx, y0 + ly, o, d);
-                    rh.ray.org_x[lane] = o.x, rh.ray.org_y[lane] = o.y, rh.ray.org_z[lane] = o.z;
-                    rh.ray.dir_x[lane] = d.x, rh.ray.dir_y[lane] = d.y, rh.ray.dir_z[lane] = d.z;
-                    rh.ray.tnear[lane] = 0.0f, rh.ray.tfar[lane] = 1.0f, rh.ray.time[lane] = 0.0f;
-                    rh.ray.mask[lane] = 0xFFFFFFFFu, rh.ray.id[lane] = 0, rh.ray.flags[lane] = 0;
-                    rh.hit.geomID[lane] = rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
-                  }
-                  P::intersect(valid, bvh, &context, &rh);
-                  for (int lane = 0; lane < N; ++lane)
-                    h += valid[lane] && rh.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID;
-                }
-            }
-          }
-        hits += h;
-        ns += std::chrono::duration_cast<std::chrono::nanoseconds>(
-                  std::chrono::steady_clock::now() - t0)
-                  .count();
-      },
-      tbb::simple_partitioner());
-  return {sw.wall(), ns.load() * 1e-6, hits.load()};
-}
-
-TraceResult trace_with(int n, RTCScene bvh, const Scene& scene) {
-  switch (n) {
-    case 16:
-      return trace_frame<16>(bvh, scene);
-    case 8:
-      return trace_frame<8>(bvh, scene);
-    case 4:
-      return trace_frame<4>(bvh, scene);
-    default:
-      return trace_frame<1>(bvh, scene);
-  }
-}
-
-constexpr int kWidths[] = {16, 8, 4, 1};
+constexpr int kWidths[] = {16, 8, 4};
 
 void embree_section(tbb::task_arena& arena, const Scene& scene, int reps, bool quick) {
-  Prepared p;
-  arena.execute([&] { prepare(scene, p); });
-  const double rays = static_cast<double>(kWidth) * kHeight;
   std::printf(
-      "\nEmbree BVH over the %zu triangles (of %zu) left by frustum culling, given to Embree as "
-      "%zu %s; %d threads; primary rays as core traces them (%d reps, medians):\n",
-      p.objects[0].subset ? p.objects[0].prim_to_triangle.size() : p.lit[0].mesh.triangle_count(),
-      p.lit[0].mesh.triangle_count(),
-      p.objects[0].quads ? p.objects[0].quad_list.size()
-                         : (p.objects[0].subset ? p.objects[0].prim_to_triangle.size()
-                                                : p.lit[0].mesh.triangle_count()),
-      p.objects[0].quads ? "quads" : "triangles", kThreads, reps);
-  std::printf("  %-26s %9s %9s | %-5s %9s %9s %11s %11s %15s\n", "quality (scene + geometry)",
-              "build ms", "build CPU", "rtcN", "trace ms", "sum ms", "Mrays/s/thr", "Mrays/s 2thr",
-              "build+trace ms");
-  size_t hits = 0;
-  double core_total = 0;
+      "\nEmbree choices through render() (RenderOptions), the gouraud scene, %d threads, %d reps, "
+      "medians; trace summed over threads:\n",
+      kThreads, reps);
+  std::printf("  %-26s %9s | %-5s %9s %11s %11s %9s\n", "BVH (scene + geometry)", "build ms",
+              "rtcN", "trace ms", "Mrays/s/thr", "render ms", "vs core");
+  const double rays = static_cast<double>(kWidth) * kHeight;
+  double core_render = 0;
   for (const BvhVariant& v : kVariants) {
-    // --embree=2: core's build against the same triangles unpaired, native packets only.
-    if (quick && !v.core && std::strcmp(v.name, "LOW + geom LOW, triangles") != 0) continue;
-    // The non-robust and triangle rows: the robust flag's and the quads' effect only.
-    const bool all_widths = v.robust && !v.triangles && !quick;
-    std::vector<double> build, build_cpu;
-    std::map<int, std::vector<TraceResult>> traces;
-    for (int r = 0; r < reps; ++r) {
-      RTCScene bvh = nullptr;
-      arena.execute([&] {
-        const Stopwatch sw;
-        bvh = build_bvh(p, v);
-        build.push_back(sw.wall());
-        build_cpu.push_back(sw.cpu());
-        for (int n : kWidths) {
-          if (!all_widths && n != native_packet_width()) continue;
-          traces[n].push_back(trace_with(n, bvh, scene));
-        }
-      });
-      rtcReleaseScene(bvh);
-    }
-    const auto med = [](std::vector<double> x) {
-      std::sort(x.begin(), x.end());
-      return x.size() % 2 ? x[x.size() / 2] : 0.5 * (x[x.size() / 2 - 1] + x[x.size() / 2]);
-    };
-    const double b = med(build), bc = med(build_cpu);
+    // --embree=2: core's build and the same triangles unpaired, native packets only.
+    if (quick && !v.core && v.pair_quads) continue;
     bool first = true;
-    for (int n : kWidths) {
-      if (!traces.count(n)) continue;
-      std::vector<double> wall, sum;
-      for (const TraceResult& t : traces[n]) wall.push_back(t.wall), sum.push_back(t.thread_sum);
-      hits = traces[n].back().hits;
-      const double tw = med(wall), ts = med(sum);
-      if (v.core && n == native_packet_width()) core_total = b + tw;
-      char name[32], bs[16] = "", bcs[16] = "";
-      std::snprintf(name, sizeof name, "rtcIntersect%d", n);
-      if (first)
-        std::snprintf(bs, sizeof bs, "%.1f", b), std::snprintf(bcs, sizeof bcs, "%.1f", bc);
-      std::printf("  %-26s %9s %9s | %-5s %9.1f %9.1f %11.1f %11.1f %15.1f", first ? v.name : "",
-                  bs, bcs, name + 12, tw, ts, rays / (ts * 1e3), rays / (tw * 1e3), b + tw);
-      if (n == native_packet_width() && core_total > 0)
-        std::printf("  (%+.1f vs core)", b + tw - core_total);
+    for (const int n : kWidths) {
+      if ((quick || !v.core) && n != native_packet_width()) continue;
+      RenderOptions options;
+      options.bvh = v.bvh;
+      options.pair_quads = v.pair_quads;
+      options.packet_width = n;
+      std::vector<double> build, trace, total;
+      for (int r = 0; r < reps; ++r) {
+        RenderStats st;
+        arena.execute([&] { render(scene, &st, options); });
+        build.push_back(st.build_ms), trace.push_back(st.trace_ms), total.push_back(st.total_ms);
+      }
+      const auto med = [](std::vector<double> x) {
+        std::sort(x.begin(), x.end());
+        return x.size() % 2 ? x[x.size() / 2] : 0.5 * (x[x.size() / 2 - 1] + x[x.size() / 2]);
+      };
+      const double b = med(build), t = med(trace), w = med(total);
+      if (v.core && n == native_packet_width()) core_render = w;
+      char bs[16] = "";
+      if (first) std::snprintf(bs, sizeof bs, "%.1f", b);
+      std::printf("  %-26s %9s | %-5d %9.1f %11.1f %11.1f", first ? v.name : "", bs, n, t,
+                  rays / (t * 1e3), w);
+      if (core_render > 0) std::printf(" %+9.1f", w - core_render);
       std::printf("\n");
       first = false;
     }
   }
-  std::printf("  rays %.0f, hits %zu: the mesh covers %.1f%% of the frame\n", rays, hits,
-              100.0 * hits / rays);
 }
 
 // ---- The table ----
@@ -751,22 +512,6 @@ int run(int argc, char** argv) {
     std::printf("Mesa: mesh uploaded to VBOs in %.1f ms (once, not in the frame times)\n",
                 mesa->upload_ms());
   }
-  // The floor under this renderer's design: core's BVH build (over the same culled, quad-paired
-  // geometry) and the trace of every pixel's ray as core does them, nothing before (lighting,
-  // culling, pairing) or after (shading, images), timed in the same loop as the frames.
-  Prepared floor_input;
-  if (mesa) arena.execute([&] { prepare(gouraud, floor_input); });
-  const auto floor_frame = [&] {
-    double ms = 0;
-    arena.execute([&] {
-      const Stopwatch sw;
-      RTCScene bvh = build_bvh(floor_input, kVariants[0]);
-      trace_with(native_packet_width(), bvh, gouraud);
-      ms = sw.wall();
-      rtcReleaseScene(bvh);
-    });
-    return ms;
-  };
   // Warm-up: Embree's device, TBB's threads, first-touch of the allocator's pages.
   LightcastFrame lg = lightcast_frame(arena, gouraud), lp = lightcast_frame(arena, phong);
   std::string mesa_png;
@@ -782,7 +527,6 @@ int run(int argc, char** argv) {
     lp = lightcast_frame(arena, phong);
     record_lightcast("p", lp);
     if (mesa) mesa_frame(arena, *mesa, false, &mesa_png);
-    if (mesa) record("floor", floor_frame());
   }
 
   std::printf("\nmedians of %d interleaved frames, ms unless marked (sum = summed over threads):\n",
@@ -805,9 +549,11 @@ int run(int argc, char** argv) {
   row("total: fastest of the runs", "ms", minimum("g.total"), minimum("p.total"),
       minimum("mesa.total"));
   row("total CPU (all threads, frame + PNG)", "ms", M("g.cpu"), M("p.cpu"), M("mesa.cpu"));
-  if (mesa)
-    std::printf("  %-40s %-6s %10.1f   (core's build + trace of every ray, nothing else)\n",
-                "Embree alone: BVH build + primary rays", "ms", M("floor"));
+  // The floor under this renderer's design: its BVH build and the trace of every ray, nothing
+  // before (lighting, culling, pairing) or after (shading, images); the trace's wall share.
+  const double floor = M("g.build") + M("g.trace") / kThreads;
+  std::printf("  %-40s %-6s %10.1f   (build + trace summed / threads, from the gouraud frames)\n",
+              "Embree alone: BVH build + primary rays", "ms", floor);
 
   std::printf("\nratios and targets:\n");
   if (mesa) {
@@ -821,7 +567,7 @@ int run(int argc, char** argv) {
     ratio("gouraud render() / Mesa frame (no PNG on either side)", M("g.render") / M("mesa.frame"),
           "-", true);
     // Even with lighting, shading and the image free, a frame costs the build and the trace.
-    ratio("floor: (Embree alone + PNG) / (Mesa frame + PNG)", (M("floor") + M("g.png")) / ref, "-",
+    ratio("floor: (Embree alone + PNG) / (Mesa frame + PNG)", (floor + M("g.png")) / ref, "-",
           true);
   }
   ratio("phong shading ms (summed over threads)", M("p.shade"), "< 30", M("p.shade") < 30);

@@ -17,7 +17,7 @@
 #include "api/image_encoder.h"
 #include "api/requests.h"
 #include "cli/output_file.h"
-#include "core/limits.h"
+#include "api/limits.h"
 
 namespace {
 
@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
   std::string input, output;
   int threads = 0;
   bool print_stats = false;
-  lightcast::Limits limits;
+  lightcast::api::Limits limits;
   lightcast::api::FileParts parts;  // --part NAME=FILE, read below
   std::vector<std::pair<std::string, std::string>> part_files;
   for (int i = 2; i < argc; ++i) {

@@ -11,9 +11,9 @@
 // Limitation: a singularity within h of a grid point (but not on it) gives a finite, wrong slope.
 //
 // Evaluation is muParser's scalar Eval(), rows spread over TBB's threads, a parser per thread.
-// Its bulk mode (Eval(results, n) over arrays of x and y) was not faster in any configuration
-// measured (sin(x)*cos(y): 27-36 ns per sample with Eval(), 36-65 ns in bulk), and Debian builds it
-// with OpenMP, which would start a second thread pool beside TBB's.
+// Its bulk mode (Eval(results, n) over arrays of x and y) was not faster when measured with
+// bench/primitives_bench's BM_FunctionSurface, and Debian builds it with OpenMP, which would
+// start a second thread pool beside TBB's.
 #include "core/function_surface.h"
 
 #include <muParser.h>

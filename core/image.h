@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "core/buffer.h"
+#include "core/memory.h"
 
 namespace lightcast {
 

@@ -6,14 +6,14 @@
 
 #include "core/cancellation.h"
 #include "core/error.h"
-#include "core/prefault.h"
+#include "core/memory.h"
 #include "core/shaded_mesh.h"
 
 namespace lightcast {
 namespace {
 
 // The passes below over every corner go in blocks, with a cancellation check before each: a
-// block is ~0.1 ms of work.
+// block is a fraction of a millisecond of work.
 constexpr size_t kBlock = size_t{1} << 18;
 
 }  // namespace
@@ -27,7 +27,7 @@ std::vector<uint32_t> triangle_indices(const Mesh& mesh) {
     throw SceneError("the mesh is too large for 32-bit vertex indices", "mesh/positions");
   }
   std::vector<uint32_t> indices;
-  reserve_prefaulted(indices, corners);  // see prefault.h
+  reserve_prefaulted(indices, corners);  // see memory.h
   if (mesh.indices.empty()) {
     indices.resize(corners);
     for (size_t b = 0; b < corners; b += kBlock) {

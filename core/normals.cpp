@@ -36,8 +36,8 @@
 
 #include "core/cancellation.h"
 #include "core/error.h"
+#include "core/memory.h"
 #include "core/mesh_indices.h"
-#include "core/prefault.h"
 
 namespace lightcast {
 namespace {
@@ -53,7 +53,7 @@ constexpr double kCancellation = 1e-5;
 // 1e-6 is about 0.08 degrees at 0 and less than 1e-4 degrees at 90.
 constexpr double kCreaseSlack = 1e-6;
 
-// n copies of `value`, in memory faulted in before the first touch (see prefault.h: page faults,
+// n copies of `value`, in memory faulted in before the first touch (see memory.h: page faults,
 // not arithmetic, dominated the time of a 1M-triangle mesh).
 template <class T>
 std::vector<T> prefaulted_vector(size_t n, T value = T{}) {
@@ -65,7 +65,7 @@ std::vector<T> prefaulted_vector(size_t n, T value = T{}) {
 
 // fn(first, last) over [0, n) in blocks, checking for cancellation before each: the simple loops
 // over every corner or vertex stay as tight as they were, and a cancelled request stops within
-// one block (~0.1 ms of work; a few ms with angle weighting's atan2).
+// one block (a fraction of a millisecond of work; more with angle weighting's atan2).
 template <class Fn>
 void in_blocks(size_t n, Fn&& fn) {
   constexpr size_t kBlock = size_t{1} << 16;

@@ -18,7 +18,7 @@
 #include "core/cancellation.h"
 #include "core/error.h"
 #include "core/function_surface.h"
-#include "core/huge_pages.h"
+#include "core/memory.h"
 
 namespace lightcast {
 namespace {

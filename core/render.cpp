@@ -18,7 +18,7 @@
 #include "core/embree_device.h"
 #include "core/lighting.h"
 #include "core/lighting_batch.h"
-#include "core/prefault.h"
+#include "core/memory.h"
 #include "core/render_objects.h"
 #include "core/render_phong.h"
 #include "core/sample_pattern.h"
@@ -194,8 +194,9 @@ struct PacketShape<4> {
 class Renderer {
  public:
   Renderer(const Scene& scene, const std::vector<RenderObject>& objects, RTCScene bvh,
-           const LightingContext& ctx)
-      : scene_(scene),
+           const LightingContext& ctx, int packet_width)
+      : packet_(packet_width ? packet_width : native_packet_width()),
+        scene_(scene),
         objects_(objects),
         bvh_(bvh),
         ctx_(ctx),
@@ -211,10 +212,10 @@ class Renderer {
     image.width = region_.x1 - region_.x0;
     image.height = region_.y1 - region_.y0;
     // Faulted in with one system call: first-touching a fresh 1080p frame page by page costs
-    // ~120 ms on the VMs we run on (bench/render_bench), ~6 ms this way.
+    // a large part of the frame (bench/render_bench).
     reserve_prefaulted(image.rgba, 4 * static_cast<size_t>(image.width) * image.height);
     image.rgba.resize(4 * static_cast<size_t>(image.width) * image.height);
-    const int packet = native_packet_width();
+    const int packet = packet_;
     tbb::enumerable_thread_specific<TileBuffers> tile_buffers;
     tbb::parallel_for(
         tbb::blocked_range2d<int>(0, (image.height + kTile - 1) / kTile, 1, 0,
@@ -416,6 +417,7 @@ class Renderer {
     }
   }
 
+  int packet_;
   const Scene& scene_;
   const std::vector<RenderObject>& objects_;
   RTCScene bvh_;
@@ -428,7 +430,7 @@ class Renderer {
 
 }  // namespace
 
-Image render(const Scene& scene, RenderStats* stats) {
+Image render(const Scene& scene, RenderStats* stats, const RenderOptions& options) {
   const auto start = Clock::now();
   RenderStats local;
   RenderStats& st = stats ? *stats : local;
@@ -455,25 +457,19 @@ Image render(const Scene& scene, RenderStats* stats) {
     RenderNeeds needs;
     needs.facing = scene.lighting.two_side;  // which colour set a hit takes
     needs.clip = ro.interpolation == Interpolation::screen && ro.shading != Shading::flat;
+    needs.pair_quads = options.pair_quads;
     prepare_render_object(ro, projection, needs, frustum_cull);
   }
   st.setup_ms = ms_since(t);
 
   t = Clock::now();
-  RTCScene bvh = build_embree_scene(embree_device(), objects);
+  const EmbreeScene bvh = build_embree_scene(embree_device(), objects, options.bvh);
   st.build_ms = ms_since(t);
 
   const LightingContext ctx =
       prepare_lighting(scene.lighting, scene.lights, view_matrix(scene.camera));
-  Image image;
-  try {
-    Renderer renderer(scene, objects, bvh, ctx);
-    image = renderer.run(&st);
-  } catch (...) {
-    rtcReleaseScene(bvh);
-    throw;
-  }
-  rtcReleaseScene(bvh);
+  Renderer renderer(scene, objects, bvh.get(), ctx, options.packet_width);
+  Image image = renderer.run(&st);
   st.total_ms = ms_since(start);
   return image;
 }

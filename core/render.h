@@ -2,6 +2,7 @@
 // it.
 #pragma once
 
+#include "core/embree_device.h"
 #include "core/image.h"
 #include "core/scene.h"
 
@@ -18,9 +19,17 @@ struct RenderStats {
   size_t rays = 0;
 };
 
+// How the renderer builds and traces. The defaults are what every request gets; the others are
+// for bench/render_bench, to measure the choices on the product's own code path.
+struct RenderOptions {
+  BvhOptions bvh;
+  int packet_width = 0;    // rays per Embree packet: 16, 8 or 4; 0 = native_packet_width()
+  bool pair_quads = true;  // neighbouring triangles given to Embree as one quad
+};
+
 // The image of `scene` (its image.region, or the whole frame). Runs on the calling thread's TBB
 // arena; the result does not depend on the number of threads. Throws SceneError for geometry
 // that cannot be built.
-Image render(const Scene& scene, RenderStats* stats = nullptr);
+Image render(const Scene& scene, RenderStats* stats = nullptr, const RenderOptions& options = {});
 
 }  // namespace lightcast

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "core/cancellation.h"
-#include "core/prefault.h"
+#include "core/memory.h"
 
 namespace lightcast {
 
@@ -237,7 +237,8 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
         });
     throw_if_cancelled();
   }
-  if (make_quads(ro, ro.subset ? ro.prim_to_triangle.data() : nullptr, total)) return;
+  if (needs.pair_quads && make_quads(ro, ro.subset ? ro.prim_to_triangle.data() : nullptr, total))
+    return;
   if (!ro.subset) return;  // Embree reads the mesh's indices
   reserve_prefaulted(ro.kept_indices, 3 * total);
   ro.kept_indices.resize(3 * total);
@@ -250,15 +251,16 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
   throw_if_cancelled();
 }
 
-RTCGeometry new_embree_geometry(RTCDevice device, const RenderObject& ro) {
+EmbreeGeometry new_embree_geometry(RTCDevice device, const RenderObject& ro) {
   const ShadedMesh& mesh = ro.lit->mesh;
   const size_t vertices = mesh.vertex_count();
   // Empty geometry still takes its id, so that geometry id = object index.
   static const float kNoVertex[4] = {0, 0, 0, 0};
   static const uint32_t kNoIndex[3] = {0, 0, 0};
-  RTCGeometry geom =
-      rtcNewGeometry(device, ro.quads ? RTC_GEOMETRY_TYPE_QUAD : RTC_GEOMETRY_TYPE_TRIANGLE);
-  if (!geom) throw std::runtime_error("cannot create an Embree geometry");
+  EmbreeGeometry owned(
+      rtcNewGeometry(device, ro.quads ? RTC_GEOMETRY_TYPE_QUAD : RTC_GEOMETRY_TYPE_TRIANGLE));
+  if (!owned) throw std::runtime_error("cannot create an Embree geometry");
+  RTCGeometry geom = owned.get();
   rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                              vertices ? ro.lit->eye_positions.data() : kNoVertex, 0,
                              3 * sizeof(float), vertices);
@@ -272,26 +274,22 @@ RTCGeometry new_embree_geometry(RTCDevice device, const RenderObject& ro) {
                                triangles ? indices.data() : kNoIndex, 0, 3 * sizeof(uint32_t),
                                triangles);
   }
-  return geom;
+  return owned;
 }
 
-RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& objects) {
-  RTCScene scene = rtcNewScene(device);
-  if (!scene) throw std::runtime_error("cannot create an Embree scene");
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
-  // Robust (watertight) traversal and intersection: without it a ray through the exact shared
-  // edge of two triangles can miss both -- visible as dotted background lines along mesh edges
-  // that run through pixel centres (tests: Render.NoCracksAlongSharedEdges).
-  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+EmbreeScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& objects,
+                               const BvhOptions& options) {
+  EmbreeScene owned(rtcNewScene(device));
+  if (!owned) throw std::runtime_error("cannot create an Embree scene");
+  RTCScene scene = owned.get();
+  // One BVH per request, traced once: the cheapest build wins (BvhOptions; bench/render_bench).
+  rtcSetSceneBuildQuality(scene, options.scene_quality);
+  rtcSetSceneFlags(scene, options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
   for (size_t id = 0; id < objects.size(); ++id) {
-    RTCGeometry geom = new_embree_geometry(device, objects[id]);
-    // One BVH per request, traced once: the cheapest build wins. Measured on a 1M-triangle mesh
-    // (bench/render_bench): scene LOW alone builds in ~155 ms, with the geometry LOW too in ~42 ms,
-    // for a trace ~10% slower.
-    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
-    rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(scene, geom, static_cast<unsigned>(id));
-    rtcReleaseGeometry(geom);
+    const EmbreeGeometry geom = new_embree_geometry(device, objects[id]);
+    rtcSetGeometryBuildQuality(geom.get(), options.geometry_quality);
+    rtcCommitGeometry(geom.get());
+    rtcAttachGeometryByID(scene, geom.get(), static_cast<unsigned>(id));
   }
   // Embree builds in a TBB context of its own, isolated from the caller's, so cancelling the
   // request does not reach the build: the progress monitor, which Embree's builders call every
@@ -304,13 +302,12 @@ RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& o
   const RTCError error = rtcGetDeviceError(device);
   // A stopped or failed build leaves the scene unusable: it is released, never traced.
   if (error != RTC_ERROR_NONE || tbb::is_current_task_group_canceling()) {
-    rtcReleaseScene(scene);
     if (error == RTC_ERROR_CANCELLED || tbb::is_current_task_group_canceling()) throw Cancelled();
     if (error == RTC_ERROR_OUT_OF_MEMORY) throw std::bad_alloc();
     throw std::runtime_error("Embree could not build the scene (error " +
                              std::to_string(int(error)) + ")");
   }
-  return scene;
+  return owned;
 }
 
 }  // namespace lightcast

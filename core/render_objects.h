@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/embree_device.h"
 #include "core/scene.h"
 #include "core/vertex_colors.h"
 
@@ -96,8 +97,9 @@ struct RenderObject {
 
 // What prepare_render_object() computes for an object.
 struct RenderNeeds {
-  bool facing = false;  // `front`: two-sided lighting or face culling
-  bool clip = false;    // `clip_xyw`: screen interpolation (facing implies it)
+  bool facing = false;     // `front`: two-sided lighting or face culling
+  bool clip = false;       // `clip_xyw`: screen interpolation (facing implies it)
+  bool pair_quads = true;  // give Embree quads where triangles pair up (false: benchmarks only)
 };
 
 // Facing and clip coordinates of the triangles under `projection` as `needs` asks (cull != none
@@ -119,10 +121,12 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
 bool frustum_cull_valid(const glm::mat4& projection);
 
 // The object's Embree geometry (quads or triangles) on its shared buffers, not yet committed.
-RTCGeometry new_embree_geometry(RTCDevice device, const RenderObject& ro);
+EmbreeGeometry new_embree_geometry(RTCDevice device, const RenderObject& ro);
 
 // An Embree scene holding every object's triangles, geometry id = object index. Shares the
-// vertex and index buffers of `objects` (which must outlive the scene).
-RTCScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& objects);
+// vertex and index buffers of `objects` (which must outlive the scene). Throws Cancelled when the
+// request is cancelled during the build.
+EmbreeScene build_embree_scene(RTCDevice device, const std::vector<RenderObject>& objects,
+                               const BvhOptions& options = {});
 
 }  // namespace lightcast

@@ -10,8 +10,8 @@
 #include "core/error.h"
 #include "core/lighting.h"
 #include "core/lighting_batch.h"
+#include "core/memory.h"
 #include "core/normal_matrix.h"
-#include "core/prefault.h"
 #include "core/shade_geometry.h"
 
 namespace lightcast {

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "core/buffer.h"
+#include "core/memory.h"
 #include "core/scene.h"
 #include "core/shaded_mesh.h"
 

@@ -11,7 +11,7 @@
 #include <string_view>
 
 #include "api/requests.h"
-#include "core/limits.h"
+#include "api/limits.h"
 #include "io/model.h"
 
 namespace lightcast::fuzz {
@@ -27,8 +27,8 @@ inline std::string_view as_text(const uint8_t* data, size_t size) {
 }
 
 // Small enough that every input runs in milliseconds: a 64x64 image, 10k triangles, 8 lights.
-inline Limits small_limits() {
-  Limits l;
+inline api::Limits small_limits() {
+  api::Limits l;
   l.max_lights = 8;
   l.max_width = 64;
   l.max_height = 64;

@@ -10,7 +10,7 @@ using namespace lightcast;
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // One thread: the same work for the same input, and the other cores for other fuzzers.
   static tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 1);
-  static const Limits limits = fuzz::small_limits();
+  static const api::Limits limits = fuzz::small_limits();
   const std::string_view body = fuzz::as_text(data, size);
   const api::Answer rendered = api::render_request(body, limits);
   fuzz::check_answer(rendered, "render_request");

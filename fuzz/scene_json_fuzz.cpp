@@ -11,7 +11,7 @@
 using namespace lightcast;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const Limits limits = fuzz::small_limits();
+  static const api::Limits limits = fuzz::small_limits();
   const std::string_view body = fuzz::as_text(data, size);
   // As the CLI reads it: the input's own bytes, unpadded (ASan sees any read past the end).
   const api::Answer validated = api::validate_request(body, limits);

@@ -1,7 +1,8 @@
 // Wavefront OBJ (+ MTL) through tinyobjloader: its callback parser reads the numbers and faces,
 // its LoadMtl the materials; one scan here adds what the callbacks do not carry (each face's
 // smoothing group, statement lines for errors). tinyobjloader's LoadObj keeps smoothing group
-// ids too, but costs 65 ms on the bunny (per-face vectors copied as they grow) and silently
+// ids too, but costs several times the parse (per-face vectors copied as they grow;
+// bench/model_files_bench) and silently
 // skips faces with bad indices when triangulating; here every index is checked first, and
 // faces are triangulated by ear clipping (io/fan.h).
 #include <tiny_obj_loader.h>
@@ -17,7 +18,7 @@
 #include <tuple>
 
 #include "core/cancellation.h"
-#include "core/prefault.h"
+#include "core/memory.h"
 #include "core/shaded_mesh.h"
 #include "io/fan.h"
 #include "io/model.h"
@@ -258,8 +259,8 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
                     at_line(statements.mtllib[0].second));
   }
   // tinyobjloader's callback parser: the same number and MTL parsing as its LoadObj, without
-  // LoadObj's per-face vectors (which made the bunny take 65 ms instead of its parse time).
-  // Buffers sized by the scan and faulted in at once (page faults are dear on our VMs), once the
+  // LoadObj's per-face vectors.
+  // Buffers sized by the scan and faulted in at once (core/memory.h), once the
   // scan's counts are within the limits: each `v` line is a vertex, each `f` line at least a
   // triangle (or an error) with at least 3 corners.
   Parsed d;

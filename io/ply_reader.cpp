@@ -11,7 +11,7 @@
 #include <string>
 
 #include "core/cancellation.h"
-#include "core/prefault.h"
+#include "core/memory.h"
 #include "io/fan.h"
 #include "io/model.h"
 
@@ -400,7 +400,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
   model.vertices = vertices;
   ModelPiece piece;
   Mesh& mesh = piece.mesh.mesh;
-  // Written in full: faulted in at once (page faults are dear on our VMs; core/prefault.h).
+  // Written in full: faulted in at once (core/memory.h).
   reserve_prefaulted(mesh.positions, 3 * vertices);
   mesh.positions.resize(3 * vertices);
   if (use_normals)

@@ -72,7 +72,7 @@ std::function<std::string(ServerConfig&, const std::string&)> integer(T ServerCo
 }
 
 template <class T>
-std::function<std::string(ServerConfig&, const std::string&)> limit(T Limits::*field,
+std::function<std::string(ServerConfig&, const std::string&)> limit(T api::Limits::*field,
                                                                     unsigned long long hi) {
   return [=](ServerConfig& c, const std::string& text) -> std::string {
     auto v = parse_bytes(text);
@@ -180,28 +180,28 @@ const std::vector<Option>& options() {
        },
        [](const ServerConfig& c) { return num(c.max_body_bytes); }},
       {"max-width", "LIGHTCAST_MAX_WIDTH", "N", "largest image width",
-       limit(&Limits::max_width, 1 << 20),
+       limit(&api::Limits::max_width, 1 << 20),
        [](const ServerConfig& c) { return num(c.limits.max_width); }},
       {"max-height", "LIGHTCAST_MAX_HEIGHT", "N", "largest image height",
-       limit(&Limits::max_height, 1 << 20),
+       limit(&api::Limits::max_height, 1 << 20),
        [](const ServerConfig& c) { return num(c.limits.max_height); }},
       {"max-pixels", "LIGHTCAST_MAX_PIXELS", "N", "largest width * height",
-       limit(&Limits::max_pixels, 1ull << 32),
+       limit(&api::Limits::max_pixels, 1ull << 32),
        [](const ServerConfig& c) { return num(c.limits.max_pixels); }},
       {"max-samples", "LIGHTCAST_MAX_SAMPLES", "N", "most samples per pixel (at most 64)",
-       limit(&Limits::max_samples, 64),
+       limit(&api::Limits::max_samples, 64),
        [](const ServerConfig& c) { return num(c.limits.max_samples); }},
       {"max-lights", "LIGHTCAST_MAX_LIGHTS", "N", "most lights in a scene",
-       limit(&Limits::max_lights, 4096),
+       limit(&api::Limits::max_lights, 4096),
        [](const ServerConfig& c) { return num(c.limits.max_lights); }},
       {"max-vertices", "LIGHTCAST_MAX_VERTICES", "N", "most input vertices, all objects together",
-       limit(&Limits::max_vertices, 1ull << 31),
+       limit(&api::Limits::max_vertices, 1ull << 31),
        [](const ServerConfig& c) { return num(c.limits.max_vertices); }},
       {"max-triangles", "LIGHTCAST_MAX_TRIANGLES", "N", "most triangles after tessellation",
-       limit(&Limits::max_triangles, 1ull << 31),
+       limit(&api::Limits::max_triangles, 1ull << 31),
        [](const ServerConfig& c) { return num(c.limits.max_triangles); }},
       {"max-objects", "LIGHTCAST_MAX_OBJECTS", "N", "most objects in a scene",
-       limit(&Limits::max_objects, 1ull << 20),
+       limit(&api::Limits::max_objects, 1ull << 20),
        [](const ServerConfig& c) { return num(c.limits.max_objects); }},
       {"max-request-memory", "LIGHTCAST_MAX_REQUEST_MEMORY", "BYTES",
        "most memory one request may use, estimated before it computes (suffix k, M, G); "

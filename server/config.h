@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/limits.h"
+#include "api/limits.h"
 
 namespace lightcast::server {
 
@@ -22,7 +22,7 @@ struct ServerConfig {
   unsigned render_threads = 0;  // threads of the shared render arena; 0: the CPU limit
   size_t queue = 64;            // requests waiting for a worker beyond those; more get 503
   size_t max_body_bytes = size_t{256} << 20;
-  Limits limits;
+  api::Limits limits;
   std::chrono::milliseconds deadline{60000};       // a request still computing after this: 504
   std::chrono::milliseconds drain_timeout{25000};  // SIGTERM: how long in-flight work may finish
   std::chrono::seconds keep_alive_timeout{5};

@@ -2,9 +2,8 @@
 // that went idle last. Why: cpp-httplib's own ThreadPool wakes whichever thread a condition
 // variable picks, which in practice rotates through all of them (the pool has workers + queue +
 // 16 threads), so a client opening a connection per request (curl in a loop) met a thread whose
-// caches, TBB arena slot and allocator arena were cold, or had never run: the first ~80 such
-// connections of a fresh server took 5.4 ms (median, server side) for a 256x256 render that
-// takes 3.0 ms on a kept-alive connection; 3.5 ms with this pool. Most recently idle first keeps
+// caches, TBB arena slot and allocator arena were cold, or had never run, and such requests took
+// much longer than on a kept-alive connection (bench/http_bench). Most recently idle first keeps
 // the same few threads busy and warm, and the rest asleep.
 #pragma once
 

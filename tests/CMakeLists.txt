@@ -16,9 +16,8 @@ add_subdirectory(server)
 # The fuzz targets' regressions and seed corpora, replayed without libFuzzer (fuzz/replay/).
 add_subdirectory(${PROJECT_SOURCE_DIR}/fuzz/replay ${CMAKE_CURRENT_BINARY_DIR}/fuzz_replay)
 
-if(LIGHTCAST_MESA_TESTS)
-  add_subdirectory(mesa)
-endif()
+# tests/mesa (the OSMesa conformance tests) is added from the top level: the benchmarks against
+# Mesa share its GL state helper.
 
 # The OpenAPI document against the parser (tests/openapi_schema_test.py, Debian's
 # python3-jsonschema): the document's shape, the example scenes, and schema/parser agreement.

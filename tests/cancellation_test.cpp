@@ -142,8 +142,7 @@ TEST(Cancellation, EmbreeBuildStopsAtItsProgressMonitor) {
   objects[0].lit = &lit[0];
   prepare_render_object(objects[0], glm::mat4(1.0f), RenderNeeds{}, false);
   const auto build = [&] {
-    RTCScene bvh = build_embree_scene(embree_device(), objects);
-    rtcReleaseScene(bvh);
+    const EmbreeScene bvh = build_embree_scene(embree_device(), objects);
   };
   const double full = uncancelled_ms(build);
   const Outcome o = run_cancelled_after(std::chrono::milliseconds(50), build);
@@ -241,7 +240,7 @@ TEST(Cancellation, WholeRequestsAnswer504) {
       R"({"lights":[{}],"objects":[{"primitive":{"type":"sphere","segments":2000,"rings":1000}}]})";
   api::Answer answer;
   const Outcome o = run_cancelled_after(
-      std::chrono::milliseconds(50), [&] { answer = api::vertex_colors_request(body, Limits{}); });
+      std::chrono::milliseconds(50), [&] { answer = api::vertex_colors_request(body, api::Limits{}); });
   EXPECT_FALSE(o.threw_cancelled);
   EXPECT_TRUE(o.group_cancelled);
   EXPECT_EQ(answer.status, 504);

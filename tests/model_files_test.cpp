@@ -35,7 +35,7 @@ std::string file_scene(const json& file, const json& extra = json::object()) {
 }
 
 Scene prepared(const std::string& body, const api::FileParts& parts = {},
-               const Limits& limits = {}) {
+               const api::Limits& limits = {}) {
   auto result = api::prepare_scene(body, parts, limits);
   if (auto* e = std::get_if<api::ApiError>(&result)) {
     ADD_FAILURE() << e->status << " " << e->path << ": " << e->message;
@@ -45,7 +45,7 @@ Scene prepared(const std::string& body, const api::FileParts& parts = {},
 }
 
 api::ApiError refused(const std::string& body, const api::FileParts& parts = {},
-                      const Limits& limits = {}) {
+                      const api::Limits& limits = {}) {
   auto result = api::prepare_scene(body, parts, limits);
   if (auto* e = std::get_if<api::ApiError>(&result)) return *e;
   ADD_FAILURE() << "accepted: " << body.substr(0, 200);
@@ -540,7 +540,7 @@ TEST(PlyFile, SmoothIgnoresTheFilesNormals) {
 }
 
 TEST(PlyFile, BadInputIsAClearErrorBeforeAnyAllocation) {
-  const auto error = [](const std::string& bytes, const Limits& limits = {}) {
+  const auto error = [](const std::string& bytes, const api::Limits& limits = {}) {
     return refused(file_scene({{"format", "ply"}, {"part", "m.ply"}}), {{"m.ply", bytes}}, limits);
   };
   // 2^31 vertices claimed in a file of a few hundred bytes: refused from the header alone.
@@ -582,7 +582,7 @@ TEST(PlyFile, BadInputIsAClearErrorBeforeAnyAllocation) {
                   std::to_string(at) + ")");
   }
   // Within the data, over the request's limits: 413.
-  Limits limits;
+  api::Limits limits;
   limits.max_vertices = 3;
   e = error(kPlyAscii, limits);
   EXPECT_EQ(e.status, 413);
@@ -882,7 +882,7 @@ TEST(ModelFiles, LimitsCountTheLoadedGeometryWithTheRest) {
   const std::string body =
       json{{"objects", {{{"mesh", mesh}}, {{"file", {{"format", "obj"}, {"data", kCubeObj}}}}}}}
           .dump();
-  Limits limits;
+  api::Limits limits;
   limits.max_triangles = 14;
   EXPECT_EQ(prepared(body, {}, limits).objects.size(), 2u);
   limits.max_triangles = 13;
@@ -894,7 +894,7 @@ TEST(ModelFiles, LimitsCountTheLoadedGeometryWithTheRest) {
   const json gltf = gltf_json("data:application/octet-stream;base64," + api::base64_encode(bin));
   json scene = json::parse(file_scene({{"format", "gltf"}, {"data", gltf.dump()}}));
   scene["lights"] = json::array({json::object()});
-  limits = Limits{};
+  limits = api::Limits{};
   limits.max_lights = 2;
   EXPECT_EQ(prepared(scene.dump(), {}, limits).lights.size(), 2u);
   limits.max_lights = 1;
@@ -947,7 +947,7 @@ TEST(ModelFiles, EveryTruncationIsRefusedOrLoaded) {
   for (const auto& [format, bytes] : binaries) {
     for (size_t n = 0; n < bytes.size(); ++n) {
       auto result = api::prepare_scene(file_scene({{"format", format}, {"part", "f"}}),
-                                       {{"f", bytes.substr(0, n)}}, Limits{});
+                                       {{"f", bytes.substr(0, n)}}, api::Limits{});
       const auto* e = std::get_if<api::ApiError>(&result);
       ASSERT_NE(e, nullptr) << format << " cut to " << n << " bytes was accepted";
       EXPECT_EQ(e->status, 422) << format << " cut to " << n << ": " << e->message;
@@ -961,7 +961,7 @@ TEST(ModelFiles, EveryTruncationIsRefusedOrLoaded) {
   for (const auto& [format, text] : texts) {
     for (size_t n = 0; n < text.size(); ++n) {
       auto result = api::prepare_scene(file_scene({{"format", format}, {"part", "f"}}),
-                                       {{"f", text.substr(0, n)}}, Limits{});
+                                       {{"f", text.substr(0, n)}}, api::Limits{});
       if (auto* scene = std::get_if<Scene>(&result)) {
         for (const Object& o : scene->objects) shade_geometry(o);
       } else {
@@ -1027,8 +1027,8 @@ TEST(BunnyFile, PerVertexColoursAgreeWithTheSameMeshAsJsonArrays) {
   const json file_scene_json = bunny_scene("file", {{"format", "obj"}, {"part", "bunny"}});
   const json array_scene_json = bunny_scene("mesh", bunny_as_arrays(text));
   ASSERT_EQ(array_scene_json["objects"][0]["mesh"]["positions"].size(), 3u * 34835u);
-  const api::Answer from_file = api::vertex_colors_request(file_scene_json.dump(), parts, Limits{});
-  const api::Answer from_arrays = api::vertex_colors_request(array_scene_json.dump(), Limits{});
+  const api::Answer from_file = api::vertex_colors_request(file_scene_json.dump(), parts, api::Limits{});
+  const api::Answer from_arrays = api::vertex_colors_request(array_scene_json.dump(), api::Limits{});
   ASSERT_TRUE(from_file.ok()) << from_file.body;
   ASSERT_TRUE(from_arrays.ok()) << from_arrays.body;
   const json f = json::parse(from_file.body)["objects"][0];
@@ -1056,9 +1056,9 @@ TEST(BunnyFile, PerVertexColoursAgreeWithTheSameMeshAsJsonArrays) {
   EXPECT_EQ(compared, n);
   // And the rendered images are the same bytes.
   const api::Answer image_file =
-      api::render_request(file_scene_json.dump(), parts, Limits{}, ImageFormat::png);
+      api::render_request(file_scene_json.dump(), parts, api::Limits{}, ImageFormat::png);
   const api::Answer image_arrays =
-      api::render_request(array_scene_json.dump(), Limits{}, ImageFormat::png);
+      api::render_request(array_scene_json.dump(), api::Limits{}, ImageFormat::png);
   ASSERT_TRUE(image_file.ok()) << image_file.body;
   EXPECT_EQ(image_file.body, image_arrays.body);
 }

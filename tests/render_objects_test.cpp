@@ -79,7 +79,8 @@ TEST(RenderObjects, QuadHitsMapBackToTheTriangleAndItsWeights) {
   prepare_render_object(t.ro, glm::mat4(1.0f), RenderNeeds{}, false);
   ASSERT_TRUE(t.ro.quads);
   const std::vector<RenderObject> objects = {t.ro};
-  RTCScene scene = build_embree_scene(embree_device(), objects);
+  const EmbreeScene owned = build_embree_scene(embree_device(), objects);
+  RTCScene scene = owned.get();
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   const glm::vec3 weights[] = {{0.2f, 0.3f, 0.5f}, {0.6f, 0.3f, 0.1f}, {0.15f, 0.7f, 0.15f}};
@@ -97,7 +98,6 @@ TEST(RenderObjects, QuadHitsMapBackToTheTriangleAndItsWeights) {
       for (int k = 0; k < 3; ++k) EXPECT_EQ(hit.v[k], v[k]) << "triangle " << tri;
       for (int k = 0; k < 3; ++k) EXPECT_NEAR(hit.weights[k], w[k], 2e-6f) << "triangle " << tri;
     }
-  rtcReleaseScene(scene);
 }
 
 TEST(RenderObjects, TrianglesThatDoNotPairStayTriangles) {
@@ -186,9 +186,9 @@ TEST(RenderObjects, TrianglesWithoutExtentAreLeftOut) {
     objects.push_back(o->ro);
   }
   objects.push_back(objects.back());
-  RTCScene scene = build_embree_scene(embree_device(), objects);
+  const EmbreeScene owned = build_embree_scene(embree_device(), objects);
+  RTCScene scene = owned.get();
   ASSERT_NE(scene, nullptr);
-  rtcReleaseScene(scene);
 }
 
 }  // namespace

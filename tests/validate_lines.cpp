@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   }
   const bool vertex_colors = argc == 2 && std::string(argv[1]) == "--vertex-colors";
   std::ios::sync_with_stdio(false);
-  const lightcast::Limits limits;
+  const lightcast::api::Limits limits;
   std::string line;
   while (std::getline(std::cin, line)) {
     const auto answer = vertex_colors ? lightcast::api::vertex_colors_request(line, limits)

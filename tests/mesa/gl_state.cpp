@@ -14,25 +14,23 @@
 namespace lightcast::mesa {
 namespace {
 
-class ImageContext {
+class Context {
  public:
-  static ImageContext& instance() {
-    static ImageContext context;
+  static Context& instance() {
+    static Context context;
     return context;
   }
-  void make_current(int w, int h) {
-    buffer_.assign(static_cast<size_t>(w) * h * 4, 0.0f);
-    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_FLOAT, w, h))
+  void make_current(int w, int h, GLenum type) {
+    const size_t channel = type == GL_FLOAT ? sizeof(float) : 1;
+    buffer_.assign(static_cast<size_t>(w) * h * 4 * channel, 0);
+    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), type, w, h))
       throw std::runtime_error("OSMesaMakeCurrent failed for a " + std::to_string(w) + "x" +
-                               std::to_string(h) + " image");
+                               std::to_string(h) + " buffer");
   }
+  void* buffer() { return buffer_.data(); }
 
  private:
-  ImageContext() {
-    // As in mesa_reference.cpp: every new lighting state is a new llvmpipe shader, and LLVM's
-    // optimisation passes dominate the time without changing the results. One rasteriser thread:
-    // the images are small and the machine is shared. Both only matter before the first OSMesa
-    // context of the process; an environment that sets them wins.
+  Context() {
     setenv("GALLIVM_PERF", "nopt", 0);
     setenv("LP_NUM_THREADS", "1", 0);
     // A compatibility profile, so that shaders read the fixed-function state (gl_LightSource[],
@@ -47,15 +45,20 @@ class ImageContext {
     ctx_ = OSMesaCreateContextAttribs(attribs, nullptr);
     if (!ctx_) throw std::runtime_error("OSMesaCreateContextAttribs failed");
   }
-  ~ImageContext() { OSMesaDestroyContext(ctx_); }
+  ~Context() { OSMesaDestroyContext(ctx_); }
   OSMesaContext ctx_ = nullptr;
-  std::vector<float> buffer_;
+  // Floats are 4-byte aligned in it (std::allocator's alignment is at least max_align_t's).
+  std::vector<unsigned char> buffer_;
 };
 
 }  // namespace
 
-void make_image_context_current(int w, int h) {
-  ImageContext::instance().make_current(w, h);
+void make_context_current(int w, int h, GLenum type) {
+  Context::instance().make_current(w, h, type);
+}
+
+void* context_buffer() {
+  return Context::instance().buffer();
 }
 
 void check_gl(const char* where) {
@@ -107,6 +110,24 @@ void load_object_state(const Object& o, const glm::mat4& view) {
   glMultMatrixf(glm::value_ptr(o.model));
 }
 
+GLenum gl_color_material(ColorMaterial mode) {
+  switch (mode) {
+    case ColorMaterial::ambient:
+      return GL_AMBIENT;
+    case ColorMaterial::diffuse:
+      return GL_DIFFUSE;
+    case ColorMaterial::ambient_and_diffuse:
+      return GL_AMBIENT_AND_DIFFUSE;
+    case ColorMaterial::specular:
+      return GL_SPECULAR;
+    case ColorMaterial::emission:
+      return GL_EMISSION;
+    case ColorMaterial::none:
+      break;
+  }
+  return GL_NONE;
+}
+
 void load_material(GLenum face, const Material& m) {
   glMaterialfv(face, GL_AMBIENT, glm::value_ptr(m.ambient));
   glMaterialfv(face, GL_DIFFUSE, glm::value_ptr(m.diffuse));
@@ -115,12 +136,11 @@ void load_material(GLenum face, const Material& m) {
   glMaterialf(face, GL_SHININESS, m.shininess);
 }
 
-void load_lights(const Scene& scene, const glm::mat4& view) {
+void load_lights(const LightModel& lm, const std::vector<Light>& lights, const glm::mat4& view) {
   GLint max = 0;
   glGetIntegerv(GL_MAX_LIGHTS, &max);
-  if (static_cast<GLint>(scene.lights.size()) > max)
+  if (static_cast<GLint>(lights.size()) > max)
     throw std::invalid_argument("more lights than GL_MAX_LIGHTS");
-  const LightModel& lm = scene.lighting;
   glLightModelfv(GL_LIGHT_MODEL_AMBIENT, glm::value_ptr(lm.ambient));
   glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, lm.local_viewer ? GL_TRUE : GL_FALSE);
   glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, lm.two_side ? GL_TRUE : GL_FALSE);
@@ -129,8 +149,9 @@ void load_lights(const Scene& scene, const glm::mat4& view) {
   for (GLint i = 0; i < max; ++i) glDisable(GL_LIGHT0 + i);
   // glLight carries POSITION and SPOT_DIRECTION by the ModelView current at the call: the view for
   // a light placed in the world, the identity for one fixed to the eye.
-  for (size_t i = 0; i < scene.lights.size(); ++i) {
-    const Light& l = scene.lights[i];
+  glMatrixMode(GL_MODELVIEW);
+  for (size_t i = 0; i < lights.size(); ++i) {
+    const Light& l = lights[i];
     const GLenum id = GL_LIGHT0 + static_cast<GLenum>(i);
     if (l.space == LightSpace::world)
       glLoadMatrixf(glm::value_ptr(view));
@@ -148,6 +169,23 @@ void load_lights(const Scene& scene, const glm::mat4& view) {
     glLightf(id, GL_QUADRATIC_ATTENUATION, l.attenuation.quadratic);
     glEnable(id);
   }
+}
+
+void draw_mesh(const ShadedMesh& mesh) {
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glEnableClientState(GL_NORMAL_ARRAY);
+  glVertexPointer(3, GL_FLOAT, 0, mesh.positions.data());
+  glNormalPointer(GL_FLOAT, 0, mesh.normals.data());
+  if (mesh.colors.size() == 4 * mesh.vertex_count()) {
+    glEnableClientState(GL_COLOR_ARRAY);
+    glColorPointer(4, GL_FLOAT, 0, mesh.colors.data());
+  }
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT,
+                 mesh.indices.data());
+  glDisableClientState(GL_COLOR_ARRAY);
+  glDisableClientState(GL_NORMAL_ARRAY);
+  glDisableClientState(GL_VERTEX_ARRAY);
+  check_gl("draw_mesh");
 }
 
 Image read_back(int w, int h) {

@@ -315,13 +315,14 @@ Image draw(const Scene& scene, PixelOffset offset, bool probe) {
     if (o.shading.value_or(scene.shading) == Shading::flat && o.flat_color != FlatColor::provoking)
       refuse("flat_color average");
 
-  make_image_context_current(scene.image.width, scene.image.height);
+  make_context_current(scene.image.width, scene.image.height);
   const glm::mat4 view = begin_frame(scene, probe ? Color(0.0f) : scene.image.background, offset);
   const glm::mat4 clip =
       projection_matrix(scene.camera, static_cast<float>(scene.image.width) / scene.image.height) *
       view;
   glDisable(GL_LIGHTING);  // the shaders light; the state they read is set all the same
   glDisable(GL_COLOR_MATERIAL);
+  glShadeModel(GL_SMOOTH);  // GL_FLAT would make gl_Color flat: the qualifiers say it here
   load_lights(scene, view);
 
   for (const Object& o : scene.objects) {
@@ -351,21 +352,7 @@ Image draw(const Scene& scene, PixelOffset offset, bool probe) {
     glColor4f(1.0f, 1.0f, 1.0f, 1.0f);
     load_object_state(o, view);
 
-    const bool colors = mesh.colors.size() == 4 * mesh.vertex_count();
-    glEnableClientState(GL_VERTEX_ARRAY);
-    glEnableClientState(GL_NORMAL_ARRAY);
-    glVertexPointer(3, GL_FLOAT, 0, mesh.positions.data());
-    glNormalPointer(GL_FLOAT, 0, mesh.normals.data());
-    if (colors) {
-      glEnableClientState(GL_COLOR_ARRAY);
-      glColorPointer(4, GL_FLOAT, 0, mesh.colors.data());
-    }
-    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT,
-                   mesh.indices.data());
-    glDisableClientState(GL_COLOR_ARRAY);
-    glDisableClientState(GL_NORMAL_ARRAY);
-    glDisableClientState(GL_VERTEX_ARRAY);
-    check_gl("glsl_render draw");
+    draw_mesh(mesh);
   }
   glUseProgram(0);
   return read_back(scene.image.width, scene.image.height);
@@ -374,7 +361,7 @@ Image draw(const Scene& scene, PixelOffset offset, bool probe) {
 }  // namespace
 
 const char* glsl_version() {
-  make_image_context_current(1, 1);
+  make_context_current(1, 1);
   return reinterpret_cast<const char*>(glGetString(GL_SHADING_LANGUAGE_VERSION));
 }
 

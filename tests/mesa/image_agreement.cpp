@@ -32,34 +32,14 @@ namespace {
 
 // ---- Triangles left out: a vertex where the equation jumps (random_scene.h's margins) ----------
 
-struct EyeLight {
-  bool directional;
-  glm::dvec3 position_or_direction;
-  bool spot;
-  glm::dvec3 spot_direction;
-  double cos_cutoff;
-};
-
-EyeLight eye_light(const Light& l, const glm::dmat4& view) {
-  const glm::dmat4 mv = l.space == LightSpace::world ? view : glm::dmat4(1.0);
-  const glm::dvec4 p = mv * glm::dvec4(l.position);
-  EyeLight e;
-  e.directional = p.w == 0.0;
-  e.position_or_direction = e.directional ? glm::normalize(glm::dvec3(p)) : glm::dvec3(p) / p.w;
-  e.spot = l.spot_cutoff != 180.0f;
-  e.spot_direction = glm::normalize(glm::dmat3(mv) * glm::dvec3(l.spot_direction));
-  e.cos_cutoff = std::cos(glm::radians(static_cast<double>(l.spot_cutoff)));
-  return e;
-}
-
 // A vertex whose colour two correct float implementations may disagree on by far more than a
 // rounding: on a spot cone's boundary (Mesa counts it as outside), n.L ~ 0 (the highlight
 // switches on with f_i), at the eye or at a light, or with a half vector near zero.
-bool singular_vertex(const std::vector<EyeLight>& lights, bool local_viewer, glm::dvec3 v,
+bool singular_vertex(const std::vector<EyeLightD>& lights, bool local_viewer, glm::dvec3 v,
                      glm::dvec3 n) {
   if (local_viewer && glm::length(v) < 1e-3) return true;
   const glm::dvec3 to_eye = local_viewer ? glm::normalize(-v) : glm::dvec3(0, 0, 1);
-  for (const EyeLight& l : lights) {
+  for (const EyeLightD& l : lights) {
     glm::dvec3 to_light = l.position_or_direction;
     if (!l.directional) {
       to_light = l.position_or_direction - v;
@@ -79,8 +59,8 @@ bool singular_vertex(const std::vector<EyeLight>& lights, bool local_viewer, glm
 // Per triangle id (as mesa_triangle_ids numbers them, 0 unused), whether it is left out.
 std::vector<bool> singular_triangles(const Scene& scene, size_t& count) {
   const glm::dmat4 view(view_matrix(scene.camera));
-  std::vector<EyeLight> lights;
-  for (const Light& l : scene.lights) lights.push_back(eye_light(l, view));
+  std::vector<EyeLightD> lights;
+  for (const Light& l : scene.lights) lights.push_back(eye_light(l, glm::mat4(view)));
   std::vector<bool> out(1, false);
   count = 0;
   for (const Object& o : scene.objects) {

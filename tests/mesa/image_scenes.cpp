@@ -156,10 +156,10 @@ namespace {
 
 Material random_material(Rand& r) {
   Material m;
-  m.ambient = r.color(0.0, 1.0);
+  m.ambient = r.color(0.0, 1.0, 1.0);
   m.diffuse = r.color(0.0, 1.0, 0.1);  // alpha 0 has its own test: ZeroAlphaKeepsItsColour
-  m.specular = r.color(0.0, 1.0);
-  m.emission = r.color(0.0, 0.3);
+  m.specular = r.color(0.0, 1.0, 1.0);
+  m.emission = r.color(0.0, 0.3, 1.0);
   m.shininess = r.chance(0.15) ? 0.0f : r.exponentf(1.0, r.chance(0.5) ? 10.0 : 128.0);
   return m;
 }
@@ -212,9 +212,9 @@ glm::mat4 random_model(Rand& r, float base_scale, glm::vec3 at) {
 Light random_light(Rand& r, glm::vec3 centre, float radius, const glm::mat4& view) {
   Light l;
   const int kind = r.integer(0, 2);  // directional, point, spot
-  l.ambient = r.color(0.0, 0.2);
-  l.diffuse = r.color(0.1, 0.8);
-  l.specular = r.color(0.0, 0.8);
+  l.ambient = r.color(0.0, 0.2, 1.0);
+  l.diffuse = r.color(0.1, 0.8, 1.0);
+  l.specular = r.color(0.0, 0.8, 1.0);
   if (kind == 0) {
     l.position = glm::vec4(r.unit() * r.uniformf(0.5, 2.0), 0.0f);
   } else {
@@ -251,7 +251,7 @@ bool attenuated_or_spot(const Light& l) {
 Scene random_scene(Rand& r, std::string& description, bool inside_view) {
   Scene s = base_scene();
   s.image.background = r.color(0.0, 0.4, 0.1);
-  s.lighting.ambient = r.color(0.0, 0.3);
+  s.lighting.ambient = r.color(0.0, 0.3, 1.0);
   s.lighting.local_viewer = r.chance(0.5);
   s.lighting.separate_specular = r.chance(0.5);
   s.lighting.two_side = r.chance(0.5);

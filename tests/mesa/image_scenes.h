@@ -10,38 +10,11 @@
 #include <string>
 
 #include "core/scene.h"
+#include "tests/mesa/rand.h"
 
 namespace lightcast::mesa {
 
 inline constexpr int kWidth = 320, kHeight = 240;  // small enough for llvmpipe to stay fast
-
-class Rand {
- public:
-  explicit Rand(unsigned seed) : g_(seed) {}
-  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(g_); }
-  float uniformf(double a, double b) { return static_cast<float>(uniform(a, b)); }
-  int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(g_); }
-  bool chance(double p) { return uniform(0.0, 1.0) < p; }
-  // An exponent (shininess, spot exponent) in [a, b]: half the time a whole number, which the
-  // lighting kernel raises by square-and-multiply, otherwise through exp2(s log2 x).
-  float exponentf(double a, double b) {
-    const float s = uniformf(a, b);
-    return chance(0.5) ? std::round(s) : s;
-  }
-  glm::vec3 unit() {
-    std::normal_distribution<float> n;
-    for (;;) {
-      const glm::vec3 v(n(g_), n(g_), n(g_));
-      if (glm::length(v) > 1e-3f) return glm::normalize(v);
-    }
-  }
-  Color color(double lo, double hi, double alpha_lo = 1.0) {
-    return Color(uniformf(lo, hi), uniformf(lo, hi), uniformf(lo, hi), uniformf(alpha_lo, 1.0));
-  }
-
- private:
-  std::mt19937 g_;
-};
 
 // A kWidth x kHeight image of a dark background, default camera and lighting, no objects.
 Scene base_scene();

@@ -64,29 +64,11 @@ void draw_flat_triangles(const ShadedMesh& mesh, const std::vector<Color>& trian
   check_gl("draw_flat_triangles");
 }
 
-GLenum gl_color_material(ColorMaterial mode) {
-  switch (mode) {
-    case ColorMaterial::ambient:
-      return GL_AMBIENT;
-    case ColorMaterial::diffuse:
-      return GL_DIFFUSE;
-    case ColorMaterial::ambient_and_diffuse:
-      return GL_AMBIENT_AND_DIFFUSE;
-    case ColorMaterial::specular:
-      return GL_SPECULAR;
-    case ColorMaterial::emission:
-      return GL_EMISSION;
-    case ColorMaterial::none:
-      break;
-  }
-  return GL_NONE;
-}
-
 }  // namespace
 
 Image mesa_render(const Scene& scene, PixelOffset offset) {
   check_scene(scene);
-  make_image_context_current(scene.image.width, scene.image.height);
+  make_context_current(scene.image.width, scene.image.height);
   const glm::mat4 view = begin_frame(scene, scene.image.background, offset);
 
   glEnable(GL_LIGHTING);
@@ -102,7 +84,6 @@ Image mesa_render(const Scene& scene, PixelOffset offset) {
     load_material(GL_FRONT, o.material);
     load_material(GL_BACK, o.back_material);
     const bool tracked = o.color_material != ColorMaterial::none;
-    const bool colors = tracked && mesh.colors.size() == 4 * mesh.vertex_count();
     if (tracked) {
       glColorMaterial(GL_FRONT_AND_BACK, gl_color_material(o.color_material));
       // Without mesh colours the current colour is tracked: GL's default (1,1,1,1), as lightcast.
@@ -113,20 +94,7 @@ Image mesa_render(const Scene& scene, PixelOffset offset) {
     glShadeModel(o.shading.value_or(scene.shading) == Shading::flat ? GL_FLAT : GL_SMOOTH);
     load_object_state(o, view);
 
-    glEnableClientState(GL_VERTEX_ARRAY);
-    glEnableClientState(GL_NORMAL_ARRAY);
-    glVertexPointer(3, GL_FLOAT, 0, mesh.positions.data());
-    glNormalPointer(GL_FLOAT, 0, mesh.normals.data());
-    if (colors) {
-      glEnableClientState(GL_COLOR_ARRAY);
-      glColorPointer(4, GL_FLOAT, 0, mesh.colors.data());
-    }
-    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT,
-                   mesh.indices.data());
-    glDisableClientState(GL_COLOR_ARRAY);
-    glDisableClientState(GL_NORMAL_ARRAY);
-    glDisableClientState(GL_VERTEX_ARRAY);
-    check_gl("mesa_render draw");
+    draw_mesh(mesh);
   }
   glDisable(GL_COLOR_MATERIAL);
   return read_back(scene.image.width, scene.image.height);
@@ -134,7 +102,7 @@ Image mesa_render(const Scene& scene, PixelOffset offset) {
 
 std::vector<uint32_t> mesa_triangle_ids(const Scene& scene, PixelOffset offset) {
   check_frame(scene);
-  make_image_context_current(scene.image.width, scene.image.height);
+  make_context_current(scene.image.width, scene.image.height);
   const glm::mat4 view = begin_frame(scene, Color(0.0f, 0.0f, 0.0f, 0.0f), offset);
   glDisable(GL_LIGHTING);
   glDisable(GL_COLOR_MATERIAL);
@@ -192,7 +160,7 @@ Image mesa_flat_average(const Scene& scene, PixelOffset offset) {
     faces.push_back(std::move(f));
   }
 
-  make_image_context_current(scene.image.width, scene.image.height);
+  make_context_current(scene.image.width, scene.image.height);
   const glm::mat4 view = begin_frame(scene, scene.image.background, offset);
   glDisable(GL_LIGHTING);
   glDisable(GL_COLOR_MATERIAL);

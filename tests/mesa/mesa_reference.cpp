@@ -3,8 +3,6 @@
 // glClampColor is GL 3.0: declared by glext.h (included by gl.h) only with the prototypes macro.
 #define GL_GLEXT_PROTOTYPES
 #include <GL/gl.h>
-#include <GL/osmesa.h>
-#include <stdlib.h>  // setenv
 
 #include <algorithm>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include <string>
 
 #include "core/camera.h"
+#include "tests/mesa/gl_state.h"
 
 namespace lightcast::mesa {
 namespace {
@@ -27,57 +26,15 @@ constexpr double kFeedbackViewport = 4096.0;
 // GL_3D_COLOR in RGBA mode: x, y, z, r, g, b, a.
 constexpr int kFeedbackVertexFloats = 7;
 
-class Context {
- public:
-  static Context& current() {
-    static Context context;
-    if (!OSMesaMakeCurrent(context.ctx_, context.buffer_.data(), GL_FLOAT, kBufferWidth,
-                           kBufferHeight))
-      throw std::runtime_error("OSMesaMakeCurrent failed");
-    return context;
-  }
-  const float* pixel(int x, int y) const {
-    // OSMESA_Y_UP is the default: row 0 is the bottom row, as in window coordinates.
-    return &buffer_[(static_cast<size_t>(y) * kBufferWidth + x) * 4];
-  }
-
- private:
-  Context() : buffer_(static_cast<size_t>(kBufferWidth) * kBufferHeight * 4) {
-    // Every new lighting state is a new vertex shader for llvmpipe's LLVM JIT, and compiling
-    // dominates the test's time. Without LLVM's optimisation passes it compiles about 3x faster
-    // and, measured on Mesa 22.3 over 1,400 vertex colours, gives bit-identical results. A
-    // GALLIVM_PERF already in the environment wins (overwrite = 0).
-    setenv("GALLIVM_PERF", "nopt", 0);
-    ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
-    if (!ctx_) throw std::runtime_error("OSMesaCreateContextExt failed");
-  }
-  ~Context() { OSMesaDestroyContext(ctx_); }
-  OSMesaContext ctx_ = nullptr;
-  std::vector<float> buffer_;
-};
-
-void check_gl(const char* where) {
-  const GLenum e = glGetError();
-  if (e != GL_NO_ERROR)
-    throw std::runtime_error(std::string("GL error 0x") + std::to_string(e) + " in " + where);
+// The colour buffer of the shared context (gl_state.h) at this size, float.
+void make_current() {
+  make_context_current(kBufferWidth, kBufferHeight, GL_FLOAT);
 }
 
-GLenum gl_color_material(ColorMaterial mode) {
-  switch (mode) {
-    case ColorMaterial::ambient:
-      return GL_AMBIENT;
-    case ColorMaterial::diffuse:
-      return GL_DIFFUSE;
-    case ColorMaterial::ambient_and_diffuse:
-      return GL_AMBIENT_AND_DIFFUSE;
-    case ColorMaterial::specular:
-      return GL_SPECULAR;
-    case ColorMaterial::emission:
-      return GL_EMISSION;
-    case ColorMaterial::none:
-      break;
-  }
-  return GL_NONE;
+const float* pixel(int x, int y) {
+  // Row 0 is the bottom row, as in window coordinates.
+  return static_cast<const float*>(context_buffer()) +
+         (static_cast<size_t>(y) * kBufferWidth + x) * 4;
 }
 
 // `full`: the scene as given. `specular_only`: the same lights and specular material with every
@@ -116,34 +73,13 @@ void load_state(const MesaScene& s, Pass pass) {
 
   const bool full = pass == Pass::full;
   const glm::vec4 no_ambient(0.0f, 0.0f, 0.0f, 1.0f);
-  glLightModelfv(GL_LIGHT_MODEL_AMBIENT, glm::value_ptr(full ? s.model.ambient : no_ambient));
-  glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, s.model.local_viewer ? GL_TRUE : GL_FALSE);
-  glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, s.model.two_side ? GL_TRUE : GL_FALSE);
-  glLightModeli(GL_LIGHT_MODEL_COLOR_CONTROL,
-                full && s.model.separate_specular ? GL_SEPARATE_SPECULAR_COLOR : GL_SINGLE_COLOR);
-
-  // glLight transforms POSITION and SPOT_DIRECTION by the ModelView current at the call.
-  glMatrixMode(GL_MODELVIEW);
-  for (int i = 0; i < max; ++i) glDisable(GL_LIGHT0 + i);
-  for (size_t i = 0; i < s.lights.size(); ++i) {
-    const Light& l = s.lights[i];
-    const GLenum id = GL_LIGHT0 + static_cast<GLenum>(i);
-    if (l.space == LightSpace::world)
-      glLoadMatrixf(glm::value_ptr(s.view));
-    else
-      glLoadIdentity();
-    glLightfv(id, GL_AMBIENT, glm::value_ptr(l.ambient));
-    glLightfv(id, GL_DIFFUSE, glm::value_ptr(l.diffuse));
-    glLightfv(id, GL_SPECULAR, glm::value_ptr(l.specular));
-    glLightfv(id, GL_POSITION, glm::value_ptr(l.position));
-    glLightfv(id, GL_SPOT_DIRECTION, glm::value_ptr(l.spot_direction));
-    glLightf(id, GL_SPOT_EXPONENT, l.spot_exponent);
-    glLightf(id, GL_SPOT_CUTOFF, l.spot_cutoff);
-    glLightf(id, GL_CONSTANT_ATTENUATION, l.attenuation.constant);
-    glLightf(id, GL_LINEAR_ATTENUATION, l.attenuation.linear);
-    glLightf(id, GL_QUADRATIC_ATTENUATION, l.attenuation.quadratic);
-    glEnable(id);
+  // The specular-only pass: no global ambient, and the specular terms in the primary colour.
+  LightModel model = s.model;
+  if (!full) {
+    model.ambient = no_ambient;
+    model.separate_specular = false;
   }
+  load_lights(model, s.lights, s.view);
 
   // Materials before glColorMaterial: enabling GL_COLOR_MATERIAL overwrites the tracked property.
   glDisable(GL_COLOR_MATERIAL);
@@ -310,25 +246,25 @@ MesaScene vertex_scene(const Scene& scene, const Object& object, const ShadedMes
 }
 
 int max_lights() {
-  Context::current();
+  make_current();
   GLint max = 0;
   glGetIntegerv(GL_MAX_LIGHTS, &max);
   return max;
 }
 
 const char* gl_version() {
-  Context::current();
+  make_current();
   return reinterpret_cast<const char*>(glGetString(GL_VERSION));
 }
 
 const char* gl_renderer() {
-  Context::current();
+  make_current();
   return reinterpret_cast<const char*>(glGetString(GL_RENDERER));
 }
 
 MesaColors mesa_vertex_colors(const MesaScene& s) {
   check_input(s);
-  Context::current();
+  make_current();
   MesaColors out;
   if (s.positions.empty()) return out;
   const Layout lay = make_layout(s);
@@ -353,7 +289,7 @@ MesaColors mesa_vertex_colors(const MesaScene& s) {
 
 std::vector<Color> mesa_framebuffer_colors(const MesaScene& s) {
   check_input(s);
-  Context& context = Context::current();
+  make_current();
   const size_t count = s.positions.size();
   if (count > static_cast<size_t>(kBufferWidth) * kBufferHeight)
     throw std::runtime_error("Mesa reference: more vertices than framebuffer pixels");
@@ -387,8 +323,7 @@ std::vector<Color> mesa_framebuffer_colors(const MesaScene& s) {
   check_gl("framebuffer");
   std::vector<Color> out;
   for (size_t i = 0; i < count; ++i) {
-    const float* p =
-        context.pixel(static_cast<int>(i % kBufferWidth), static_cast<int>(i / kBufferWidth));
+    const float* p = pixel(static_cast<int>(i % kBufferWidth), static_cast<int>(i / kBufferWidth));
     const Color c(p[0], p[1], p[2], p[3]);
     if (c == sentinel) throw std::runtime_error("Mesa reference: point not drawn");
     out.push_back(c);

@@ -5,40 +5,24 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <optional>
 
+#include "tests/mesa/rand.h"
+
 namespace lightcast::mesa {
+
+// A light as the equation sees it at one vertex, in double.
+EyeLightD eye_light(const Light& l, const glm::mat4& view) {
+  const glm::dmat4 mv = l.space == LightSpace::world ? glm::dmat4(view) : glm::dmat4(1.0);
+  const glm::dvec4 p = mv * glm::dvec4(l.position);
+  EyeLightD e;
+  e.directional = p.w == 0.0;
+  e.position_or_direction = e.directional ? glm::normalize(glm::dvec3(p)) : glm::dvec3(p) / p.w;
+  e.spot = l.spot_cutoff != 180.0f;
+  e.spot_direction = glm::normalize(glm::dmat3(mv) * glm::dvec3(l.spot_direction));
+  e.cos_cutoff = std::cos(glm::radians(static_cast<double>(l.spot_cutoff)));
+  return e;
+}
+
 namespace {
-
-class Rand {
- public:
-  explicit Rand(std::mt19937& g) : g_(g) {}
-  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(g_); }
-  float uniformf(double a, double b) { return static_cast<float>(uniform(a, b)); }
-  int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(g_); }
-  bool chance(double p) { return uniform(0.0, 1.0) < p; }
-  // An exponent (shininess, spot exponent) in [a, b]: half the time a whole number, which the
-  // lighting kernel raises by square-and-multiply, otherwise through exp2(s log2 x).
-  float exponentf(double a, double b) {
-    const float s = uniformf(a, b);
-    return chance(0.5) ? std::round(s) : s;
-  }
-  glm::dvec3 unit() {
-    std::normal_distribution<double> n;
-    for (;;) {
-      const glm::dvec3 v(n(g_), n(g_), n(g_));
-      if (glm::length(v) > 1e-3) return glm::normalize(v);
-    }
-  }
-  glm::vec3 in_box(double h) {
-    return glm::vec3(uniformf(-h, h), uniformf(-h, h), uniformf(-h, h));
-  }
-  // RGB in [lo, hi], alpha anywhere in [0, 1] (only the material diffuse alpha may show).
-  Color color(double lo, double hi) {
-    return Color(uniformf(lo, hi), uniformf(lo, hi), uniformf(lo, hi), uniformf(0, 1));
-  }
-
- private:
-  std::mt19937& g_;
-};
 
 // Spot cones on directional lights too: the spec's spot factor is written for a positional light
 // (the ray from P_i to V), but with the ray taken as -L both Mesa and lightcast give w = 0 lights
@@ -46,12 +30,12 @@ class Rand {
 Light random_light(Rand& r, const glm::mat4& view, bool plain) {
   Light l;
   const int kind = r.integer(0, plain ? 1 : 2);  // 0 directional, 1 point, 2 spot
-  l.ambient = r.color(0.0, 0.3);
-  l.diffuse = r.color(0.0, 0.8);
-  l.specular = r.color(0.0, 0.8);
+  l.ambient = r.color(0.0, 0.3, 0.0);
+  l.diffuse = r.color(0.0, 0.8, 0.0);
+  l.specular = r.color(0.0, 0.8, 0.0);
   if (kind == 0) {
     l.position =
-        glm::vec4(glm::vec3(r.unit() * r.uniform(0.5, 2.0)), 0.0f);  // not unit: GL normalizes
+        glm::vec4(glm::vec3(r.unit_d() * r.uniform(0.5, 2.0)), 0.0f);  // not unit: GL normalizes
   } else {
     // Homogeneous positions with w != 1 too: the light is at xyz / w.
     const float w = r.chance(0.3) ? r.uniformf(0.25, 4.0) : 1.0f;
@@ -59,7 +43,7 @@ Light random_light(Rand& r, const glm::mat4& view, bool plain) {
   }
   if (kind == 0 && !plain && r.chance(0.3)) {
     // Near the direction the light travels, so that the cone often holds the whole object.
-    l.spot_direction = -glm::vec3(l.position) + glm::vec3(r.unit() * 0.5);
+    l.spot_direction = -glm::vec3(l.position) + glm::vec3(r.unit_d() * 0.5);
     l.spot_cutoff = r.uniformf(5.0, 90.0);
     l.spot_exponent = r.chance(0.2) ? 0.0f : r.exponentf(0.0, 128.0);
   }
@@ -67,7 +51,8 @@ Light random_light(Rand& r, const glm::mat4& view, bool plain) {
     // Aim near the object (at the world origin) so that the cone lights part of it.
     const glm::vec3 at = r.in_box(1.0);
     const glm::vec3 p = glm::vec3(l.position) / l.position.w;
-    l.spot_direction = (glm::normalize(at - p) + glm::vec3(r.unit() * 0.3)) * r.uniformf(0.5, 2.0);
+    l.spot_direction =
+        (glm::normalize(at - p) + glm::vec3(r.unit_d() * 0.3)) * r.uniformf(0.5, 2.0);
     l.spot_cutoff = r.chance(0.1) ? 90.0f : r.uniformf(5.0, 90.0);
     l.spot_exponent = r.chance(0.2) ? 0.0f : r.exponentf(0.0, 128.0);
   }
@@ -88,10 +73,10 @@ Light random_light(Rand& r, const glm::mat4& view, bool plain) {
 
 Material random_material(Rand& r) {
   Material m;
-  m.ambient = r.color(0.0, 1.0);
-  m.diffuse = r.color(0.0, 1.0);
-  m.specular = r.color(0.0, 1.0);
-  m.emission = r.color(0.0, 0.4);
+  m.ambient = r.color(0.0, 1.0, 0.0);
+  m.diffuse = r.color(0.0, 1.0, 0.0);
+  m.specular = r.color(0.0, 1.0, 0.0);
+  m.emission = r.color(0.0, 0.4, 0.0);
   // Half the shininesses low, or highlights would be too narrow to show at random vertices.
   m.shininess = r.chance(0.15) ? 0.0f : r.exponentf(0.0, r.chance(0.5) ? 10.0 : 128.0);
   return m;
@@ -99,9 +84,9 @@ Material random_material(Rand& r) {
 
 glm::mat4 random_view(Rand& r) {
   for (;;) {
-    const glm::vec3 eye(r.unit() * r.uniform(4.0, 12.0));
+    const glm::vec3 eye(r.unit_d() * r.uniform(4.0, 12.0));
     const glm::vec3 target = r.in_box(1.0);
-    const glm::vec3 up(r.unit());
+    const glm::vec3 up(r.unit_d());
     if (glm::length(glm::cross(glm::normalize(target - eye), up)) > 0.1f)
       return glm::lookAt(eye, target, up);
   }
@@ -114,34 +99,13 @@ glm::mat4 random_model(Rand& r) {
     scale[k] = static_cast<float>(std::exp(r.uniform(std::log(0.25), std::log(4.0)))) *
                (r.chance(0.1) ? -1.0f : 1.0f);
   glm::mat4 m = glm::translate(glm::mat4(1.0f), r.in_box(1.5));
-  m = glm::rotate(m, r.uniformf(0.0, 2.0 * M_PI), glm::vec3(r.unit()));
+  m = glm::rotate(m, r.uniformf(0.0, 2.0 * M_PI), glm::vec3(r.unit_d()));
   return glm::scale(m, scale);
 }
 
 bool attenuated_or_spot(const Light& l) {
   return l.spot_cutoff != 180.0f || l.attenuation.constant != 1.0f ||
          l.attenuation.linear != 0.0f || l.attenuation.quadratic != 0.0f;
-}
-
-// A light as the equation sees it at one vertex, in double.
-struct EyeLightD {
-  bool directional;
-  glm::dvec3 position_or_direction;
-  bool spot;
-  glm::dvec3 spot_direction;
-  double cos_cutoff;
-};
-
-EyeLightD eye_light(const Light& l, const glm::mat4& view) {
-  const glm::dmat4 mv = l.space == LightSpace::world ? glm::dmat4(view) : glm::dmat4(1.0);
-  const glm::dvec4 p = mv * glm::dvec4(l.position);
-  EyeLightD e;
-  e.directional = p.w == 0.0;
-  e.position_or_direction = e.directional ? glm::normalize(glm::dvec3(p)) : glm::dvec3(p) / p.w;
-  e.spot = l.spot_cutoff != 180.0f;
-  e.spot_direction = glm::normalize(glm::dmat3(mv) * glm::dvec3(l.spot_direction));
-  e.cos_cutoff = std::cos(glm::radians(static_cast<double>(l.spot_cutoff)));
-  return e;
 }
 
 enum class VertexCheck { ok, cone_boundary, singular };
@@ -173,7 +137,7 @@ std::optional<MesaScene> try_scene(Rand& r, const SceneOptions& options, Exclusi
   MesaScene s;
   s.view = random_view(r);
   s.model_matrix = random_model(r);
-  s.model.ambient = r.color(0.0, 0.4);
+  s.model.ambient = r.color(0.0, 0.4, 0.0);
   s.model.local_viewer = r.chance(0.5);
   s.model.two_side = r.chance(0.5);
   s.model.separate_specular = r.chance(0.5);
@@ -214,8 +178,8 @@ std::optional<MesaScene> try_scene(Rand& r, const SceneOptions& options, Exclusi
     // towards the infinite viewer has no half vector): give up on them.
     if (++tries > 100 * count) return std::nullopt;
     const glm::vec3 p = r.in_box(1.0);
-    const glm::vec3 n(r.unit() * r.uniform(0.2, 3.0));
-    const Color c = r.color(0.0, 1.0);
+    const glm::vec3 n(r.unit_d() * r.uniform(0.2, 3.0));
+    const Color c = r.color(0.0, 1.0, 0.0);
     const glm::dvec3 v(mv * glm::dvec4(glm::dvec3(p), 1.0));
     const glm::dvec3 ne = glm::normalize(normal_matrix * glm::dvec3(n));
     // Exclusion 3 (GL-LIGHTING.md): the spot cone boundary, by a margin; and the singular points.

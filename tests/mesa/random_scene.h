@@ -44,4 +44,15 @@ struct SceneOptions {
 
 MesaScene random_scene(std::mt19937& rng, const SceneOptions& options, Exclusions& excluded);
 
+// A light as the equation sees it, in double: glLight's eye-space position (the point, or the
+// unit direction towards a directional light), spot axis and cos(cutoff). For the margins above.
+struct EyeLightD {
+  bool directional;
+  glm::dvec3 position_or_direction;
+  bool spot;
+  glm::dvec3 spot_direction;
+  double cos_cutoff;
+};
+EyeLightD eye_light(const Light& l, const glm::mat4& view);
+
 }  // namespace lightcast::mesa

@@ -52,6 +52,21 @@ ImageAgreement against_glsl(const Scene& s, const std::string& name) {
   return against_glsl(s, lightcast_image(s), name);
 }
 
+// What the scene is drawn as, after the test adapted it (the description is the generator's).
+std::string modes(const Scene& s) {
+  const char* shading[] = {"flat", "gouraud", "phong"};
+  std::string out = shading[static_cast<int>(s.shading)];
+  if (s.shading == Shading::flat)
+    out += s.objects.empty() || s.objects[0].flat_color == FlatColor::provoking ? " provoking"
+                                                                                : " average";
+  if (s.interpolation == Interpolation::screen) out += ", screen";
+  if (s.lighting.model == LightingModel::lecture) out += ", lecture";
+  if (!s.objects.empty() && s.objects[0].color_material != ColorMaterial::none)
+    out += ", color_material";
+  if (s.image.samples > 1) out += ", " + std::to_string(s.image.samples) + " samples";
+  return out;
+}
+
 void set_interpolation(Scene& s, Interpolation interpolation) {
   s.interpolation = interpolation;
   for (Object& o : s.objects) o.interpolation.reset();
@@ -79,7 +94,7 @@ void random_scenes_against_glsl(unsigned seed, bool inside_view,
     Scene s = inside_view ? random_scene_inside_view(r, description) : random_scene(r, description);
     adapt(r, s);
     const std::string name = what + " random " + std::to_string(i);
-    std::printf("%s: %s\n", name.c_str(), description.c_str());
+    std::printf("%s: %s (drawn as: %s)\n", name.c_str(), description.c_str(), modes(s).c_str());
     const ImageAgreement a = against_glsl(s, lightcast_image(s), name, true, false);
     EXPECT_LE(a.max_diff, kTolerance) << name << " (" << description << ")";
     total.add(a);
@@ -95,8 +110,8 @@ void random_scenes_against_glsl(unsigned seed, bool inside_view,
 // light close above it and a point light, seen by a local viewer: the highlight and the cone's
 // pool of light fall inside triangles (only per-fragment lighting shows them), and the triangles
 // span depths of 1 to 2 (affine interpolation departs from perspective-correct). Every vertex is
-// inside the view volume.
-Scene grazing_plane_scene() {
+// inside the view volume. A low `shininess` spreads the highlights over the vertices.
+Scene grazing_plane_scene(float shininess = 40.0f) {
   Scene s = base_scene();
   s.camera.position = {0.0f, 1.6f, 5.0f};
   s.camera.target = {0.0f, 0.0f, 0.0f};
@@ -121,7 +136,7 @@ Scene grazing_plane_scene() {
   const glm::mat4 m = glm::rotate(glm::mat4(1.0f), glm::radians(-90.0f), glm::vec3(1, 0, 0));
   s.objects.push_back(primitive_object(
       "grazing plane", Plane{{4.0f, 4.0f}, {2, 2}}, m,
-      material({0.2f, 0.2f, 0.2f, 1}, {0.8f, 0.8f, 0.8f, 1}, {0.9f, 0.9f, 0.9f, 1}, 40.0f)));
+      material({0.2f, 0.2f, 0.2f, 1}, {0.8f, 0.8f, 0.8f, 1}, {0.9f, 0.9f, 0.9f, 1}, shininess)));
   return s;
 }
 
@@ -266,26 +281,34 @@ TEST(ScreenReference, PhongRandomScenesMatchGlsl) {
 // The grazing plane in every mode against its own reference, and each reference far from the
 // neighbouring mode: screen from perspective, for Gouraud and for Phong.
 TEST(ScreenReference, GrazingPlaneSeparatesTheModes) {
-  Scene base = grazing_plane_scene();
-  ASSERT_TRUE(inside_view_volume(base));
-  for (const Shading shading : {Shading::gouraud, Shading::phong}) {
-    for (const Interpolation interpolation : {Interpolation::perspective, Interpolation::screen}) {
-      Scene s = base;
-      set_shading(s, shading);
-      set_interpolation(s, interpolation);
-      const std::string name = std::string(shading == Shading::phong ? "phong " : "gouraud ") +
-                               (interpolation == Interpolation::screen ? "screen" : "perspective");
-      const ImageAgreement a = against_glsl(s, name);
-      EXPECT_EQ(a.failures, 0u) << name;
+  // Separate specular with broad highlights: the secondary colour, interpolated apart, varies
+  // across the triangles as much as the primary.
+  for (const bool separate : {false, true}) {
+    Scene base = grazing_plane_scene(separate ? 4.0f : 40.0f);
+    base.lighting.separate_specular = separate;
+    ASSERT_TRUE(inside_view_volume(base));
+    for (const Shading shading : {Shading::gouraud, Shading::phong}) {
+      for (const Interpolation interpolation :
+           {Interpolation::perspective, Interpolation::screen}) {
+        Scene s = base;
+        set_shading(s, shading);
+        set_interpolation(s, interpolation);
+        const std::string name =
+            std::string(shading == Shading::phong ? "phong " : "gouraud ") +
+            (interpolation == Interpolation::screen ? "screen" : "perspective") +
+            (separate ? ", separate specular" : "");
+        const ImageAgreement a = against_glsl(s, name);
+        EXPECT_EQ(a.failures, 0u) << name;
 
-      Scene other = s;
-      set_interpolation(other, interpolation == Interpolation::screen ? Interpolation::perspective
-                                                                      : Interpolation::screen);
-      const ImageAgreement b = against_glsl(s, lightcast_image(other), name, false);
-      std::printf("  the other interpolation vs this reference: max diff %d/255, %zu px > %d\n",
-                  b.max_diff, b.failures, kTolerance);
-      EXPECT_GT(b.max_diff, kSeparated) << name;
-      EXPECT_GT(b.failures, 100u) << name;
+        Scene other = s;
+        set_interpolation(other, interpolation == Interpolation::screen ? Interpolation::perspective
+                                                                        : Interpolation::screen);
+        const ImageAgreement b = against_glsl(s, lightcast_image(other), name, false);
+        std::printf("  the other interpolation vs this reference: max diff %d/255, %zu px > %d\n",
+                    b.max_diff, b.failures, kTolerance);
+        EXPECT_GT(b.max_diff, kSeparated) << name;
+        EXPECT_GT(b.failures, 100u) << name;
+      }
     }
   }
 }
@@ -394,7 +417,7 @@ TEST(FlatAverageReference, RandomScenesMatchGlVertexColours) {
     if (r.chance(0.3)) add_vertex_colors(r, s);
     set_flat_average(s);
     const std::string name = "flat average random " + std::to_string(i);
-    std::printf("%s: %s\n", name.c_str(), description.c_str());
+    std::printf("%s: %s (drawn as: %s)\n", name.c_str(), description.c_str(), modes(s).c_str());
     const Image reference = mesa_flat_average(s);
     const std::vector<uint32_t> ids = mesa_triangle_ids(s);
     const ImageAgreement a = compare_images(s, reference, ids, lightcast_image(s), name);
@@ -543,7 +566,7 @@ void check_random_supersampling(unsigned seed, Shading shading, const ReferenceD
       s.image.samples = samples;
       const std::string name =
           what + " x" + std::to_string(samples) + " random " + std::to_string(i);
-      std::printf("%s: %s\n", name.c_str(), description.c_str());
+      std::printf("%s: %s (drawn as: %s)\n", name.c_str(), description.c_str(), modes(s).c_str());
       const SupersampleAgreement a = check_supersampling(s, draw, name);
       EXPECT_LE(a.max_diff, kTolerance) << name << ": " << a.worst;
       compared += a.compared, mixed += a.mixed, failures += a.failures;

@@ -21,7 +21,7 @@ TEST(ServerConfig, DefaultsAreTheDocumentedOnes) {
   EXPECT_EQ(r.config->deadline.count(), 60000);
   EXPECT_TRUE(r.config->cors_origins.empty());
   EXPECT_EQ(r.config->log_level, LogLevel::info);
-  EXPECT_EQ(r.config->limits.max_lights, Limits{}.max_lights);
+  EXPECT_EQ(r.config->limits.max_lights, api::Limits{}.max_lights);
 }
 
 TEST(ServerConfig, FlagsWinOverEnvironment) {

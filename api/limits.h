@@ -1,10 +1,11 @@
-// Configured limits on what one request may ask for. The server sets them from its configuration;
-// the parser refuses anything over them before allocating for it.
+// Configured limits on what one request may ask for. The server sets them from its configuration,
+// the CLI uses the defaults; the parser refuses anything over them before allocating for it, and
+// request_cost.h holds a request to max_request_memory.
 #pragma once
 
 #include <cstddef>
 
-namespace lightcast {
+namespace lightcast::api {
 
 struct Limits {
   size_t max_lights = 64;
@@ -22,4 +23,4 @@ struct Limits {
   size_t max_request_memory = size_t{1536} << 20;
 };
 
-}  // namespace lightcast
+}  // namespace lightcast::api
