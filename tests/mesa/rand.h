@@ -1,5 +1,8 @@
 // Random numbers for the randomised conformance tests: a thin layer over std::mt19937, so that a
-// seed gives the same scenes on every machine (the distributions are libstdc++'s).
+// seed gives the same scenes on every machine with the same compiler (the distributions are
+// libstdc++'s). Not across compilers: several draws in one expression (a constructor's
+// arguments, both operands of a product) are evaluated in an unspecified order, which GCC and
+// clang choose differently, so the asan (clang) build tests other random scenes than Release.
 #pragma once
 
 #include <cmath>

@@ -420,7 +420,9 @@ TEST(FlatAverageReference, RandomScenesMatchGlVertexColours) {
     std::printf("%s: %s (drawn as: %s)\n", name.c_str(), description.c_str(), modes(s).c_str());
     const Image reference = mesa_flat_average(s);
     const std::vector<uint32_t> ids = mesa_triangle_ids(s);
-    const ImageAgreement a = compare_images(s, reference, ids, lightcast_image(s), name);
+    CompareOptions options;
+    options.check_coverage = false;  // over all the scenes, below
+    const ImageAgreement a = compare_images(s, reference, ids, lightcast_image(s), name, options);
     EXPECT_LE(a.max_diff, kTolerance) << name;
     total.add(a);
     Scene provoking = s;
@@ -431,6 +433,8 @@ TEST(FlatAverageReference, RandomScenesMatchGlVertexColours) {
   }
   total.print("all flat average");
   EXPECT_EQ(total.failures, 0u);
+  EXPECT_GE(total.mask_share(), kMinInteriorShare);
+  EXPECT_GE(total.interior, kScenes * kMinCompared);
   // The reference tells the two flat colours apart.
   std::printf("  lightcast flat provoking vs the average reference: max diff %d/255, %zu px > %d\n",
               provoking_total.max_diff, provoking_total.failures, kTolerance);
