@@ -54,6 +54,17 @@ bool singular_vertex(const std::vector<EyeLightD>& lights, bool local_viewer, gl
   return false;
 }
 
+// Appends to `out`, per triangle of `mesh`, whether one of its vertices is flagged; counts them.
+void append_triangles_with_a_flagged_vertex(const ShadedMesh& mesh, const std::vector<bool>& vertex,
+                                            std::vector<bool>& out, size_t& count) {
+  for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+    const uint32_t* v = &mesh.indices[3 * t];
+    const bool flagged = vertex[v[0]] || vertex[v[1]] || vertex[v[2]];
+    out.push_back(flagged);
+    count += flagged;
+  }
+}
+
 }  // namespace
 
 // Per triangle id (as mesa_triangle_ids numbers them, 0 unused), whether it is left out.
@@ -77,12 +88,7 @@ std::vector<bool> singular_triangles(const Scene& scene, size_t& count) {
                   singular_vertex(lights, scene.lighting.local_viewer,
                                   glm::dvec3(mv * glm::dvec4(p, 1.0)), glm::normalize(ne));
     }
-    for (size_t t = 0; t < mesh.triangle_count(); ++t) {
-      const bool s = vertex[mesh.indices[3 * t]] || vertex[mesh.indices[3 * t + 1]] ||
-                     vertex[mesh.indices[3 * t + 2]];
-      out.push_back(s);
-      count += s;
-    }
+    append_triangles_with_a_flagged_vertex(mesh, vertex, out, count);
   }
   return out;
 }
@@ -106,12 +112,7 @@ std::vector<bool> saturated_sum_triangles(const Scene& scene, size_t& count) {
         vertex[i] = over(c.front_primary[i], c.front_secondary[i]) ||
                     (scene.lighting.two_side && over(c.back_primary[i], c.back_secondary[i]));
     }
-    for (size_t t = 0; t < mesh.triangle_count(); ++t) {
-      const bool s = vertex[mesh.indices[3 * t]] || vertex[mesh.indices[3 * t + 1]] ||
-                     vertex[mesh.indices[3 * t + 2]];
-      out.push_back(s);
-      count += s;
-    }
+    append_triangles_with_a_flagged_vertex(mesh, vertex, out, count);
   }
   return out;
 }
