@@ -12,6 +12,8 @@ add_dependencies(lightcast_tests lightcast)
 gtest_discover_tests(lightcast_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(server)
+# Issue 5, containers and scale-out: the cgroup CPU limit, the manifests, tiled renders.
+add_subdirectory(containers)
 
 # The fuzz targets' regressions and seed corpora, replayed without libFuzzer (fuzz/replay/).
 add_subdirectory(${PROJECT_SOURCE_DIR}/fuzz/replay ${CMAKE_CURRENT_BINARY_DIR}/fuzz_replay)

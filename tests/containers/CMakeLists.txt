@@ -1,6 +1,4 @@
-# Tests of issue 5 (containers and scale-out), added from server/CMakeLists.txt. Label `container`.
-find_package(GTest REQUIRED)
-include(GoogleTest)
+# Tests of issue 5 (containers and scale-out). Label `container`.
 
 # The cgroup CPU limit, on fake cgroup trees.
 add_executable(lightcast_server_support_tests cpu_limit_test.cpp)
@@ -18,15 +16,8 @@ add_test(NAME k8s_manifests
 set_tests_properties(k8s_manifests PROPERTIES LABELS container)
 
 # tools/render-tiles.py against lightcast-server: stitched tiles == one full render, pixel for
-# pixel. Registered at the end of the top level, when the server's target exists wherever
-# server/CMakeLists.txt defines it.
-function(lightcast_add_render_tiles_test)
-  if(NOT TARGET lightcast-server)
-    message(FATAL_ERROR "render_tiles test: no lightcast-server target")
-  endif()
-  add_test(NAME render_tiles
-           COMMAND ${LIGHTCAST_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/containers/render_tiles_test.py
-                   $<TARGET_FILE:lightcast-server> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(render_tiles PROPERTIES LABELS container TIMEOUT 300)
-endfunction()
-cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL lightcast_add_render_tiles_test)
+# pixel.
+add_test(NAME render_tiles
+         COMMAND ${LIGHTCAST_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render_tiles_test.py
+                 $<TARGET_FILE:lightcast-server> ${PROJECT_SOURCE_DIR})
+set_tests_properties(render_tiles PROPERTIES LABELS container TIMEOUT 300)
