@@ -35,6 +35,11 @@ find_package(TinyGLTF REQUIRED)
 # -Wno-psabi: the 64-byte vectors of core/simd_math.h are always inlined, never passed across an ABI.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-psabi)
 
+# The version, for every target that says it: #include "lightcast/version.h" (version.h.in).
+configure_file(version.h.in ${CMAKE_BINARY_DIR}/generated/lightcast/version.h @ONLY)
+add_library(lightcast_version INTERFACE)
+target_include_directories(lightcast_version INTERFACE ${CMAKE_BINARY_DIR}/generated)
+
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(api)

@@ -15,9 +15,10 @@
 #include <vector>
 
 #include "api/image_encoder.h"
+#include "api/limits.h"
 #include "api/requests.h"
 #include "cli/output_file.h"
-#include "api/limits.h"
+#include "lightcast/version.h"
 
 namespace {
 
@@ -75,7 +76,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (command == "--version") {
-    std::cout << "lightcast " << LIGHTCAST_VERSION << "\n";
+    std::cout << "lightcast " << lightcast::kVersion << "\n";
     return 0;
   }
   if (command != "vertex-colors" && command != "render") {

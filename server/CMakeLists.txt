@@ -4,15 +4,13 @@ add_library(lightcast_server STATIC
   admission.cpp body_buffer.cpp compression.cpp config.cpp connection_pool.cpp cors.cpp deadline_watch.cpp
   guarded_stream.cpp http_server.cpp info.cpp log.cpp metrics.cpp process_stats.cpp service.cpp)
 target_include_directories(lightcast_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(lightcast_server PRIVATE LIGHTCAST_VERSION="${PROJECT_VERSION}")
 target_link_libraries(lightcast_server
   PUBLIC lightcast_api lightcast_core lightcast_server_support PkgConfig::HTTPLIB TBB::tbb
   PRIVATE prometheus-cpp::core nlohmann_json::nlohmann_json simdjson::simdjson embree
-          PkgConfig::OpenImageIO muparser::muparser ZLIB::ZLIB)
+          PkgConfig::OpenImageIO muparser::muparser ZLIB::ZLIB lightcast_version)
 
 add_executable(lightcast-server main.cpp)
-target_compile_definitions(lightcast-server PRIVATE LIGHTCAST_VERSION="${PROJECT_VERSION}")
-target_link_libraries(lightcast-server PRIVATE lightcast_server)
+target_link_libraries(lightcast-server PRIVATE lightcast_server lightcast_version)
 
 # lightcast_server_support (issue 5): what the server reads from its environment. Self-contained,
 # no HTTP or JSON: the CPU limit of the container (cpu_limit.h). Its tests are in tests/containers/.

@@ -11,10 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/embree_device.h"
+#include "lightcast/version.h"
 
-#ifndef LIGHTCAST_VERSION
-#define LIGHTCAST_VERSION "0.0.0"
-#endif
 #define LIGHTCAST_STR2(x) #x
 #define LIGHTCAST_STR(x) LIGHTCAST_STR2(x)
 
@@ -25,7 +23,7 @@ std::string info_json(const ServerConfig& config) {
   const auto& l = config.limits;
   json info = {
       {"name", "lightcast"},
-      {"version", LIGHTCAST_VERSION},
+      {"version", kVersion},
       {"api", "v1"},
       {"libraries",
        {{"embree", RTC_VERSION_STRING},

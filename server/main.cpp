@@ -10,14 +10,11 @@
 #include <thread>
 
 #include "api/scene_parser.h"
+#include "lightcast/version.h"
 #include "server/config.h"
 #include "server/cpu_limit.h"
 #include "server/log.h"
 #include "server/service.h"
-
-#ifndef LIGHTCAST_VERSION
-#define LIGHTCAST_VERSION "0.0.0"
-#endif
 
 namespace {
 
@@ -53,7 +50,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (parsed.version) {
-    std::puts("lightcast-server " LIGHTCAST_VERSION);
+    std::printf("lightcast-server %s\n", lightcast::kVersion);
     return 0;
   }
   if (!parsed.config) {
@@ -95,7 +92,7 @@ int main(int argc, char** argv) {
   log.write(LogLevel::info, "listening",
             {{"host", log_string(config.host)},
              {"port", log_number(static_cast<long long>(port))},
-             {"version", log_string(LIGHTCAST_VERSION)},
+             {"version", log_string(lightcast::kVersion)},
              {"workers", log_number(static_cast<long long>(config.workers))},
              {"render_threads", log_number(static_cast<long long>(config.render_threads))},
              {"queue", log_number(static_cast<long long>(config.queue))}});

@@ -17,6 +17,7 @@
 #include "api/requests.h"
 #include "api/scene_hash.h"
 #include "core/cancellation.h"
+#include "lightcast/version.h"
 #include "server/admission.h"
 #include "server/body_buffer.h"
 #include "server/body_memory.h"
@@ -28,10 +29,6 @@
 #include "server/info.h"
 #include "server/log.h"
 #include "server/metrics.h"
-
-#ifndef LIGHTCAST_VERSION
-#define LIGHTCAST_VERSION "0.0.0"
-#endif
 
 namespace lightcast::server {
 namespace {
@@ -659,8 +656,8 @@ void Service::run_compute(Kind kind, const httplib::Request& req, httplib::Respo
     Scene& scene = std::get<Scene>(parsed);
     switch (kind) {
       case Kind::render:
-        etag = "\"" +
-               api::scene_hash(scene, std::string("lightcast " LIGHTCAST_VERSION " render")) + "\"";
+        etag =
+            "\"" + api::scene_hash(scene, std::string("lightcast ") + kVersion + " render") + "\"";
         if (etag_matches(if_none_match, etag)) {
           not_modified = true;
           return;

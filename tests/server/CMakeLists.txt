@@ -2,8 +2,8 @@
 # started on an ephemeral 127.0.0.1 port, over real HTTP.
 file(GLOB LIGHTCAST_SERVER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(lightcast_server_tests ${LIGHTCAST_SERVER_TEST_SOURCES} server_process.cpp)
-target_link_libraries(lightcast_server_tests PRIVATE lightcast_server GTest::gtest_main
-                      nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_link_libraries(lightcast_server_tests PRIVATE lightcast_server lightcast_version
+                      GTest::gtest_main nlohmann_json::nlohmann_json ZLIB::ZLIB)
 target_compile_definitions(lightcast_server_tests PRIVATE
   LIGHTCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LIGHTCAST_CLI="$<TARGET_FILE:lightcast>"
