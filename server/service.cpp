@@ -5,7 +5,6 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
-#include <cctype>
 #include <map>
 #include <optional>
 #include <set>
@@ -25,6 +24,7 @@
 #include "server/connection_pool.h"
 #include "server/cors.h"
 #include "server/deadline_watch.h"
+#include "server/http_headers.h"
 #include "server/http_server.h"
 #include "server/info.h"
 #include "server/log.h"
@@ -51,43 +51,6 @@ const std::map<std::string, std::string, std::less<>>& known_routes() {
 
 std::string route_label(const std::string& path) {
   return known_routes().count(path) ? path : "unmatched";
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-// The media type of a Content-Type value: lower case, without parameters.
-std::string media_type(const std::string& content_type) {
-  std::string t = lower(content_type.substr(0, content_type.find(';')));
-  while (!t.empty() && t.back() == ' ') t.pop_back();
-  while (!t.empty() && t.front() == ' ') t.erase(t.begin());
-  return t;
-}
-
-bool is_json(const std::string& content_type) {
-  const std::string t = media_type(content_type);
-  // No Content-Type at all is taken as JSON: a body without a label is most likely a scene.
-  return t.empty() || t == "application/json" ||
-         (t.size() > 5 && t.compare(t.size() - 5, 5, "+json") == 0);
-}
-
-// Does an If-None-Match header name `etag`? (A list of tags, weak or strong, or *.)
-bool etag_matches(const std::string& if_none_match, const std::string& etag) {
-  if (if_none_match.empty()) return false;
-  size_t i = 0;
-  while (i < if_none_match.size()) {
-    while (i < if_none_match.size() && (if_none_match[i] == ' ' || if_none_match[i] == ',')) ++i;
-    size_t j = if_none_match.find(',', i);
-    if (j == std::string::npos) j = if_none_match.size();
-    std::string tag = if_none_match.substr(i, j - i);
-    while (!tag.empty() && tag.back() == ' ') tag.pop_back();
-    if (tag.rfind("W/", 0) == 0) tag = tag.substr(2);
-    if (tag == "*" || tag == etag) return true;
-    i = j + 1;
-  }
-  return false;
 }
 
 // When the request in the connection thread's hands arrived, for the latency of its log line.
@@ -446,8 +409,7 @@ void Service::compute(Kind kind, const httplib::Request& req, httplib::Response&
   // connection thread but no worker; what bodies hold together is bounded (BodyMemory).
   // Counted here too, because chunked or compressed bodies have no usable length: what is
   // counted is what the HTTP library hands over, decompressed.
-  const std::string encoding = lower(req.get_header_value("Content-Encoding"));
-  const bool compressed = !encoding.empty() && encoding != "identity";
+  const bool compressed = is_compressed(req.get_header_value("Content-Encoding"));
   BodyMemory::Hold hold(*body_memory_);
   enum class Stop { none, too_large, no_memory, too_many_parts, duplicate_part, long_part_header };
   Stop stop = Stop::none;
