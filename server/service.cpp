@@ -6,13 +6,10 @@
 
 #include <algorithm>
 #include <map>
-#include <optional>
-#include <set>
 #include <thread>
 #include <variant>
 
 #include "api/api_error.h"
-#include "api/openapi.h"
 #include "api/requests.h"
 #include "api/scene_hash.h"
 #include "core/cancellation.h"
@@ -29,29 +26,12 @@
 #include "server/info.h"
 #include "server/log.h"
 #include "server/metrics.h"
+#include "server/routes.h"
 
 namespace lightcast::server {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// How long a cancelled computation may take to notice before readiness calls it stuck.
-constexpr std::chrono::milliseconds kStuckGrace{5000};
-
-// The routes and the methods each takes, for 405 answers and the metrics' route label.
-const std::map<std::string, std::string, std::less<>>& known_routes() {
-  static const std::map<std::string, std::string, std::less<>> routes = {
-      {"/v1/render", "POST, OPTIONS"},     {"/v1/vertex-colors", "POST, OPTIONS"},
-      {"/v1/validate", "POST, OPTIONS"},   {"/v1/health", "GET, HEAD, OPTIONS"},
-      {"/v1/ready", "GET, HEAD, OPTIONS"}, {"/v1/info", "GET, HEAD, OPTIONS"},
-      {"/metrics", "GET, HEAD, OPTIONS"},  {"/openapi.json", "GET, HEAD, OPTIONS"},
-  };
-  return routes;
-}
-
-std::string route_label(const std::string& path) {
-  return known_routes().count(path) ? path : "unmatched";
-}
 
 // When the request in the connection thread's hands arrived, for the latency of its log line.
 struct RequestClock {
@@ -153,6 +133,7 @@ Service::Service(ServerConfig config, Log& log)
     req.ranges.clear();
     req.headers.erase("Range");
   });
+  install_hooks();
   install_routes();
 }
 
@@ -177,7 +158,7 @@ void Service::send_body(httplib::Response& res, std::string body, const std::str
   move_content(res, std::move(body), type);
 }
 
-void Service::install_routes() {
+void Service::install_hooks() {
   auto& http = *http_;
 
   http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
@@ -213,17 +194,10 @@ void Service::install_routes() {
   http.set_error_handler(httplib::Server::HandlerWithResponse(
       [this](const httplib::Request& req, httplib::Response& res) {
         if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-        auto route = known_routes().find(req.path);
         // A body-less POST/PUT/PATCH to a GET route fails in cpp-httplib's body reader with a 400
         // before routing; the method is what is wrong.
-        const bool wrong_method =
-            route != known_routes().end() && route->second.find(req.method) == std::string::npos;
-        if ((res.status == 404 || res.status == 400) && wrong_method) {
-          res.set_header("Allow", route->second);
-          send_error(res, 405, "method_not_allowed",
-                     req.method + " is not allowed on " + req.path + "; allowed: " + route->second);
-        } else if (res.status == 404) {
-          send_error(res, 404, "not_found", "no route " + req.path + " (see GET /openapi.json)");
+        if (res.status == 404 || (res.status == 400 && method_not_allowed(req.method, req.path))) {
+          send_no_route(req, res, NotFoundNames::path);
         } else if (res.status == 413) {
           send_error(
               res, 413, "too_large",
@@ -285,92 +259,6 @@ void Service::install_routes() {
                 {"ms", log_number(seconds * 1000.0)},
                 {"remote", log_string(req.remote_addr)}});
   });
-
-  http.Get("/v1/health", [](const httplib::Request&, httplib::Response& res) {
-    res.set_content(R"({"status":"ok"})", "application/json");
-  });
-  http.Get("/v1/ready", [this](const httplib::Request&, httplib::Response& res) {
-    if (stopping_) {
-      res.status = 503;
-      res.set_header("Retry-After", "5");
-      res.set_content(R"({"status":"draining"})", "application/json");
-    } else if (deadlines_->stuck(kStuckGrace) > 0) {
-      // A computation cancelled seconds ago still holds its worker: a stage that does not poll
-      // for cancellation. Said here so that an orchestrator stops sending work to this replica.
-      res.status = 503;
-      res.set_header("Retry-After", "5");
-      res.set_content(R"({"status":"stuck"})", "application/json");
-    } else if (!admission_->ready()) {
-      res.status = 503;
-      res.set_header("Retry-After", "1");
-      res.set_content(R"({"status":"overloaded"})", "application/json");
-    } else {
-      res.set_content(R"({"status":"ready"})", "application/json");
-    }
-  });
-  http.Get("/v1/info", [this](const httplib::Request&, httplib::Response& res) {
-    send_body(res, info_, "application/json");
-  });
-  http.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
-    send_body(res,
-              metrics_->text(admission_->running(), admission_->waiting(), admission_->workers(),
-                             admission_->queue_capacity(), !stopping_ && admission_->ready()),
-              "text/plain; version=0.0.4; charset=utf-8");
-  });
-
-  http.Get("/openapi.json", [this](const httplib::Request&, httplib::Response& res) {
-    send_body(res, std::string(api::openapi_json()), "application/json");
-  });
-
-  http.Options(".*", [this](const httplib::Request& req, httplib::Response& res) {
-    auto route = known_routes().find(req.path);
-    if (route == known_routes().end()) {
-      res.status = 404;
-      return;
-    }
-    res.status = 204;
-    res.set_header("Allow", route->second);
-    if (req.has_header("Access-Control-Request-Method") &&
-        res.has_header("Access-Control-Allow-Origin")) {
-      res.set_header("Access-Control-Allow-Methods", Cors::kAllowMethods);
-      res.set_header("Access-Control-Allow-Headers", Cors::kAllowHeaders);
-      res.set_header("Access-Control-Max-Age", Cors::kMaxAge);
-    }
-  });
-
-  http.Post("/v1/render", [this](const httplib::Request& req, httplib::Response& res,
-                                 const httplib::ContentReader& reader) {
-    compute(Kind::render, req, res, reader);
-  });
-  http.Post("/v1/vertex-colors", [this](const httplib::Request& req, httplib::Response& res,
-                                        const httplib::ContentReader& reader) {
-    compute(Kind::vertex_colors, req, res, reader);
-  });
-
-  http.Post("/v1/validate", [this](const httplib::Request& req, httplib::Response& res,
-                                   const httplib::ContentReader& reader) {
-    compute(Kind::validate, req, res, reader);
-  });
-
-  // Everything else: 405 on a known path, 404 elsewhere, for every method cpp-httplib routes
-  // (without these, some methods end in a bare 400).
-  const httplib::Server::Handler unrouted = [this](const httplib::Request& req,
-                                                   httplib::Response& res) {
-    auto route = known_routes().find(req.path);
-    if (route != known_routes().end()) {
-      res.set_header("Allow", route->second);
-      return send_error(
-          res, 405, "method_not_allowed",
-          req.method + " is not allowed on " + req.path + "; allowed: " + route->second);
-    }
-    send_error(res, 404, "not_found",
-               "no route " + req.method + " " + req.path + " (see GET /openapi.json)");
-  };
-  http.Get(".*", unrouted);
-  http.Post(".*", unrouted);
-  http.Put(".*", unrouted);
-  http.Patch(".*", unrouted);
-  http.Delete(".*", unrouted);
 }
 
 void Service::compute(Kind kind, const httplib::Request& req, httplib::Response& res,

@@ -27,6 +27,7 @@ class HttpServer;
 class DeadlineWatch;
 class Log;
 class Metrics;
+enum class NotFoundNames;  // routes.h
 
 class Service {
  public:
@@ -49,7 +50,17 @@ class Service {
   enum class Kind { render, vertex_colors, validate };
   struct Arena;
 
+  // What runs around every request: request ids, CORS, JSON errors for cpp-httplib's own
+  // answers, metrics and the log line.
+  void install_hooks();
+
+  // routes.cpp: the routes, and the answers of those that are not a pipeline.
   void install_routes();
+  void answer_ready(httplib::Response& res);
+  void answer_options(const httplib::Request& req, httplib::Response& res);
+  // The one 404/405 answer (routes.h: no_route).
+  void send_no_route(const httplib::Request& req, httplib::Response& res, NotFoundNames names);
+
   void compute(Kind kind, const httplib::Request& req, httplib::Response& res,
                const httplib::ContentReader& reader);
   // The scene's computation in the arena; what it made goes into `res`.

@@ -1,0 +1,146 @@
+#include "server/routes.h"
+
+#include <httplib.h>
+
+#include <chrono>
+#include <functional>
+#include <map>
+
+#include "api/openapi.h"
+#include "server/admission.h"
+#include "server/cors.h"
+#include "server/deadline_watch.h"
+#include "server/http_server.h"
+#include "server/metrics.h"
+#include "server/service.h"
+
+namespace lightcast::server {
+namespace {
+
+// How long a cancelled computation may take to notice before readiness calls it stuck.
+constexpr std::chrono::milliseconds kStuckGrace{5000};
+
+// Every path install_routes() registers, with the methods it takes there.
+const std::map<std::string, std::string, std::less<>>& known_routes() {
+  static const std::map<std::string, std::string, std::less<>> routes = {
+      {"/v1/render", "POST, OPTIONS"},     {"/v1/vertex-colors", "POST, OPTIONS"},
+      {"/v1/validate", "POST, OPTIONS"},   {"/v1/health", "GET, HEAD, OPTIONS"},
+      {"/v1/ready", "GET, HEAD, OPTIONS"}, {"/v1/info", "GET, HEAD, OPTIONS"},
+      {"/metrics", "GET, HEAD, OPTIONS"},  {"/openapi.json", "GET, HEAD, OPTIONS"},
+  };
+  return routes;
+}
+
+}  // namespace
+
+const std::string* allowed_methods(std::string_view path) {
+  auto route = known_routes().find(path);
+  return route == known_routes().end() ? nullptr : &route->second;
+}
+
+std::string route_label(const std::string& path) {
+  return allowed_methods(path) ? path : "unmatched";
+}
+
+bool method_not_allowed(std::string_view method, std::string_view path) {
+  const std::string* allow = allowed_methods(path);
+  return allow && allow->find(method) == std::string::npos;
+}
+
+NoRoute no_route(std::string_view method, std::string_view path, NotFoundNames names) {
+  const std::string m(method), p(path);
+  if (method_not_allowed(method, path)) {
+    const std::string& allow = *allowed_methods(path);
+    return {405, allow, "method_not_allowed",
+            m + " is not allowed on " + p + "; allowed: " + allow};
+  }
+  const std::string what = names == NotFoundNames::method_and_path ? m + " " + p : p;
+  return {404, "", "not_found", "no route " + what + " (see GET /openapi.json)"};
+}
+
+void Service::install_routes() {
+  auto& http = *http_;
+  using httplib::Request, httplib::Response, httplib::ContentReader;
+  auto compute_route = [this](Kind kind) {
+    return [this, kind](const Request& req, Response& res, const ContentReader& reader) {
+      compute(kind, req, res, reader);
+    };
+  };
+
+  http.Get("/v1/health", [](const Request&, Response& res) {
+    res.set_content(R"({"status":"ok"})", "application/json");
+  });
+  http.Get("/v1/ready", [this](const Request&, Response& res) { answer_ready(res); });
+  http.Get("/v1/info",
+           [this](const Request&, Response& res) { send_body(res, info_, "application/json"); });
+  http.Get("/metrics", [this](const Request&, Response& res) {
+    send_body(res,
+              metrics_->text(admission_->running(), admission_->waiting(), admission_->workers(),
+                             admission_->queue_capacity(), !stopping_ && admission_->ready()),
+              "text/plain; version=0.0.4; charset=utf-8");
+  });
+  http.Get("/openapi.json", [this](const Request&, Response& res) {
+    send_body(res, std::string(api::openapi_json()), "application/json");
+  });
+  http.Options(".*", [this](const Request& req, Response& res) { answer_options(req, res); });
+  http.Post("/v1/render", compute_route(Kind::render));
+  http.Post("/v1/vertex-colors", compute_route(Kind::vertex_colors));
+  http.Post("/v1/validate", compute_route(Kind::validate));
+
+  // Everything else: 405 on a known path, 404 elsewhere, for every method cpp-httplib routes
+  // (without these, some methods end in a bare 400). What cpp-httplib routes nowhere gets the
+  // same from the error handler (install_hooks).
+  const httplib::Server::Handler unrouted = [this](const Request& req, Response& res) {
+    send_no_route(req, res, NotFoundNames::method_and_path);
+  };
+  http.Get(".*", unrouted);
+  http.Post(".*", unrouted);
+  http.Put(".*", unrouted);
+  http.Patch(".*", unrouted);
+  http.Delete(".*", unrouted);
+}
+
+void Service::send_no_route(const httplib::Request& req, httplib::Response& res,
+                            NotFoundNames names) {
+  const NoRoute answer = no_route(req.method, req.path, names);
+  if (!answer.allow.empty()) res.set_header("Allow", answer.allow);
+  send_error(res, answer.status, answer.code, answer.message);
+}
+
+void Service::answer_ready(httplib::Response& res) {
+  if (stopping_) {
+    res.status = 503;
+    res.set_header("Retry-After", "5");
+    res.set_content(R"({"status":"draining"})", "application/json");
+  } else if (deadlines_->stuck(kStuckGrace) > 0) {
+    // A computation cancelled seconds ago still holds its worker: a stage that does not poll
+    // for cancellation. Said here so that an orchestrator stops sending work to this replica.
+    res.status = 503;
+    res.set_header("Retry-After", "5");
+    res.set_content(R"({"status":"stuck"})", "application/json");
+  } else if (!admission_->ready()) {
+    res.status = 503;
+    res.set_header("Retry-After", "1");
+    res.set_content(R"({"status":"overloaded"})", "application/json");
+  } else {
+    res.set_content(R"({"status":"ready"})", "application/json");
+  }
+}
+
+void Service::answer_options(const httplib::Request& req, httplib::Response& res) {
+  const std::string* allow = allowed_methods(req.path);
+  if (!allow) {
+    res.status = 404;  // the error handler makes it a JSON 404
+    return;
+  }
+  res.status = 204;
+  res.set_header("Allow", *allow);
+  if (req.has_header("Access-Control-Request-Method") &&
+      res.has_header("Access-Control-Allow-Origin")) {
+    res.set_header("Access-Control-Allow-Methods", Cors::kAllowMethods);
+    res.set_header("Access-Control-Allow-Headers", Cors::kAllowHeaders);
+    res.set_header("Access-Control-Max-Age", Cors::kMaxAge);
+  }
+}
+
+}  // namespace lightcast::server
