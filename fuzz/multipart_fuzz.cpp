@@ -1,6 +1,6 @@
 // A multipart/form-data body to a scene as the server does it: cpp-httplib's multipart parser
 // (inside Debian's compiled library, so not instrumented, but every part it hands over is), the
-// part bookkeeping of server/service.cpp, attach_parts, and the scene and its files. An
+// part bookkeeping of server/request_body.cpp, attach_parts, and the scene and its files. An
 // in-process lightcast-server on a 127.0.0.1 port is started once; each input is POSTed as the
 // body to /v1/validate, then to /v1/render or /v1/vertex-colors. The boundary is the input's
 // first line when that is "--" and a valid boundary, else a fixed one. Any 5xx but 503 and 504

@@ -48,7 +48,7 @@ void GuardedStream::begin_body() {
   phase_ = Phase::body;
   read_deadline_ = Clock::now() + limits_.body_timeout;
   // The body's bytes, what the service reads and drops past its limit so that the client sees
-  // its 413 (service.cpp: up to the limit again, at most 64 MiB), and framing (chunk sizes,
+  // its 413 (request_body.cpp: up to the limit again, at most 64 MiB), and framing (chunk sizes,
   // multipart boundaries and part headers); what is stored is counted again, exactly, where it
   // is stored.
   const size_t body = limits_.max_body_bytes;

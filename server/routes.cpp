@@ -8,6 +8,7 @@
 
 #include "api/openapi.h"
 #include "server/admission.h"
+#include "server/compute.h"
 #include "server/cors.h"
 #include "server/deadline_watch.h"
 #include "server/http_server.h"
@@ -61,7 +62,7 @@ NoRoute no_route(std::string_view method, std::string_view path, NotFoundNames n
 void Service::install_routes() {
   auto& http = *http_;
   using httplib::Request, httplib::Response, httplib::ContentReader;
-  auto compute_route = [this](Kind kind) {
+  auto compute_route = [this](ComputeKind kind) {
     return [this, kind](const Request& req, Response& res, const ContentReader& reader) {
       compute(kind, req, res, reader);
     };
@@ -83,9 +84,9 @@ void Service::install_routes() {
     send_body(res, std::string(api::openapi_json()), "application/json");
   });
   http.Options(".*", [this](const Request& req, Response& res) { answer_options(req, res); });
-  http.Post("/v1/render", compute_route(Kind::render));
-  http.Post("/v1/vertex-colors", compute_route(Kind::vertex_colors));
-  http.Post("/v1/validate", compute_route(Kind::validate));
+  http.Post("/v1/render", compute_route(ComputeKind::render));
+  http.Post("/v1/vertex-colors", compute_route(ComputeKind::vertex_colors));
+  http.Post("/v1/validate", compute_route(ComputeKind::validate));
 
   // Everything else: 405 on a known path, 404 elsewhere, for every method cpp-httplib routes
   // (without these, some methods end in a bare 400). What cpp-httplib routes nowhere gets the

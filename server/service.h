@@ -1,6 +1,8 @@
 // The HTTP service: routes of API.md on cpp-httplib, with admission control, deadlines, CORS,
 // ETags, metrics and one JSON log line per request. main.cpp owns the process around it
 // (configuration, signals); tests start it in-process or as the real binary.
+// service.cpp: the service's parts and what runs around every request; routes.cpp: the routes;
+// compute.cpp: the compute routes' pipeline.
 #pragma once
 
 #include <atomic>
@@ -22,11 +24,14 @@ namespace lightcast::server {
 
 class Admission;
 class BodyMemory;
+class ComputeArena;
 class Cors;
 class HttpServer;
 class DeadlineWatch;
 class Log;
 class Metrics;
+enum class BodyProblem;    // request_body.h
+enum class ComputeKind;    // compute.h
 enum class NotFoundNames;  // routes.h
 
 class Service {
@@ -47,9 +52,6 @@ class Service {
   void stop();
 
  private:
-  enum class Kind { render, vertex_colors, validate };
-  struct Arena;
-
   // What runs around every request: request ids, CORS, JSON errors for cpp-httplib's own
   // answers, metrics and the log line.
   void install_hooks();
@@ -61,17 +63,22 @@ class Service {
   // The one 404/405 answer (routes.h: no_route).
   void send_no_route(const httplib::Request& req, httplib::Response& res, NotFoundNames names);
 
-  void compute(Kind kind, const httplib::Request& req, httplib::Response& res,
+  // compute.cpp: the compute routes' pipeline.
+  void compute(ComputeKind kind, const httplib::Request& req, httplib::Response& res,
                const httplib::ContentReader& reader);
+  void refuse_draining(httplib::Response& res);
+  void refuse_body(httplib::Response& res, BodyProblem problem);
   // The scene's computation in the arena; what it made goes into `res`.
-  void run_compute(Kind kind, const httplib::Request& req, httplib::Response& res,
-                   std::string_view body, api::FileParts& parts,
+  void run_compute(ComputeKind kind, const httplib::Request& req, httplib::Response& res,
+                   std::string_view body, const api::FileParts& parts,
                    std::chrono::steady_clock::time_point deadline);
-  // A 200 answer; JSON and text gzip-compressed when the client accepts it.
-  // Moves `body` into the answer (gzip-compressed when the client accepts it and it is text).
+
+  // A 200 answer: moves `body` in, gzip-compressed when the client accepts it and it is text.
   void send_body(httplib::Response& res, std::string body, const std::string& type);
   void send_error(httplib::Response& res, int status, const std::string& code,
                   const std::string& message, const std::string& path = "");
+  // res.set_content() without its copy.
+  static void move_content(httplib::Response& res, std::string body, const std::string& type);
 
   ServerConfig config_;
   Log& log_;
@@ -81,7 +88,7 @@ class Service {
   std::unique_ptr<Metrics> metrics_;
   std::unique_ptr<Cors> cors_;
   std::unique_ptr<DeadlineWatch> deadlines_;
-  std::unique_ptr<Arena> arena_;
+  std::unique_ptr<ComputeArena> arena_;
   std::string info_;
   std::atomic<bool> stopping_{false};
 };

@@ -1,0 +1,204 @@
+#include "server/compute.h"
+
+#include <httplib.h>
+
+#include <variant>
+
+#include "api/scene_hash.h"
+#include "lightcast/version.h"
+#include "server/admission.h"
+#include "server/body_memory.h"
+#include "server/http_headers.h"
+#include "server/log.h"
+#include "server/metrics.h"
+#include "server/request_body.h"
+#include "server/service.h"
+
+namespace lightcast::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+}  // namespace
+
+Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
+                        const api::Limits& limits, const std::string& if_none_match) {
+  Computed computed;
+  const api::Work work = kind == ComputeKind::render          ? api::Work::render
+                         : kind == ComputeKind::vertex_colors ? api::Work::vertex_colors
+                                                              : api::Work::validate;
+  const api::RequestBody request{body, true, &parts, work};
+  if (kind == ComputeKind::validate) {
+    computed.answer = api::validate_request(request, limits);
+    return computed;
+  }
+  auto parsed = api::parse_request(request, limits);
+  if (auto* error = std::get_if<api::ApiError>(&parsed)) {
+    computed.answer = api::error_answer(std::move(*error));
+    return computed;
+  }
+  Scene& scene = std::get<Scene>(parsed);
+  switch (kind) {
+    case ComputeKind::render:
+      computed.etag = render_etag(scene);
+      if (etag_matches(if_none_match, computed.etag)) {
+        computed.not_modified = true;
+        return computed;
+      }
+      computed.answer = api::render_scene(scene);
+      break;
+    case ComputeKind::vertex_colors:
+      computed.answer = api::vertex_colors_scene(scene);
+      break;
+    case ComputeKind::validate:
+      break;  // answered above
+  }
+  return computed;
+}
+
+std::string render_etag(const Scene& scene) {
+  static const std::string seed = std::string("lightcast ") + kVersion + " render";
+  std::string etag = "\"";
+  etag += api::scene_hash(scene, seed);
+  etag += '"';
+  return etag;
+}
+
+void Service::compute(ComputeKind kind, const httplib::Request& req, httplib::Response& res,
+                      const httplib::ContentReader& reader) {
+  const auto deadline = Clock::now() + config_.deadline;
+  if (stopping_) return refuse_draining(res);
+  if (!req.is_multipart_form_data() && !is_json(req.get_header_value("Content-Type"))) {
+    res.set_header("Connection", "close");  // the body is not read: the connection cannot go on
+    return send_error(res, 415, "unsupported_media_type",
+                      "Content-Type \"" + req.get_header_value("Content-Type") +
+                          "\" is not accepted; send application/json (curl: -H 'Content-Type: "
+                          "application/json') or multipart/form-data");
+  }
+  BodyMemory::Hold hold(*body_memory_);  // what the body holds, until the answer is made
+  const ReceivedBody body =
+      read_request_body(req, res, reader, {config_.max_body_bytes, config_.max_parts}, hold);
+  if (body.problem != BodyProblem::none) return refuse_body(res, body.problem);
+
+  // Only now, with the whole body here, does the request take (or wait for) a worker.
+  if (stopping_) return refuse_draining(res);
+  Admission::Ticket ticket;
+  switch (admission_->enter(deadline, ticket)) {
+    case Admission::Outcome::admitted:
+      break;
+    case Admission::Outcome::draining:
+      return refuse_draining(res);
+    case Admission::Outcome::overloaded:
+    case Admission::Outcome::timed_out:
+      metrics_->rejected("overloaded");
+      res.set_header("Retry-After", "1");
+      res.set_header("Connection", "close");
+      return send_error(res, 503, "overloaded",
+                        "every worker is busy and the queue is full; retry after a second");
+  }
+  try {
+    run_compute(kind, req, res, body.scene.view(), body.parts, deadline);
+  } catch (const std::bad_alloc&) {
+    // The cost estimate let through what memory could not hold right now: the server's state,
+    // not the request, so it may succeed later or elsewhere.
+    metrics_->rejected("out_of_memory");
+    res.set_header("Retry-After", "1");
+    send_error(res, 503, "overloaded",
+               "the server ran out of memory for this request; retry later or on another replica");
+  } catch (const std::exception& e) {
+    log_.write(LogLevel::error, "internal_error",
+               {{"request_id", log_string(res.get_header_value("X-Request-Id"))},
+                {"message", log_string(e.what())}});
+    send_error(res, 500, "internal_error",
+               "the server failed on this request (a bug: its log names the request id)");
+  }
+}
+
+void Service::refuse_draining(httplib::Response& res) {
+  metrics_->rejected("draining");
+  res.set_header("Retry-After", "5");
+  res.set_header("Connection", "close");
+  send_error(res, 503, "overloaded", "the server is shutting down; try another replica");
+}
+
+void Service::refuse_body(httplib::Response& res, BodyProblem problem) {
+  if (problem == BodyProblem::none) return;
+  // A body not read to its end leaves the connection unusable; only a body without its scene
+  // part was read whole.
+  if (problem != BodyProblem::no_scene_part) res.set_header("Connection", "close");
+  switch (problem) {
+    case BodyProblem::none:
+      break;  // returned above
+    case BodyProblem::too_large:
+      return send_error(
+          res, 413, "too_large",
+          "the body is over the limit of " + std::to_string(config_.max_body_bytes) + " bytes");
+    case BodyProblem::no_memory:
+      metrics_->rejected("body_memory");
+      res.set_header("Retry-After", "1");
+      return send_error(res, 503, "overloaded",
+                        "the server holds as many request bodies as it may (" +
+                            std::to_string(body_memory_->capacity()) +
+                            " bytes together); retry after a second");
+    case BodyProblem::too_many_parts:
+      return send_error(
+          res, 413, "too_large",
+          "a multipart body may have at most " + std::to_string(config_.max_parts) + " parts");
+    case BodyProblem::duplicate_part:
+      return send_error(res, 400, "malformed_multipart", "a multipart part name appears twice");
+    case BodyProblem::long_part_header:
+      return send_error(res, 400, "malformed_multipart",
+                        "a multipart part's name, file name and type are over 8192 bytes");
+    case BodyProblem::timed_out:
+      return send_error(
+          res, 408, "request_timeout",
+          "the body did not arrive within " + std::to_string(config_.body_timeout.count()) +
+              " ms (or paused longer than " + std::to_string(config_.read_timeout.count()) + " s)");
+    case BodyProblem::unreadable:
+      return send_error(res, 400, "bad_request", "the body could not be read");
+    case BodyProblem::malformed_multipart:
+      return send_error(res, 400, "malformed_multipart",
+                        "the multipart/form-data body is malformed");
+    case BodyProblem::no_scene_part:
+      return send_error(res, 400, "malformed_multipart",
+                        "a multipart request needs a part named \"scene\" holding the scene JSON");
+  }
+}
+
+void Service::run_compute(ComputeKind kind, const httplib::Request& req, httplib::Response& res,
+                          std::string_view body, const api::FileParts& parts,
+                          Clock::time_point deadline) {
+  const std::string if_none_match = req.get_header_value("If-None-Match");
+  Computed computed;
+  const bool finished = arena_->run(*deadlines_, deadline, [&] {
+    computed = compute_answer(kind, body, parts, config_.limits, if_none_match);
+  });
+
+  if (!finished) {
+    metrics_->rejected("deadline");
+    return send_error(res, 504, "deadline_exceeded",
+                      "the request took longer than the server's deadline of " +
+                          std::to_string(config_.deadline.count()) + " ms and was abandoned");
+  }
+  if (!computed.etag.empty()) res.set_header("ETag", computed.etag);
+  if (computed.not_modified) {
+    res.status = 304;
+    return;
+  }
+  api::Answer& answer = computed.answer;
+  if (!answer.ok()) {
+    if (answer.status >= 500 && answer.status != 503 && answer.status != 504) {
+      log_.write(LogLevel::error, "internal_error",
+                 {{"request_id", log_string(res.get_header_value("X-Request-Id"))},
+                  {"message", log_string(answer.internal_detail)}});
+    }
+    res.status = answer.status;
+    move_content(res, std::move(answer.body), "application/json");
+    return;
+  }
+  metrics_->shaded(answer.pixels, answer.samples, answer.vertices, answer.triangles);
+  res.status = 200;
+  send_body(res, std::move(answer.body), answer.content_type);
+}
+
+}  // namespace lightcast::server
