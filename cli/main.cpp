@@ -63,87 +63,95 @@ bool read_input(const std::string& path, std::string& body, std::string& error) 
   return true;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::cerr << kUsage;
-    return 2;
-  }
-  const std::string command = argv[1];
-  if (command == "--help" || command == "-h") {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (command == "--version") {
-    std::cout << "lightcast " << lightcast::kVersion << "\n";
-    return 0;
-  }
-  if (command != "vertex-colors" && command != "render") {
-    std::cerr << "lightcast: unknown command '" << command << "'\n" << kUsage;
-    return 2;
-  }
-  std::string input, output;
-  int threads = 0;
+// A command to run, with its options.
+struct CliOptions {
+  std::string command;  // "vertex-colors" or "render"
+  std::string input;    // SCENE; "-" for standard input
+  std::string output;   // -o; empty: standard output (vertex-colors only)
+  int threads = 0;      // --threads; 0: all cores
   bool print_stats = false;
   lightcast::api::Limits limits;
-  lightcast::api::FileParts parts;  // --part NAME=FILE, read below
-  std::vector<std::pair<std::string, std::string>> part_files;
+  std::vector<std::pair<std::string, std::string>> part_files;  // --part NAME=FILE, in order
+};
+
+// What the command line asks for: a command, --help, --version, or a usage error (the way
+// server/config.h's ConfigResult does for lightcast-server).
+struct ParsedArgs {
+  std::optional<CliOptions> options;
+  bool help = false;
+  bool version = false;
+  std::string error;  // for stderr (exit code 2): the problem, with the usage where it helps
+};
+
+ParsedArgs usage_error(std::string message) {
+  ParsedArgs parsed;
+  parsed.error = std::move(message);
+  return parsed;
+}
+
+ParsedArgs parse_args(int argc, char** argv) {
+  if (argc < 2) return usage_error(kUsage);
+  ParsedArgs parsed;
+  const std::string command = argv[1];
+  if (command == "--help" || command == "-h") {
+    parsed.help = true;
+    return parsed;
+  }
+  if (command == "--version") {
+    parsed.version = true;
+    return parsed;
+  }
+  if (command != "vertex-colors" && command != "render")
+    return usage_error("lightcast: unknown command '" + command + "'\n" + kUsage);
+  CliOptions o;
+  o.command = command;
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
     if ((arg == "-o" || arg == "--output") && i + 1 < argc) {
-      output = argv[++i];
+      o.output = argv[++i];
     } else if (arg == "--threads" && i + 1 < argc) {
       char* end = nullptr;
       const long n = std::strtol(argv[++i], &end, 10);
-      if (!end || *end || n < 1 || n > 1024) {
-        std::cerr << "lightcast: --threads needs a number from 1 to 1024\n";
-        return 2;
-      }
-      threads = static_cast<int>(n);
+      if (!end || *end || n < 1 || n > 1024)
+        return usage_error("lightcast: --threads needs a number from 1 to 1024\n");
+      o.threads = static_cast<int>(n);
     } else if (arg == "--max-request-memory" && i + 1 < argc) {
       char* end = nullptr;
       const long long mib = std::strtoll(argv[++i], &end, 10);
-      if (!end || *end || mib < 1 || mib > (1ll << 20)) {
-        std::cerr << "lightcast: --max-request-memory needs MiB from 1 to 1048576\n";
-        return 2;
-      }
-      limits.max_request_memory = static_cast<size_t>(mib) << 20;
+      if (!end || *end || mib < 1 || mib > (1ll << 20))
+        return usage_error("lightcast: --max-request-memory needs MiB from 1 to 1048576\n");
+      o.limits.max_request_memory = static_cast<size_t>(mib) << 20;
     } else if (arg == "--stats") {
-      print_stats = true;
+      o.print_stats = true;
     } else if (arg == "--part" && i + 1 < argc) {
       const std::string spec = argv[++i];
       const size_t eq = spec.find('=');
-      if (eq == 0 || eq == std::string::npos || eq + 1 == spec.size()) {
-        std::cerr << "lightcast: --part needs NAME=FILE, got '" << spec << "'\n";
-        return 2;
-      }
-      part_files.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
-    } else if (input.empty() && (arg == "-" || arg.empty() || arg[0] != '-')) {
-      input = arg;
+      if (eq == 0 || eq == std::string::npos || eq + 1 == spec.size())
+        return usage_error("lightcast: --part needs NAME=FILE, got '" + spec + "'\n");
+      o.part_files.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
+    } else if (o.input.empty() && (arg == "-" || arg.empty() || arg[0] != '-')) {
+      o.input = arg;
     } else {
-      std::cerr << "lightcast: unexpected argument '" << arg << "'\n" << kUsage;
-      return 2;
+      return usage_error("lightcast: unexpected argument '" + arg + "'\n" + kUsage);
     }
   }
-  if (input.empty()) {
-    std::cerr << "lightcast: " << command << " needs a scene file\n" << kUsage;
-    return 2;
-  }
-  std::optional<lightcast::ImageFormat> extension_format;
-  if (command == "render") {
-    if (output.empty()) {
-      std::cerr << "lightcast: render needs -o OUT (an image file)\n";
-      return 2;
-    }
-    extension_format = lightcast::api::format_from_extension(output);
-  }
-  std::string body, error;
-  if (!read_input(input, body, error)) {
+  if (o.input.empty())
+    return usage_error("lightcast: " + command + " needs a scene file\n" + kUsage);
+  if (command == "render" && o.output.empty())
+    return usage_error("lightcast: render needs -o OUT (an image file)\n");
+  parsed.options = std::move(o);
+  return parsed;
+}
+
+// Reads SCENE into `body` and the --part files into `parts`; 0, or the exit code after saying
+// why not on stderr.
+int read_request(const CliOptions& o, std::string& body, lightcast::api::FileParts& parts) {
+  std::string error;
+  if (!read_input(o.input, body, error)) {
     std::cerr << "lightcast: " << error << "\n";
     return 1;
   }
-  for (const auto& [name, path] : part_files) {
+  for (const auto& [name, path] : o.part_files) {
     std::string bytes;
     if (!read_input(path, bytes, error)) {
       std::cerr << "lightcast: --part " << name << ": " << error << "\n";
@@ -154,34 +162,71 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  lightcast::RenderStats stats;
-  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  return 0;
+}
+
+// The command, on its own arena of --threads threads.
+lightcast::api::Answer compute(const CliOptions& o, const std::string& body,
+                               const lightcast::api::FileParts& parts,
+                               lightcast::RenderStats& stats) {
+  std::optional<lightcast::ImageFormat> extension_format;
+  if (o.command == "render") extension_format = lightcast::api::format_from_extension(o.output);
+  tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
   lightcast::api::Answer result;
   arena.execute([&] {
     // The parts go through attach_parts exactly as the server's multipart parts do.
-    result = command == "render"
-                 ? lightcast::api::render_request(body, parts, limits, extension_format, &stats)
-                 : lightcast::api::vertex_colors_request(body, parts, limits);
+    result = o.command == "render"
+                 ? lightcast::api::render_request(body, parts, o.limits, extension_format, &stats)
+                 : lightcast::api::vertex_colors_request(body, parts, o.limits);
   });
+  return result;
+}
+
+int run(const CliOptions& o) {
+  std::string body;
+  lightcast::api::FileParts parts;
+  if (const int failed = read_request(o, body, parts)) return failed;
+  lightcast::RenderStats stats;
+  const lightcast::api::Answer result = compute(o, body, parts, stats);
   if (!result.ok()) {
     const auto& e = result.error;
     std::cerr << "lightcast: " << (e.path.empty() ? "" : e.path + ": ") << e.message << "\n"
               << result.body << "\n";
     return 1;
   }
-  if (print_stats && command == "render") {
+  if (o.print_stats && o.command == "render") {
     std::cerr << "vertex " << stats.vertex_ms << " ms, setup " << stats.setup_ms << " ms, bvh "
               << stats.build_ms << " ms, trace " << stats.trace_ms << " ms (thread sum), shade "
               << stats.shade_ms << " ms (thread sum), render total " << stats.total_ms << " ms, "
               << stats.rays << " rays\n";
   }
-  if (output.empty()) {
+  if (o.output.empty()) {
     std::cout << result.body << "\n";
     return std::cout.good() ? 0 : 1;
   }
-  if (!lightcast::cli::write_file_atomically(output, result.body, error)) {
+  std::string error;
+  if (!lightcast::cli::write_file_atomically(o.output, result.body, error)) {
     std::cerr << "lightcast: " << error << "\n";
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const ParsedArgs parsed = parse_args(argc, argv);
+  if (parsed.help) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (parsed.version) {
+    std::cout << "lightcast " << lightcast::kVersion << "\n";
+    return 0;
+  }
+  if (!parsed.options) {
+    std::cerr << parsed.error;
+    return 2;
+  }
+  return run(*parsed.options);
 }
