@@ -1,5 +1,6 @@
 # server: the HTTP service on cpp-httplib (Debian's compiled library; its defines come from
 # pkg-config) and prometheus-cpp's registry.
+# Sources are listed, not globbed (as in cli/): a new file shows up in review here.
 add_library(lightcast_server STATIC
   admission.cpp body_buffer.cpp compression.cpp compute.cpp config.cpp connection_pool.cpp cors.cpp
   deadline_watch.cpp guarded_stream.cpp http_headers.cpp http_server.cpp info.cpp log.cpp
