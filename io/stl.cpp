@@ -1,4 +1,4 @@
-// STL, ASCII and binary. Written here (see ply_reader.cpp for why not assimp): an STL is a list
+// STL, ASCII and binary. Written here (see ply.cpp for why not assimp): an STL is a list
 // of facets with their own corners, so the file's vertex k is corner k % 3 of facet k / 3.
 #include <algorithm>
 #include <charconv>
