@@ -4,7 +4,7 @@
 // ids too, but costs several times the parse (per-face vectors copied as they grow;
 // bench/model_files_bench) and silently
 // skips faces with bad indices when triangulating; here every index is checked first, and
-// faces are triangulated by ear clipping (io/fan.h).
+// faces are triangulated by ear clipping (io/triangulate.h).
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
@@ -20,8 +20,8 @@
 #include "core/cancellation.h"
 #include "core/memory.h"
 #include "core/shaded_mesh.h"
-#include "io/fan.h"
 #include "io/model.h"
+#include "io/triangulate.h"
 
 namespace lightcast::io {
 namespace {

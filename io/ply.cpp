@@ -12,8 +12,8 @@
 
 #include "core/cancellation.h"
 #include "core/memory.h"
-#include "io/fan.h"
 #include "io/model.h"
+#include "io/triangulate.h"
 
 namespace lightcast::io {
 namespace {

@@ -1,4 +1,4 @@
-#include "io/fan.h"
+#include "io/triangulate.h"
 
 #include <cmath>
 #include <glm/glm.hpp>
