@@ -21,6 +21,7 @@
 #include "core/memory.h"
 #include "core/shaded_mesh.h"
 #include "io/model.h"
+#include "io/text.h"
 #include "io/triangulate.h"
 
 namespace lightcast::io {
@@ -37,6 +38,8 @@ struct Statements {
   size_t v = 0, vn = 0;                                // `v` and `vn` statements
 };
 
+// A line without the blanks around it. In front only spaces and tabs, which tinyobjloader skips
+// (a '\r' there is part of the statement for it too).
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
@@ -53,15 +56,13 @@ bool starts_with_word(std::string_view line, std::string_view word) {
 Statements scan(std::string_view text) {
   Statements s;
   uint32_t group = 0;
-  size_t pos = 0, line = 0;
+  Lines lines(text);
+  std::string_view raw;
   CancelPoll poll;
-  while (pos < text.size()) {
+  while (lines.next(raw)) {
     poll.tick();
-    size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    ++line;
-    const std::string_view l = trim(text.substr(pos, end - pos));
-    pos = end + 1;
+    const size_t line = lines.number();
+    const std::string_view l = trim(raw);
     if (l.size() < 2) continue;
     switch (l[0]) {
       case 'v':

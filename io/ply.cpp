@@ -13,6 +13,7 @@
 #include "core/cancellation.h"
 #include "core/memory.h"
 #include "io/model.h"
+#include "io/text.h"
 #include "io/triangulate.h"
 
 namespace lightcast::io {
@@ -98,14 +99,8 @@ bool parse_type(std::string_view s, Type& t) {
 
 std::vector<std::string_view> words(std::string_view line) {
   std::vector<std::string_view> out;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    size_t j = i;
-    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
-    if (j > i) out.push_back(line.substr(i, j - i));
-    i = j;
-  }
+  Words w(line);
+  for (std::string_view word = w.next(); !word.empty(); word = w.next()) out.push_back(word);
   return out;
 }
 
@@ -121,18 +116,16 @@ Header read_header(std::string_view bytes) {
     throw FileError("not a PLY file: it must begin with the line \"ply\"", at_byte(0));
   }
   Header h;
-  size_t pos = 0, line = 0;
+  Lines lines(bytes);
   bool format_seen = false;
   CancelPoll poll;
   while (true) {
     poll.tick();
-    if (pos >= bytes.size()) throw FileError("the header has no end_header line", at_line(line));
-    const size_t end = bytes.find('\n', pos);
-    if (end == std::string_view::npos)
-      throw FileError("the header has no end_header line", at_line(line + 1));
-    const std::string_view text = bytes.substr(pos, end - pos);
-    pos = end + 1;
-    ++line;
+    std::string_view text;
+    // The body may be binary: the header ends at a '\n' (the last line of a text need not).
+    if (!lines.next(text) || !lines.ended())
+      throw FileError("the header has no end_header line", at_line(lines.number()));
+    const size_t line = lines.number();
     const auto w = words(text);
     const std::string where = at_line(line);
     if (line == 1 || w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
@@ -180,8 +173,8 @@ Header read_header(std::string_view bytes) {
     }
   }
   if (!format_seen) throw FileError("the header has no format line", at_line(1));
-  h.body = pos;
-  h.body_line = line + 1;
+  h.body = lines.pos();
+  h.body_line = lines.number() + 1;
   return h;
 }
 
@@ -230,21 +223,21 @@ double load(Type t, const unsigned char* p, bool swap) {
   return 0.0;
 }
 
-// Reads values from the body: binary (bounds-checked, byte-swapped as needed) or ASCII tokens.
+// Reads values from the body: binary (bounds-checked, byte-swapped as needed) or ASCII words.
 class Body {
  public:
   Body(std::string_view bytes, const Header& h)
-      : bytes_(bytes), pos_(h.body), format_(h.format), line_(h.body_line) {}
+      : bytes_(bytes), format_(h.format), cursor_(bytes, h.body, h.body_line) {}
 
   double value(Type t) {
     if (format_ == Format::ascii) return token();
     const size_t n = type_size(t);
-    if (bytes_.size() - pos_ < n) {
-      throw FileError("the file ends in the middle of its data (truncated?)", at_byte(pos_));
+    if (cursor_.remaining() < n) {
+      throw FileError("the file ends in the middle of its data (truncated?)",
+                      at_byte(cursor_.pos()));
     }
-    const bool swap = (format_ == Format::big) == (std::endian::native == std::endian::little);
-    const double v = load(t, reinterpret_cast<const unsigned char*>(bytes_.data()) + pos_, swap);
-    pos_ += n;
+    const double v = load(t, here(), swapped());
+    cursor_.advance(n);
     return v;
   }
 
@@ -261,50 +254,38 @@ class Body {
   struct Mark {
     size_t byte, line;
   };
-  Mark mark() const { return {pos_, line_}; }
+  Mark mark() const { return {cursor_.pos(), cursor_.line()}; }
   std::string where() const { return where(mark()); }
   std::string where(Mark m) const {
     return format_ == Format::ascii ? at_line(m.line) : at_byte(m.byte);
   }
-  size_t remaining() const { return bytes_.size() - pos_; }
+  size_t remaining() const { return cursor_.remaining(); }
   // Binary fast paths: the bytes at the read position, and a move past them.
   const unsigned char* here() const {
-    return reinterpret_cast<const unsigned char*>(bytes_.data()) + pos_;
+    return reinterpret_cast<const unsigned char*>(cursor_.here());
   }
-  void advance(size_t n) { pos_ += n; }
+  void advance(size_t n) { cursor_.advance(n); }
   bool swapped() const {
     return (format_ == Format::big) == (std::endian::native == std::endian::little);
   }
 
  private:
   double token() {
-    while (pos_ < bytes_.size()) {
-      const char c = bytes_[pos_];
-      if (c == '\n') {
-        ++line_;
-      } else if (c != ' ' && c != '\t' && c != '\r') {
-        break;
-      }
-      ++pos_;
-    }
-    if (pos_ >= bytes_.size())
+    if (!cursor_.skip_space())
       throw FileError("the file ends before all its elements were read (truncated?)", where());
-    const char* first = bytes_.data() + pos_;
-    const char* last = bytes_.data() + bytes_.size();
+    const char* first = cursor_.here();
+    const char* last = cursor_.end();
     double v;
     const auto r = std::from_chars(first, last, v);
-    if (r.ec != std::errc() ||
-        (r.ptr != last && *r.ptr != ' ' && *r.ptr != '\t' && *r.ptr != '\r' && *r.ptr != '\n')) {
+    if (r.ec != std::errc() || (r.ptr != last && !is_space(*r.ptr)))
       throw FileError("expected a number", where());
-    }
-    pos_ += size_t(r.ptr - first);
+    cursor_.advance(size_t(r.ptr - first));
     return v;
   }
 
   std::string_view bytes_;
-  size_t pos_;
   Format format_;
-  size_t line_;
+  Words cursor_;  // ASCII: its words, lines counted; binary: only its position
 };
 
 // The face element's list of vertex indices (the last one so named), or -1.

@@ -9,6 +9,7 @@
 #include "core/cancellation.h"
 #include "core/shaded_mesh.h"
 #include "io/model.h"
+#include "io/text.h"
 
 namespace lightcast::io {
 namespace {
@@ -19,9 +20,7 @@ constexpr size_t kHeader = 84, kFacet = 50;
 // binary header may itself begin with "solid", as some exporters write it).
 bool is_binary(std::string_view bytes) {
   size_t i = 0;
-  while (i < bytes.size() &&
-         (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\r' || bytes[i] == '\n'))
-    ++i;
+  while (i < bytes.size() && is_space(bytes[i])) ++i;
   if (bytes.substr(i, 5) != "solid") return true;
   if (bytes.size() < kHeader) return false;
   uint32_t n;
@@ -73,59 +72,31 @@ Facets read_binary(std::string_view bytes, const LoadOptions& options) {
   return f;
 }
 
-// A tokenizer of the ASCII form that counts lines.
-class Words {
- public:
-  explicit Words(std::string_view text) : text_(text) {}
-  std::string_view next() {
-    while (pos_ < text_.size()) {
-      const char c = text_[pos_];
-      if (c == '\n') {
-        ++line_;
-      } else if (c != ' ' && c != '\t' && c != '\r') {
-        break;
-      }
-      ++pos_;
-    }
-    const size_t start = pos_;
-    while (pos_ < text_.size() && text_[pos_] != ' ' && text_[pos_] != '\t' &&
-           text_[pos_] != '\r' && text_[pos_] != '\n')
-      ++pos_;
-    return text_.substr(start, pos_ - start);
+// The ASCII form's words: `word`, or an error naming what is there instead.
+void expect(Words& w, std::string_view word) {
+  const std::string_view found = w.next();
+  if (found != word) {
+    throw FileError(
+        "expected \"" + std::string(word) + "\", found " +
+            (found.empty() ? "the end of the file (truncated?)" : "\"" + std::string(found) + "\""),
+        at_line(w.line()));
   }
-  // The rest of the current line (a solid's name).
-  void skip_line() {
-    while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
-  }
-  void expect(std::string_view word) {
-    const std::string_view w = next();
-    if (w != word) {
-      throw FileError(
-          "expected \"" + std::string(word) + "\", found " +
-              (w.empty() ? "the end of the file (truncated?)" : "\"" + std::string(w) + "\""),
-          where());
-    }
-  }
-  float number() {
-    const std::string_view w = next();
-    float v;
-    const auto r = std::from_chars(w.data(), w.data() + w.size(), v);
-    if (w.empty() || r.ec != std::errc() || r.ptr != w.data() + w.size() || !std::isfinite(v)) {
-      throw FileError(
-          "expected a finite number, found " +
-              (w.empty() ? "the end of the file (truncated?)" : "\"" + std::string(w) + "\""),
-          where());
-    }
-    return v;
-  }
-  std::string where() const { return at_line(line_); }
-  size_t remaining() const { return text_.size() - pos_; }
+}
 
- private:
-  std::string_view text_;
-  size_t pos_ = 0;
-  size_t line_ = 1;
-};
+// A float, finite (one that overflows float is refused, not made infinite).
+float number(Words& w) {
+  const std::string_view word = w.next();
+  float v;
+  const auto r = std::from_chars(word.data(), word.data() + word.size(), v);
+  if (word.empty() || r.ec != std::errc() || r.ptr != word.data() + word.size() ||
+      !std::isfinite(v)) {
+    throw FileError(
+        "expected a finite number, found " +
+            (word.empty() ? "the end of the file (truncated?)" : "\"" + std::string(word) + "\""),
+        at_line(w.line()));
+  }
+  return v;
+}
 
 Facets read_ascii(std::string_view text, const LoadOptions& options) {
   Facets f;
@@ -136,7 +107,7 @@ Facets read_ascii(std::string_view text, const LoadOptions& options) {
     const std::string_view word = w.next();
     if (word.empty()) break;
     if (word != "solid") {
-      throw FileError("expected \"solid\", found \"" + std::string(word) + "\"", w.where());
+      throw FileError("expected \"solid\", found \"" + std::string(word) + "\"", at_line(w.line()));
     }
     any_solid = true;
     w.skip_line();
@@ -150,7 +121,7 @@ Facets read_ascii(std::string_view text, const LoadOptions& options) {
         throw FileError(
             "expected \"facet\" or \"endsolid\", found " +
                 (k.empty() ? "the end of the file (truncated?)" : "\"" + std::string(k) + "\""),
-            w.where());
+            at_line(w.line()));
       }
       poll.tick();
       const size_t facets = f.normals.size() / 3 + 1;
@@ -160,16 +131,16 @@ Facets read_ascii(std::string_view text, const LoadOptions& options) {
         check_vertex_budget(3 * facets, options);
         check_memory_budget(48 * facets, options);
       }
-      w.expect("normal");
-      for (int i = 0; i < 3; ++i) f.normals.push_back(w.number());
-      w.expect("outer");
-      w.expect("loop");
+      expect(w, "normal");
+      for (int i = 0; i < 3; ++i) f.normals.push_back(number(w));
+      expect(w, "outer");
+      expect(w, "loop");
       for (int c = 0; c < 3; ++c) {
-        w.expect("vertex");
-        for (int i = 0; i < 3; ++i) f.corners.push_back(w.number());
+        expect(w, "vertex");
+        for (int i = 0; i < 3; ++i) f.corners.push_back(number(w));
       }
-      w.expect("endloop");
-      w.expect("endfacet");
+      expect(w, "endloop");
+      expect(w, "endfacet");
     }
   }
   if (!any_solid) throw FileError("an ASCII STL begins with \"solid\"", at_line(1));
