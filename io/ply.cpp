@@ -2,6 +2,11 @@
 // of any size. Written here rather than taken from assimp: assimp re-indexes vertices per face
 // (the file's vertex numbers, which source_vertex reports, are lost) and sizes its buffers from
 // the header's counts; this reader checks every count against the bytes there are first.
+//
+// load_ply in stages: read_header; check_counts (against the bytes); find_layout (what makes
+// the mesh, or why nothing does); check_budgets (against the limits); read_body (element by
+// element in file order); build_indices (faces into triangles). Nothing is allocated for a
+// count the file claims before check_counts and check_budgets have passed it.
 #include <algorithm>
 #include <bit>
 #include <cfloat>
@@ -104,12 +109,35 @@ std::vector<std::string_view> words(std::string_view line) {
   return out;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Stage 1: the header
+
 struct Header {
   Format format = Format::ascii;
   std::vector<Element> elements;
   size_t body = 0;  // byte offset of the first byte after end_header's line
   size_t body_line = 0;
 };
+
+// The header's `property` line `w` (of the last element).
+Property read_property(const std::vector<std::string_view>& w, const std::string& where) {
+  Property p;
+  bool ok;
+  if (w.size() == 5 && w[1] == "list") {
+    p.list = true;
+    ok = parse_type(w[2], p.count_type) && parse_type(w[3], p.type);
+    if (ok && (p.count_type == Type::f32 || p.count_type == Type::f64))
+      throw FileError("a list's count must have an integer type", where);
+    p.name = std::string(w[4]);
+  } else if (w.size() == 3) {
+    ok = parse_type(w[1], p.type);
+    p.name = std::string(w[2]);
+  } else {
+    throw FileError("expected \"property <type> <name>\" or a list property", where);
+  }
+  if (!ok) throw FileError("unknown property type", where);
+  return p;
+}
 
 Header read_header(std::string_view bytes) {
   if (!(bytes.starts_with("ply\n") || bytes.starts_with("ply\r\n"))) {
@@ -152,22 +180,7 @@ Header read_header(std::string_view bytes) {
       h.elements.push_back(std::move(e));
     } else if (w[0] == "property") {
       if (h.elements.empty()) throw FileError("a property before any element", where);
-      Property p;
-      bool ok;
-      if (w.size() == 5 && w[1] == "list") {
-        p.list = true;
-        ok = parse_type(w[2], p.count_type) && parse_type(w[3], p.type);
-        if (ok && (p.count_type == Type::f32 || p.count_type == Type::f64))
-          throw FileError("a list's count must have an integer type", where);
-        p.name = std::string(w[4]);
-      } else if (w.size() == 3) {
-        ok = parse_type(w[1], p.type);
-        p.name = std::string(w[2]);
-      } else {
-        throw FileError("expected \"property <type> <name>\" or a list property", where);
-      }
-      if (!ok) throw FileError("unknown property type", where);
-      h.elements.back().properties.push_back(std::move(p));
+      h.elements.back().properties.push_back(read_property(w, where));
     } else {
       throw FileError("unknown header line \"" + std::string(w[0]) + "\"", where);
     }
@@ -177,6 +190,130 @@ Header read_header(std::string_view bytes) {
   h.body_line = lines.number() + 1;
   return h;
 }
+
+// ---------------------------------------------------------------------------------------------
+// Stages 2 to 4: the counts, the layout, the limits
+
+// The face element's list of vertex indices (the last one so named), or -1.
+int face_list_of(const Element& e) {
+  int found = -1;
+  for (size_t i = 0; i < e.properties.size(); ++i) {
+    const Property& p = e.properties[i];
+    if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index")) found = int(i);
+  }
+  return found;
+}
+
+// Fewest bytes one row of the element can take: refuses counts the data cannot hold before
+// anything is allocated for them. The face element's list holds at least 3 indices (fewer is an
+// error).
+size_t min_row_bytes(const Element& e, Format f, bool is_face = false) {
+  const int face_list = is_face ? face_list_of(e) : -1;
+  size_t n = 0;
+  for (size_t i = 0; i < e.properties.size(); ++i) {
+    const Property& p = e.properties[i];
+    const size_t indices = int(i) == face_list ? 3 : 0;
+    if (f == Format::ascii) {
+      n += 2 * (1 + indices);  // a digit and a separator each
+    } else {
+      n += p.list ? type_size(p.count_type) + indices * type_size(p.type) : type_size(p.type);
+    }
+  }
+  return n;
+}
+
+int find(const Element& e, std::string_view name) {
+  for (size_t i = 0; i < e.properties.size(); ++i)
+    if (!e.properties[i].list && e.properties[i].name == name) return int(i);
+  return -1;
+}
+
+// The elements that make the mesh (the last of each name), each null when there is none.
+struct MeshElements {
+  const Element* vertex = nullptr;
+  const Element* face = nullptr;
+};
+
+MeshElements find_mesh_elements(const Header& h) {
+  MeshElements m;
+  for (const Element& e : h.elements) {
+    if (e.name == "vertex") m.vertex = &e;
+    if (e.name == "face") m.face = &e;
+  }
+  return m;
+}
+
+// Every count against the bytes there are. (ASCII: the file's last value needs no separator
+// after it.) An element without properties has rows of no bytes: any count of them is nothing
+// to read, and read_body skips it, whatever its count.
+void check_counts(const Header& h, size_t file_bytes, const Element* face) {
+  size_t rest = file_bytes - h.body;
+  const size_t slack = h.format == Format::ascii ? 1 : 0;
+  for (const Element& e : h.elements) {
+    const size_t row = min_row_bytes(e, h.format, &e == face);
+    if (row > 0 && e.count > (rest + slack) / row) {
+      throw FileError("element " + e.name + " claims " + std::to_string(e.count) +
+                          " rows, but the " + std::to_string(rest) +
+                          " bytes after the header can hold at most " +
+                          std::to_string((rest + slack) / row),
+                      at_byte(h.body));
+    }
+    rest -= std::min(rest, size_t(e.count) * row);
+  }
+}
+
+// What the mesh is made of: the vertex element's properties used (by index in its rows, -1 when
+// absent) and the face element's index list.
+struct Layout {
+  const Element* vertex = nullptr;
+  const Element* face = nullptr;
+  int face_list = -1;
+  int px = -1, py = -1, pz = -1, nx = -1, ny = -1, nz = -1;
+  int cr = -1, cg = -1, cb = -1, ca = -1;
+  bool use_normals = false;  // the file's normals, when it has them and the mode takes them
+  bool colours = false;
+  size_t vertices = 0, faces = 0;
+};
+
+Layout find_layout(const MeshElements& m, const LoadOptions& options) {
+  Layout l;
+  if (!m.vertex) throw FileError("the file has no vertex element", {});
+  const Element& vertex = *m.vertex;
+  l.vertex = m.vertex;
+  l.px = find(vertex, "x"), l.py = find(vertex, "y"), l.pz = find(vertex, "z");
+  if (l.px < 0 || l.py < 0 || l.pz < 0)
+    throw FileError("the vertex element needs properties x, y and z", {});
+  l.nx = find(vertex, "nx"), l.ny = find(vertex, "ny"), l.nz = find(vertex, "nz");
+  l.cr = find(vertex, "red"), l.cg = find(vertex, "green"), l.cb = find(vertex, "blue");
+  l.ca = find(vertex, "alpha");
+  const bool file_normals = l.nx >= 0 && l.ny >= 0 && l.nz >= 0;
+  l.use_normals = file_normals &&
+                  (options.mode == NormalsMode::automatic || options.mode == NormalsMode::given);
+  l.colours = l.cr >= 0 && l.cg >= 0 && l.cb >= 0;
+  if (m.face) {
+    l.face_list = face_list_of(*m.face);
+    if (l.face_list < 0) throw FileError("the face element has no vertex_indices list", {});
+  }
+  // A face has at least 3 corners (fewer is refused in read_body), so faces make triangles;
+  // without any the vertices would be a mesh without indices, which reads as a triangle list.
+  if (!m.face || m.face->count == 0) throw FileError("the file has no faces: nothing to light", {});
+  l.face = m.face;
+  l.vertices = size_t(vertex.count);
+  l.faces = size_t(m.face->count);
+  return l;
+}
+
+void check_budgets(const Layout& l, const LoadOptions& options) {
+  check_vertex_budget(l.vertices, options);
+  check_triangle_budget(l.faces, options);  // a face is >= 1 triangle
+  // What is allocated from the counts: per vertex its position, normal, colour and file number;
+  // per face its size and (at least) 3 corners.
+  check_memory_budget(
+      l.vertices * (16 + (l.use_normals ? 12 : 0) + (l.colours ? 16 : 0)) + 16 * l.faces, options);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 5: the body
 
 // A binary value at p (host order, or byte-swapped).
 double load(Type t, const unsigned char* p, bool swap) {
@@ -268,6 +405,12 @@ class Body {
   bool swapped() const {
     return (format_ == Format::big) == (std::endian::native == std::endian::little);
   }
+  Format format() const { return format_; }
+  // The file's bytes, and the byte of a pointer into them (for errors).
+  const unsigned char* data() const {
+    return reinterpret_cast<const unsigned char*>(bytes_.data());
+  }
+  size_t byte_of(const unsigned char* p) const { return size_t(p - data()); }
 
  private:
   double token() {
@@ -288,320 +431,266 @@ class Body {
   Words cursor_;  // ASCII: its words, lines counted; binary: only its position
 };
 
-// The face element's list of vertex indices (the last one so named), or -1.
-int face_list_of(const Element& e) {
-  int found = -1;
-  for (size_t i = 0; i < e.properties.size(); ++i) {
-    const Property& p = e.properties[i];
-    if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index")) found = int(i);
+// The corners of the faces read so far, one face after the other.
+struct Faces {
+  std::vector<uint32_t> corners;  // every face's vertex indices
+  std::vector<uint32_t> size;     // corners per face
+
+  // The triangles of the faces so far (n - 2 per face of n corners) against the limit, checked
+  // as the faces come, so that a file of huge faces is refused before it is all read.
+  void check_triangles(const LoadOptions& options) const {
+    if (corners.size() - 2 * size.size() > options.max_triangles)
+      check_triangle_budget(corners.size() - 2 * size.size(), options);
   }
-  return found;
+};
+
+// Vertex r of the mesh from its row: value(k) gives the row's property k, a float on the binary
+// fast path and a double on the others. Colours are scaled from what it gives, and for 32-bit
+// integer colours float and double give different results: each path keeps its type.
+template <class Value>
+void store_vertex(const Layout& l, size_t r, Mesh& mesh, Value&& value) {
+  const std::vector<Property>& p = l.vertex->properties;
+  float* pos = &mesh.positions[3 * r];
+  pos[0] = float(value(l.px));
+  pos[1] = float(value(l.py));
+  pos[2] = float(value(l.pz));
+  if (l.use_normals) {
+    float* nrm = &mesh.normals[3 * r];
+    nrm[0] = float(value(l.nx));
+    nrm[1] = float(value(l.ny));
+    nrm[2] = float(value(l.nz));
+  }
+  if (l.colours) {
+    float* c = &mesh.colors[4 * r];
+    c[0] = float(value(l.cr) / colour_scale(p[size_t(l.cr)].type));
+    c[1] = float(value(l.cg) / colour_scale(p[size_t(l.cg)].type));
+    c[2] = float(value(l.cb) / colour_scale(p[size_t(l.cb)].type));
+    c[3] = l.ca >= 0 ? float(value(l.ca) / colour_scale(p[size_t(l.ca)].type)) : 1.0f;
+  }
 }
 
-// Fewest bytes one row of the element can take: refuses counts the data cannot hold before
-// anything is allocated for them. The face element's list holds at least 3 indices (fewer is an
-// error).
-size_t min_row_bytes(const Element& e, Format f, bool is_face = false) {
-  const int face_list = is_face ? face_list_of(e) : -1;
-  size_t n = 0;
-  for (size_t i = 0; i < e.properties.size(); ++i) {
-    const Property& p = e.properties[i];
-    const size_t indices = int(i) == face_list ? 3 : 0;
-    if (f == Format::ascii) {
-      n += 2 * (1 + indices);  // a digit and a separator each
+// Binary vertex rows of fixed size (no lists): each value read where it is, without a pass
+// through Body per value.
+void read_binary_vertices(Body& body, const Layout& l, Mesh& mesh, CancelPoll& poll) {
+  const Element& e = *l.vertex;
+  // All rows checked to be in the data here: check_counts counted the lists of the elements
+  // before this one at their fewest entries.
+  const size_t row_bytes = min_row_bytes(e, body.format());
+  if (l.vertices > body.remaining() / row_bytes)
+    throw FileError("the file ends in the middle of its data (truncated?)", body.where());
+  std::vector<size_t> offset(e.properties.size());
+  for (size_t k = 1; k < offset.size(); ++k)
+    offset[k] = offset[k - 1] + type_size(e.properties[k - 1].type);
+  const unsigned char* base = body.here();
+  const bool swap = body.swapped();
+  for (size_t r = 0; r < l.vertices; ++r) {
+    poll.tick();
+    store_vertex(l, r, mesh, [&](int k) {
+      const unsigned char* at = base + r * row_bytes + offset[size_t(k)];
+      const double v = load(e.properties[size_t(k)].type, at, swap);
+      if (!fits_float(v)) {
+        throw FileError(
+            "vertex " + std::to_string(r) + " has a non-finite " + e.properties[size_t(k)].name,
+            at_byte(body.byte_of(at)));
+      }
+      return float(v);
+    });
+  }
+  body.advance(l.vertices * row_bytes);
+}
+
+// Binary faces of only the index list: counts and indices straight into the corner array; the
+// range of every index checked in one pass at the end.
+void read_binary_faces(Body& body, const Layout& l, Faces& faces, const LoadOptions& options,
+                       CancelPoll& poll) {
+  const Element& e = *l.face;
+  const Property& p = e.properties[0];
+  const size_t csize = type_size(p.count_type), isize = type_size(p.type);
+  const bool swap = body.swapped();
+  const bool raw = !swap && (p.type == Type::i32 || p.type == Type::u32);
+  for (uint64_t r = 0; r < e.count; ++r) {
+    poll.tick();
+    if (body.remaining() < csize)
+      throw FileError("the file ends in the middle of its data (truncated?)", body.where());
+    const double count = load(p.count_type, body.here(), swap);
+    const Body::Mark list_at = body.mark();
+    // As Body::count reads them (the other paths): whole numbers first, then at least 3.
+    if (!is_whole_count(count))
+      throw FileError("a list's count must be a whole number >= 0", body.where(list_at));
+    if (count < 3.0) {
+      throw FileError("face " + std::to_string(r) + " has " + std::to_string(int64_t(count)) +
+                          " vertices; a face needs at least 3",
+                      body.where(list_at));
+    }
+    const size_t n = size_t(count);
+    poll.tick(n);
+    body.advance(csize);
+    if (n > body.remaining() / isize) {
+      throw FileError("face " + std::to_string(r) + " claims " + std::to_string(n) +
+                          " vertices, more than the rest of the file holds (truncated?)",
+                      body.where(list_at));
+    }
+    const size_t at = faces.corners.size();
+    faces.corners.resize(at + n);
+    if (raw) {
+      std::memcpy(&faces.corners[at], body.here(), 4 * n);
     } else {
-      n += p.list ? type_size(p.count_type) + indices * type_size(p.type) : type_size(p.type);
+      for (size_t j = 0; j < n; ++j) {
+        const double v = load(p.type, body.here() + j * isize, swap);
+        if (!is_whole_count(v)) {
+          throw FileError("a vertex index must be a whole number >= 0",
+                          at_byte(body.byte_of(body.here() + j * isize)));
+        }
+        faces.corners[at + j] = uint32_t(v);
+      }
     }
+    body.advance(n * isize);
+    faces.size.push_back(uint32_t(n));
+    faces.check_triangles(options);
   }
-  return n;
 }
 
-int find(const Element& e, std::string_view name) {
-  for (size_t i = 0; i < e.properties.size(); ++i)
-    if (!e.properties[i].list && e.properties[i].name == name) return int(i);
-  return -1;
+// After read_binary_faces: refuses the first index past the vertices, with its face and byte.
+void check_binary_face_indices(const Body& body, const Layout& l, const Faces& faces,
+                               CancelPoll& poll) {
+  const std::vector<uint32_t>& corners = faces.corners;
+  uint32_t largest = 0;
+  for (size_t b = 0; b < corners.size(); b += 4096) {
+    poll.tick(4096);
+    for (size_t i = b; i < std::min(corners.size(), b + 4096); ++i)
+      largest = std::max(largest, corners[i]);
+  }
+  if (corners.empty() || largest < l.vertices) return;
+  const Property& p = l.face->properties[0];
+  const size_t csize = type_size(p.count_type), isize = type_size(p.type);
+  // Back from the end of the face data to its start, then forward face by face.
+  size_t first = 0;
+  size_t byte = body.byte_of(body.here());
+  for (size_t f = 0; f < faces.size.size(); ++f) {
+    poll.tick();
+    byte -= csize + isize * faces.size[f];
+  }
+  for (size_t f = 0; f < faces.size.size(); ++f) {
+    poll.tick(faces.size[f]);
+    for (size_t j = 0; j < faces.size[f]; ++j) {
+      if (corners[first + j] >= l.vertices) {
+        const double v = load(p.type, body.data() + byte + csize + j * isize, body.swapped());
+        throw FileError("face " + std::to_string(f) + " uses vertex " + std::to_string(int64_t(v)) +
+                            ", but the file has " + std::to_string(l.vertices) + " vertices",
+                        at_byte(byte + csize + j * isize));
+      }
+    }
+    first += faces.size[f];
+    byte += csize + isize * faces.size[f];
+  }
 }
 
-}  // namespace
-
-Model load_ply(std::string_view bytes, const LoadOptions& options) {
-  const Header h = read_header(bytes);
-  // Every count against the bytes there are, then against the limits. (ASCII: the file's last
-  // value needs no separator after it.) An element without properties has rows of no bytes:
-  // any count of them is nothing to read, and it is skipped below, whatever its count.
-  size_t rest = bytes.size() - h.body;
-  const size_t slack = h.format == Format::ascii ? 1 : 0;
-  const Element* vertex = nullptr;
-  const Element* face = nullptr;
-  for (const Element& e : h.elements) {
-    if (e.name == "vertex") vertex = &e;
-    if (e.name == "face") face = &e;
+// The face element's index list of row r, at the read position.
+void read_face_list(Body& body, const Property& p, uint64_t r, const Layout& l, bool ascii,
+                    Faces& faces, const LoadOptions& options, CancelPoll& poll) {
+  const Body::Mark list_at = body.mark();
+  const uint64_t n = body.count(p.count_type, "a list's count");
+  if (n < 3) {
+    throw FileError("face " + std::to_string(r) + " has " + std::to_string(n) +
+                        " vertices; a face needs at least 3",
+                    body.where(list_at));
   }
-  for (const Element& e : h.elements) {
-    const size_t row = min_row_bytes(e, h.format, &e == face);
-    if (row > 0 && e.count > (rest + slack) / row) {
-      throw FileError("element " + e.name + " claims " + std::to_string(e.count) +
-                          " rows, but the " + std::to_string(rest) +
-                          " bytes after the header can hold at most " +
-                          std::to_string((rest + slack) / row),
-                      at_byte(h.body));
+  // Each index takes at least one byte (ASCII) or its size: a count the data cannot hold is
+  // refused before the corners are stored.
+  const size_t each = ascii ? 2 : type_size(p.type);
+  if (n > body.remaining() / each)
+    throw FileError("face " + std::to_string(r) + " claims " + std::to_string(n) +
+                        " vertices, more than the rest of the file holds (truncated?)",
+                    body.where(list_at));
+  for (uint64_t j = 0; j < n; ++j) {
+    poll.tick();
+    const Body::Mark at = body.mark();
+    const uint64_t index = body.count(p.type, "a vertex index");
+    if (index >= l.vertices) {
+      throw FileError("face " + std::to_string(r) + " uses vertex " + std::to_string(index) +
+                          ", but the file has " + std::to_string(l.vertices) + " vertices",
+                      body.where(at));
     }
-    rest -= std::min(rest, size_t(e.count) * row);
+    faces.corners.push_back(uint32_t(index));
   }
-  if (!vertex) throw FileError("the file has no vertex element", {});
-  const int px = find(*vertex, "x"), py = find(*vertex, "y"), pz = find(*vertex, "z");
-  if (px < 0 || py < 0 || pz < 0)
-    throw FileError("the vertex element needs properties x, y and z", {});
-  const int nx = find(*vertex, "nx"), ny = find(*vertex, "ny"), nz = find(*vertex, "nz");
-  const int cr = find(*vertex, "red"), cg = find(*vertex, "green"), cb = find(*vertex, "blue");
-  const int ca = find(*vertex, "alpha");
-  const bool file_normals = nx >= 0 && ny >= 0 && nz >= 0;
-  const bool use_normals = file_normals && (options.mode == NormalsMode::automatic ||
-                                            options.mode == NormalsMode::given);
-  const bool colours = cr >= 0 && cg >= 0 && cb >= 0;
-  int face_list = -1;
-  if (face) {
-    face_list = face_list_of(*face);
-    if (face_list < 0) throw FileError("the face element has no vertex_indices list", {});
-  }
-  // A face has at least 3 corners (fewer is refused below), so faces make triangles; without
-  // any the vertices would be a mesh without indices, which reads as a triangle list of them.
-  if (!face || face->count == 0) throw FileError("the file has no faces: nothing to light", {});
-  const size_t vertices = size_t(vertex->count);
-  check_vertex_budget(vertices, options);
-  if (face) check_triangle_budget(size_t(face->count), options);  // a face is >= 1 triangle
-  // What is allocated from the counts: per vertex its position, normal, colour and file number;
-  // per face its size and (at least) 3 corners.
-  const size_t faces = face ? size_t(face->count) : 0;
-  check_memory_budget(vertices * (16 + (use_normals ? 12 : 0) + (colours ? 16 : 0)) + 16 * faces,
-                      options);
-  CancelPoll poll;
+  faces.size.push_back(uint32_t(n));
+  faces.check_triangles(options);
+}
 
-  Model model;
-  model.vertices = vertices;
-  ModelPiece piece;
-  Mesh& mesh = piece.mesh.mesh;
-  // Written in full: faulted in at once (core/memory.h).
-  reserve_prefaulted(mesh.positions, 3 * vertices);
-  mesh.positions.resize(3 * vertices);
-  if (use_normals)
-    reserve_prefaulted(mesh.normals, 3 * vertices), mesh.normals.resize(3 * vertices);
-  if (colours) reserve_prefaulted(mesh.colors, 4 * vertices), mesh.colors.resize(4 * vertices);
-  std::vector<uint32_t> corners;    // every face's vertex indices, one after the other
-  std::vector<uint32_t> face_size;  // corners per face
+// Any element, ASCII or binary, one value at a time: the vertex element's values (each one a
+// float can hold) into the mesh, the face element's index list into `faces`, the rest skipped.
+void read_rows(Body& body, const Element& e, const Layout& l, bool ascii, Mesh& mesh, Faces& faces,
+               const LoadOptions& options, CancelPoll& poll) {
+  const bool is_vertex = &e == l.vertex, is_face = &e == l.face;
+  std::vector<double> row(e.properties.size());
+  for (uint64_t r = 0; r < e.count; ++r) {
+    for (size_t k = 0; k < e.properties.size(); ++k) {
+      const Property& p = e.properties[k];
+      poll.tick();
+      if (!p.list) {
+        const Body::Mark at = body.mark();
+        row[k] = body.value(p.type);
+        if (is_vertex && !fits_float(row[k])) {
+          throw FileError("vertex " + std::to_string(r) + " has a non-finite " + p.name,
+                          body.where(at));
+        }
+      } else if (is_face && int(k) == l.face_list) {
+        read_face_list(body, p, r, l, ascii, faces, options, poll);
+      } else {
+        const uint64_t n = body.count(p.count_type, "a list's count");
+        for (uint64_t j = 0; j < n; ++j) {  // a list we do not use
+          poll.tick();
+          body.value(p.type);
+        }
+      }
+    }
+    if (is_vertex) store_vertex(l, size_t(r), mesh, [&](int k) { return row[size_t(k)]; });
+  }
+}
+
+// Every element in file order (faces may come before the vertices), each by the fastest path
+// that can read it.
+void read_body(std::string_view bytes, const Header& h, const Layout& l, Mesh& mesh, Faces& faces,
+               const LoadOptions& options, CancelPoll& poll) {
   Body body(bytes, h);
+  const bool binary = h.format != Format::ascii;
   for (const Element& e : h.elements) {
-    const bool is_vertex = &e == vertex, is_face = &e == face;
     if (e.properties.empty()) continue;  // rows of nothing: nothing to read, however many
+    const bool is_vertex = &e == l.vertex, is_face = &e == l.face;
     if (is_face) {
-      reserve_prefaulted(face_size, size_t(e.count));
-      reserve_prefaulted(corners, 3 * size_t(e.count));
+      reserve_prefaulted(faces.size, size_t(e.count));
+      reserve_prefaulted(faces.corners, 3 * size_t(e.count));
     }
-    const bool binary = h.format != Format::ascii;
     const bool fixed_row = std::none_of(e.properties.begin(), e.properties.end(),
                                         [](const Property& p) { return p.list; });
     if (binary && is_vertex && fixed_row) {
-      // Fixed-size rows, all checked to be in the data here: the header check above counted
-      // the lists of the elements before this one at their fewest entries.
-      const size_t row_bytes = min_row_bytes(e, h.format);
-      if (vertices > body.remaining() / row_bytes)
-        throw FileError("the file ends in the middle of its data (truncated?)", body.where());
-      std::vector<size_t> offset(e.properties.size());
-      for (size_t k = 1; k < offset.size(); ++k)
-        offset[k] = offset[k - 1] + type_size(e.properties[k - 1].type);
-      const unsigned char* base = body.here();
-      const bool swap = body.swapped();
-      const auto get = [&](size_t r, int k) {
-        const double v =
-            load(e.properties[size_t(k)].type, base + r * row_bytes + offset[size_t(k)], swap);
-        if (!fits_float(v)) {
-          throw FileError(
-              "vertex " + std::to_string(r) + " has a non-finite " + e.properties[size_t(k)].name,
-              at_byte(size_t(base - reinterpret_cast<const unsigned char*>(bytes.data())) +
-                      r * row_bytes + offset[size_t(k)]));
-        }
-        return float(v);
-      };
-      for (size_t r = 0; r < vertices; ++r) {
-        poll.tick();
-        float* pos = &mesh.positions[3 * r];
-        pos[0] = get(r, px), pos[1] = get(r, py), pos[2] = get(r, pz);
-        if (use_normals) {
-          float* nrm = &mesh.normals[3 * r];
-          nrm[0] = get(r, nx), nrm[1] = get(r, ny), nrm[2] = get(r, nz);
-        }
-        if (colours) {
-          float* c = &mesh.colors[4 * r];
-          c[0] = float(get(r, cr) / colour_scale(e.properties[cr].type));
-          c[1] = float(get(r, cg) / colour_scale(e.properties[cg].type));
-          c[2] = float(get(r, cb) / colour_scale(e.properties[cb].type));
-          c[3] = ca >= 0 ? float(get(r, ca) / colour_scale(e.properties[ca].type)) : 1.0f;
-        }
-      }
-      body.advance(vertices * row_bytes);
-      continue;
-    }
-    if (binary && is_face && e.properties.size() == 1) {
-      // Only the index list: counts and indices straight into the corner array; the range of
-      // every index checked in one pass at the end.
-      const Property& p = e.properties[0];
-      const size_t csize = type_size(p.count_type), isize = type_size(p.type);
-      const bool swap = body.swapped();
-      const bool raw = !swap && (p.type == Type::i32 || p.type == Type::u32);
-      for (uint64_t r = 0; r < e.count; ++r) {
-        poll.tick();
-        if (body.remaining() < csize)
-          throw FileError("the file ends in the middle of its data (truncated?)", body.where());
-        const double count = load(p.count_type, body.here(), swap);
-        const Body::Mark list_at = body.mark();
-        // As Body::count reads them (the other paths): whole numbers first, then at least 3.
-        if (!is_whole_count(count))
-          throw FileError("a list's count must be a whole number >= 0", body.where(list_at));
-        if (count < 3.0) {
-          throw FileError("face " + std::to_string(r) + " has " + std::to_string(int64_t(count)) +
-                              " vertices; a face needs at least 3",
-                          body.where(list_at));
-        }
-        const size_t n = size_t(count);
-        poll.tick(n);
-        body.advance(csize);
-        if (n > body.remaining() / isize) {
-          throw FileError("face " + std::to_string(r) + " claims " + std::to_string(n) +
-                              " vertices, more than the rest of the file holds (truncated?)",
-                          body.where(list_at));
-        }
-        const size_t at = corners.size();
-        corners.resize(at + n);
-        if (raw) {
-          std::memcpy(&corners[at], body.here(), 4 * n);
-        } else {
-          for (size_t j = 0; j < n; ++j) {
-            const double v = load(p.type, body.here() + j * isize, swap);
-            if (!is_whole_count(v)) {
-              throw FileError(
-                  "a vertex index must be a whole number >= 0",
-                  at_byte(size_t(body.here() + j * isize -
-                                 reinterpret_cast<const unsigned char*>(bytes.data()))));
-            }
-            corners[at + j] = uint32_t(v);
-          }
-        }
-        body.advance(n * isize);
-        face_size.push_back(uint32_t(n));
-        if (corners.size() - 2 * face_size.size() > options.max_triangles)
-          check_triangle_budget(corners.size() - 2 * face_size.size(), options);
-      }
-      uint32_t largest = 0;
-      for (size_t b = 0; b < corners.size(); b += 4096) {
-        poll.tick(4096);
-        for (size_t i = b; i < std::min(corners.size(), b + 4096); ++i)
-          largest = std::max(largest, corners[i]);
-      }
-      if (!corners.empty() && largest >= vertices) {
-        size_t first = 0;  // the face and byte of the first bad index, for the message
-        size_t byte = size_t(body.here() - reinterpret_cast<const unsigned char*>(bytes.data()));
-        for (size_t f = 0; f < face_size.size(); ++f) {
-          poll.tick();
-          byte -= csize + isize * face_size[f];
-        }
-        for (size_t f = 0; f < face_size.size(); ++f) {
-          poll.tick(face_size[f]);
-          for (size_t j = 0; j < face_size[f]; ++j) {
-            if (corners[first + j] >= vertices) {
-              const double v = load(
-                  p.type,
-                  reinterpret_cast<const unsigned char*>(bytes.data()) + byte + csize + j * isize,
-                  swap);
-              throw FileError("face " + std::to_string(f) + " uses vertex " +
-                                  std::to_string(int64_t(v)) + ", but the file has " +
-                                  std::to_string(vertices) + " vertices",
-                              at_byte(byte + csize + j * isize));
-            }
-          }
-          first += face_size[f];
-          byte += csize + isize * face_size[f];
-        }
-      }
-      continue;
-    }
-    std::vector<double> row(e.properties.size());
-    for (uint64_t r = 0; r < e.count; ++r) {
-      for (size_t k = 0; k < e.properties.size(); ++k) {
-        const Property& p = e.properties[k];
-        poll.tick();
-        if (!p.list) {
-          const Body::Mark at = body.mark();
-          row[k] = body.value(p.type);
-          if (is_vertex && !fits_float(row[k])) {
-            throw FileError("vertex " + std::to_string(r) + " has a non-finite " + p.name,
-                            body.where(at));
-          }
-          continue;
-        }
-        const Body::Mark list_at = body.mark();
-        const uint64_t n = body.count(p.count_type, "a list's count");
-        if (is_face && int(k) == face_list) {
-          if (n < 3) {
-            throw FileError("face " + std::to_string(r) + " has " + std::to_string(n) +
-                                " vertices; a face needs at least 3",
-                            body.where(list_at));
-          }
-          // Each index takes at least one byte (ASCII) or its size: a count the data cannot
-          // hold is refused before the corners are stored.
-          const size_t each = h.format == Format::ascii ? 2 : type_size(p.type);
-          if (n > body.remaining() / each)
-            throw FileError("face " + std::to_string(r) + " claims " + std::to_string(n) +
-                                " vertices, more than the rest of the file holds (truncated?)",
-                            body.where(list_at));
-          for (uint64_t j = 0; j < n; ++j) {
-            poll.tick();
-            const Body::Mark at = body.mark();
-            const uint64_t index = body.count(p.type, "a vertex index");
-            if (index >= vertices) {
-              throw FileError("face " + std::to_string(r) + " uses vertex " +
-                                  std::to_string(index) + ", but the file has " +
-                                  std::to_string(vertices) + " vertices",
-                              body.where(at));
-            }
-            corners.push_back(uint32_t(index));
-          }
-          face_size.push_back(uint32_t(n));
-          if (corners.size() - 2 * face_size.size() > options.max_triangles)
-            check_triangle_budget(corners.size() - 2 * face_size.size(), options);
-        } else {
-          for (uint64_t j = 0; j < n; ++j) {  // a list we do not use
-            poll.tick();
-            body.value(p.type);
-          }
-        }
-      }
-      if (is_vertex) {
-        float* pos = &mesh.positions[3 * r];
-        pos[0] = float(row[px]), pos[1] = float(row[py]), pos[2] = float(row[pz]);
-        if (use_normals) {
-          float* nrm = &mesh.normals[3 * r];
-          nrm[0] = float(row[nx]), nrm[1] = float(row[ny]), nrm[2] = float(row[nz]);
-        }
-        if (colours) {
-          float* c = &mesh.colors[4 * r];
-          c[0] = float(row[cr] / colour_scale(e.properties[cr].type));
-          c[1] = float(row[cg] / colour_scale(e.properties[cg].type));
-          c[2] = float(row[cb] / colour_scale(e.properties[cb].type));
-          c[3] = ca >= 0 ? float(row[ca] / colour_scale(e.properties[ca].type)) : 1.0f;
-        }
-      }
+      read_binary_vertices(body, l, mesh, poll);
+    } else if (binary && is_face && e.properties.size() == 1) {
+      read_binary_faces(body, l, faces, options, poll);
+      check_binary_face_indices(body, l, faces, poll);
+    } else {
+      read_rows(body, e, l, !binary, mesh, faces, options, poll);
     }
   }
-  // Faces may come before the vertices in the file: triangulated once every position is known.
-  // All triangles (the common case): the corners are the indices.
-  const bool all_triangles = corners.size() == 3 * face_size.size();
-  if (all_triangles) mesh.indices = std::move(corners);
-  if (!all_triangles) reserve_prefaulted(mesh.indices, corners.size() - 2 * face_size.size());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 6: triangles
+
+// The faces as triangles, once every position is known. All triangles (the common case): the
+// corners are the indices.
+void build_indices(Faces& faces, Mesh& mesh, CancelPoll& poll) {
+  const bool all_triangles = faces.corners.size() == 3 * faces.size.size();
+  if (all_triangles) {
+    mesh.indices = std::move(faces.corners);
+    return;
+  }
+  reserve_prefaulted(mesh.indices, faces.corners.size() - 2 * faces.size.size());
   std::vector<uint32_t> local;
   size_t first = 0;
-  for (uint32_t n : all_triangles ? std::vector<uint32_t>{} : face_size) {
+  for (uint32_t n : faces.size) {
     poll.tick(n);
-    const uint32_t* c = &corners[first];
+    const uint32_t* c = &faces.corners[first];
     if (n == 3) {
       mesh.indices.insert(mesh.indices.end(), c, c + 3);
     } else {
@@ -611,6 +700,33 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
     }
     first += n;
   }
+}
+
+}  // namespace
+
+Model load_ply(std::string_view bytes, const LoadOptions& options) {
+  const Header h = read_header(bytes);
+  const MeshElements elements = find_mesh_elements(h);
+  check_counts(h, bytes.size(), elements.face);
+  const Layout layout = find_layout(elements, options);
+  check_budgets(layout, options);
+  CancelPoll poll;
+
+  Model model;
+  const size_t vertices = layout.vertices;
+  model.vertices = vertices;
+  ModelPiece piece;
+  Mesh& mesh = piece.mesh.mesh;
+  // Written in full: faulted in at once (core/memory.h).
+  reserve_prefaulted(mesh.positions, 3 * vertices);
+  mesh.positions.resize(3 * vertices);
+  if (layout.use_normals)
+    reserve_prefaulted(mesh.normals, 3 * vertices), mesh.normals.resize(3 * vertices);
+  if (layout.colours)
+    reserve_prefaulted(mesh.colors, 4 * vertices), mesh.colors.resize(4 * vertices);
+  Faces faces;
+  read_body(bytes, h, layout, mesh, faces, options, poll);
+  build_indices(faces, mesh, poll);
   model.triangles = mesh.indices.size() / 3;
   reserve_prefaulted(piece.mesh.file_vertex, vertices);
   piece.mesh.file_vertex.resize(vertices);
@@ -618,7 +734,7 @@ Model load_ply(std::string_view bytes, const LoadOptions& options) {
     poll.tick();
     piece.mesh.file_vertex[v] = uint32_t(v);
   }
-  piece.mesh.automatic = use_normals ? NormalsMode::given : NormalsMode::smooth;
+  piece.mesh.automatic = layout.use_normals ? NormalsMode::given : NormalsMode::smooth;
   model.pieces.push_back(std::move(piece));
   return model;
 }
