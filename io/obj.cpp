@@ -2,9 +2,12 @@
 // its LoadMtl the materials; one scan here adds what the callbacks do not carry (each face's
 // smoothing group, statement lines for errors). tinyobjloader's LoadObj keeps smoothing group
 // ids too, but costs several times the parse (per-face vectors copied as they grow;
-// bench/model_files_bench) and silently
-// skips faces with bad indices when triangulating; here every index is checked first, and
-// faces are triangulated by ear clipping (io/triangulate.h).
+// bench/model_files_bench) and silently skips faces with bad indices when triangulating; here
+// every index is checked first, and faces are triangulated by ear clipping (io/triangulate.h).
+//
+// load_obj in stages: scan; check_mtl_given; parse (tinyobjloader, once the scan's counts are
+// within the limits); check_parsed and check_faces (what tinyobjloader lets through); keying (how
+// corners become vertices); build_pieces (one per material).
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
@@ -246,10 +249,11 @@ class VertexKeys {
   std::map<std::tuple<uint32_t, uint32_t, uint32_t>, uint32_t> busy_;
 };
 
-}  // namespace
+// ---------------------------------------------------------------------------------------------
+// The stages of load_obj, in order
 
-Model load_obj(std::string_view text, const LoadOptions& options) {
-  const Statements statements = scan(text);
+// An MTL is given exactly when the OBJ names one.
+void check_mtl_given(const Statements& statements, const LoadOptions& options) {
   if (options.mtl && statements.mtllib.empty()) {
     throw FileError("an MTL was given, but the OBJ has no mtllib statement that uses it");
   }
@@ -259,12 +263,14 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
                         "mtllib line",
                     at_line(statements.mtllib[0].second));
   }
-  // tinyobjloader's callback parser: the same number and MTL parsing as its LoadObj, without
-  // LoadObj's per-face vectors.
-  // Buffers sized by the scan and faulted in at once (core/memory.h), once the
-  // scan's counts are within the limits: each `v` line is a vertex, each `f` line at least a
-  // triangle (or an error) with at least 3 corners.
-  Parsed d;
+}
+
+// tinyobjloader's callback parser: the same number and MTL parsing as its LoadObj, without
+// LoadObj's per-face vectors. Buffers sized by the scan and faulted in at once
+// (core/memory.h), once the scan's counts are within the limits: each `v` line is a vertex,
+// each `f` line at least a triangle (or an error) with at least 3 corners.
+void parse(std::string_view text, const Statements& statements, const LoadOptions& options,
+           Parsed& d) {
   const size_t faces = statements.face_line.size();
   check_vertex_budget(statements.v, options);
   check_triangle_budget(faces, options);
@@ -290,6 +296,11 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
     throw FileError(err.empty() ? std::string("tinyobjloader could not read the OBJ")
                                 : std::string(trim(err)));
   }
+}
+
+// What the parse does not refuse: a usemtl of a material the MTL lacks, faces it did not read
+// as the scan did, numbers that are not finite.
+void check_parsed(const Parsed& d, const Statements& statements, CancelPoll& poll) {
   for (const auto& [name, line] : statements.usemtl) {
     bool known = false;
     for (const auto& m : d.materials) known = known || m.name == name;
@@ -298,11 +309,11 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
                       at_line(line));
     }
   }
+  const size_t faces = statements.face_line.size();
   if (d.face_material.size() != faces) {
     throw FileError("tinyobjloader read " + std::to_string(d.face_material.size()) +
                     " faces where there are " + std::to_string(faces) + " f statements");
   }
-  CancelPoll poll;
   for (const std::vector<float>* values : {&d.positions, &d.normals}) {
     for (size_t i = 0; i < values->size(); ++i) {
       poll.tick();
@@ -312,17 +323,23 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
       }
     }
   }
+}
+
+struct FaceCounts {
+  size_t triangles = 0;
+  bool all_normals = true;  // every corner names a normal
+};
+
+// Every corner's vertex and normal in range, and at least 3 corners per face.
+FaceCounts check_faces(const Parsed& d, const Statements& statements, CancelPoll& poll) {
+  const size_t faces = statements.face_line.size();
   const size_t file_vertices = d.positions.size() / 3;
   const size_t file_normals = d.normals.size() / 3;
-  check_vertex_budget(file_vertices, options);
-
-  // Check every corner; count the triangles; see whether all corners have normals.
-  size_t triangles = 0;
-  bool all_normals = true;
   const auto number = [](uint32_t i) {
     return i == kMissing ? std::string("0 (or a word that is not a number)")
                          : (i == kBefore ? std::string("before the first") : std::to_string(i + 1));
   };
+  FaceCounts counts;
   for (size_t f = 0; f < faces; ++f) {
     const uint32_t first = d.face_first[f], last = d.face_first[f + 1];
     poll.tick(last - first + 1);
@@ -341,63 +358,80 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
                             ", but the file has " + std::to_string(file_normals) + " (vn) normals",
                         at_line(statements.face_line[f]));
       }
-      all_normals = all_normals && vn != kMissing;
+      counts.all_normals = counts.all_normals && vn != kMissing;
     }
-    triangles += last - first - 2;
+    counts.triangles += last - first - 2;
   }
-  check_triangle_budget(triangles, options);
-  // What the pieces below take at least, the parse's buffers still held: the indices, and per
-  // file vertex its position, key and file number (more where vertices are split).
-  check_memory_budget(
-      12 * (statements.v + statements.vn) + 32 * faces + 12 * triangles + 36 * file_vertices,
-      options);
+  return counts;
+}
 
-  const bool use_normals =
-      file_normals > 0 && all_normals &&
-      (options.mode == NormalsMode::automatic || options.mode == NormalsMode::given);
+// How the pieces' vertices are keyed: by (v, vn) when the file's normals are used, by
+// (v, smoothing group) when its groups are, else by v alone.
+struct Keying {
+  bool use_normals = false;
+  bool use_groups = false;
+};
+
+Keying keying(const Parsed& d, const Statements& statements, bool all_normals,
+              const LoadOptions& options) {
+  Keying k;
+  k.use_normals = d.normals.size() / 3 > 0 && all_normals &&
+                  (options.mode == NormalsMode::automatic || options.mode == NormalsMode::given);
   // The file's smoothing groups split vertices: a corner is (v, group), and a face smooths with
   // the faces of its own group only (mask 1), or with none (s off / 0: mask 0, faceted). A file
   // with no `s` statement at all is smooth throughout, as OBJ readers take it.
-  const bool use_groups =
-      !use_normals && statements.smoothing && !options.object_smoothing_groups &&
-      (options.mode == NormalsMode::automatic || options.mode == NormalsMode::smooth);
+  k.use_groups = !k.use_normals && statements.smoothing && !options.object_smoothing_groups &&
+                 (options.mode == NormalsMode::automatic || options.mode == NormalsMode::smooth);
+  return k;
+}
 
-  Model model;
-  model.vertices = file_vertices;
-  model.triangles = triangles;
+// The piece of the faces of `material` (-1: none), new when it has none yet.
+ModelPiece& piece_for(int material, const Parsed& d, bool use_normals, size_t triangles,
+                      std::vector<int>& piece_of_material, Model& model) {
+  const size_t slot = size_t(material + 1);
+  if (piece_of_material[slot] < 0) {
+    piece_of_material[slot] = int(model.pieces.size());
+    ModelPiece piece;
+    if (material >= 0) {
+      piece.label = d.materials[size_t(material)].name;
+      piece.material = to_material(d.materials[size_t(material)]);
+    }
+    piece.mesh.automatic = use_normals ? NormalsMode::given : NormalsMode::smooth;
+    if (d.materials.empty()) {  // one piece: its sizes are known
+      const size_t file_vertices = d.positions.size() / 3;
+      reserve_prefaulted(piece.mesh.mesh.indices, 3 * triangles);
+      reserve_prefaulted(piece.mesh.mesh.positions, 3 * file_vertices);
+      reserve_prefaulted(piece.mesh.file_vertex, file_vertices);
+    }
+    model.pieces.push_back(std::move(piece));
+  }
+  return model.pieces[size_t(piece_of_material[slot])];
+}
+
+// A piece per material, in the order of first use; each face's corners become the piece's
+// vertices (shared through `keys`), its polygon triangles. model.triangles is already the
+// file's count: a file without materials has one piece, reserved from it.
+void build_pieces(const Parsed& d, const Statements& statements, Keying keying, Model& model,
+                  const LoadOptions& options, CancelPoll& poll) {
+  const size_t faces = statements.face_line.size();
   std::vector<int> piece_of_material(d.materials.size() + 1, -1);  // material id + 1 -> piece
-  VertexKeys keys(file_vertices);
+  VertexKeys keys(d.positions.size() / 3);
   std::vector<uint32_t> local, made;
   const float* positions = d.positions.data();
-  const float* normals = use_normals ? d.normals.data() : nullptr;
+  const float* normals = keying.use_normals ? d.normals.data() : nullptr;
   uint32_t file_triangle = 0;
   for (size_t f = 0; f < faces; ++f) {
     const uint32_t first = d.face_first[f], n = d.face_first[f + 1] - first;
     poll.tick(n);
     const int material = d.face_material[f];
-    const size_t slot = size_t(material + 1);
-    if (piece_of_material[slot] < 0) {
-      piece_of_material[slot] = int(model.pieces.size());
-      ModelPiece piece;
-      if (material >= 0) {
-        piece.label = d.materials[size_t(material)].name;
-        piece.material = to_material(d.materials[size_t(material)]);
-      }
-      piece.mesh.automatic = use_normals ? NormalsMode::given : NormalsMode::smooth;
-      if (d.materials.empty()) {  // one piece: its sizes are known
-        reserve_prefaulted(piece.mesh.mesh.indices, 3 * triangles);
-        reserve_prefaulted(piece.mesh.mesh.positions, 3 * file_vertices);
-        reserve_prefaulted(piece.mesh.file_vertex, file_vertices);
-      }
-      model.pieces.push_back(std::move(piece));
-    }
-    ModelPiece& piece = model.pieces[size_t(piece_of_material[slot])];
-    const uint32_t piece_index = uint32_t(piece_of_material[slot]);
+    ModelPiece& piece =
+        piece_for(material, d, keying.use_normals, model.triangles, piece_of_material, model);
+    const uint32_t piece_index = uint32_t(piece_of_material[size_t(material + 1)]);
     const uint32_t group = statements.face_group[f];
     made.resize(n);
     for (uint32_t k = 0; k < n; ++k) {
       const uint32_t c = first + k;
-      const uint32_t second = use_normals ? d.corner_vn[c] : (use_groups ? group : 0);
+      const uint32_t second = keying.use_normals ? d.corner_vn[c] : (keying.use_groups ? group : 0);
       made[k] = keys.get(d.corner_v[c], piece_index, second, positions, normals, piece.mesh);
     }
     if (n == 3) {
@@ -410,7 +444,7 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
     for (size_t t = 0; t < n - 2; ++t) {
       // The file's triangle order, kept only for the object's own smoothing_groups.
       if (options.object_smoothing_groups) piece.file_triangle.push_back(file_triangle++);
-      if (use_groups) piece.mesh.smoothing_groups.push_back(group != 0 ? 1u : 0u);
+      if (keying.use_groups) piece.mesh.smoothing_groups.push_back(group != 0 ? 1u : 0u);
     }
   }
   if (model.pieces.empty()) {  // no faces: one empty object, so the answer still has it
@@ -418,6 +452,33 @@ Model load_obj(std::string_view text, const LoadOptions& options) {
     piece.mesh.automatic = NormalsMode::smooth;
     model.pieces.push_back(std::move(piece));
   }
+}
+
+}  // namespace
+
+Model load_obj(std::string_view text, const LoadOptions& options) {
+  const Statements statements = scan(text);
+  check_mtl_given(statements, options);
+  Parsed d;
+  parse(text, statements, options, d);
+  CancelPoll poll;
+  check_parsed(d, statements, poll);
+  const size_t file_vertices = d.positions.size() / 3;
+  check_vertex_budget(file_vertices, options);
+  const FaceCounts counts = check_faces(d, statements, poll);
+  check_triangle_budget(counts.triangles, options);
+  // What the pieces take at least, the parse's buffers still held: the indices, and per file
+  // vertex its position, key and file number (more where vertices are split).
+  const size_t faces = statements.face_line.size();
+  check_memory_budget(
+      12 * (statements.v + statements.vn) + 32 * faces + 12 * counts.triangles + 36 * file_vertices,
+      options);
+
+  Model model;
+  model.vertices = file_vertices;
+  model.triangles = counts.triangles;
+  build_pieces(d, statements, keying(d, statements, counts.all_normals, options), model, options,
+               poll);
   return model;
 }
 
