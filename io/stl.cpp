@@ -147,6 +147,85 @@ Facets read_ascii(std::string_view text, const LoadOptions& options) {
   return f;
 }
 
+// Smooth normals need shared vertices, which STL does not have: corners with equal positions
+// are welded into one (the file's vertex is the first such corner; vertices are numbered in the
+// order of their first corners). Found by sorting the corners by position, O(n log n) whatever
+// the positions are (a hash table's chains can be made long on purpose).
+void weld_corners(const Facets& f, LoadedFileMesh& out, CancelPoll& poll) {
+  const size_t n = f.normals.size() / 3;
+  Mesh& mesh = out.mesh;
+  struct Key {
+    uint64_t xy, z_corner;  // the position's bits (-0 as +0, the same point), then the corner
+    bool operator<(const Key& o) const {
+      return xy < o.xy || (xy == o.xy && z_corner < o.z_corner);
+    }
+  };
+  std::vector<Key> keys(3 * n);
+  for (size_t c = 0; c < 3 * n; ++c) {
+    poll.tick();
+    uint32_t b[3];
+    std::memcpy(b, &f.corners[3 * c], 12);
+    for (uint32_t& x : b)
+      if (x == 0x80000000u) x = 0;  // -0 and +0 are the same point
+    keys[c] = {uint64_t(b[0]) << 32 | b[1], uint64_t(b[2]) << 32 | c};
+  }
+  // In blocks, so that a cancelled request stops within one; then merged.
+  constexpr size_t kBlock = size_t{1} << 16;
+  for (size_t b = 0; b < keys.size(); b += kBlock) {
+    throw_if_cancelled();
+    std::sort(keys.begin() + b, keys.begin() + std::min(keys.size(), b + kBlock));
+  }
+  for (size_t width = kBlock; width < keys.size(); width *= 2) {
+    for (size_t b = 0; b + width < keys.size(); b += 2 * width) {
+      throw_if_cancelled();
+      std::inplace_merge(keys.begin() + b, keys.begin() + b + width,
+                         keys.begin() + std::min(keys.size(), b + 2 * width));
+    }
+  }
+  // indices[c]: first the first corner of c's position; then, in corner order, its vertex.
+  mesh.indices.resize(3 * n);
+  for (size_t j = 0; j < keys.size(); ++j) {
+    poll.tick();
+    const bool same = j > 0 && keys[j].xy == keys[j - 1].xy &&
+                      keys[j].z_corner >> 32 == keys[j - 1].z_corner >> 32;
+    mesh.indices[uint32_t(keys[j].z_corner)] =
+        same ? mesh.indices[uint32_t(keys[j - 1].z_corner)] : uint32_t(keys[j].z_corner);
+  }
+  std::vector<Key>().swap(keys);
+  for (size_t c = 0; c < 3 * n; ++c) {
+    poll.tick();
+    if (mesh.indices[c] == c) {
+      const float* p = &f.corners[3 * c];
+      mesh.indices[c] = uint32_t(mesh.positions.size() / 3);
+      mesh.positions.insert(mesh.positions.end(), p, p + 3);
+      out.file_vertex.push_back(uint32_t(c));
+    } else {
+      mesh.indices[c] = mesh.indices[mesh.indices[c]];  // an earlier corner: its vertex
+    }
+  }
+}
+
+// Every corner its own vertex, as the file has them; with `facet_normals`, the facet's normal at
+// each of its corners.
+void separate_corners(const Facets& f, bool facet_normals, LoadedFileMesh& out, CancelPoll& poll) {
+  const size_t n = f.normals.size() / 3;
+  Mesh& mesh = out.mesh;
+  mesh.positions = f.corners;
+  out.file_vertex.resize(3 * n);
+  for (size_t c = 0; c < 3 * n; ++c) {
+    poll.tick();
+    out.file_vertex[c] = uint32_t(c);
+  }
+  mesh.indices = out.file_vertex;
+  if (facet_normals) {
+    mesh.normals.resize(9 * n);
+    for (size_t t = 0; t < n; ++t) {
+      poll.tick();
+      for (int c = 0; c < 3; ++c) std::memcpy(&mesh.normals[9 * t + 3 * c], &f.normals[3 * t], 12);
+    }
+  }
+}
+
 }  // namespace
 
 Model load_stl(std::string_view bytes, const LoadOptions& options) {
@@ -155,84 +234,15 @@ Model load_stl(std::string_view bytes, const LoadOptions& options) {
   Model model;
   model.vertices = 3 * n;
   model.triangles = n;
-  ModelPiece piece;
-  Mesh& mesh = piece.mesh.mesh;
-  std::vector<uint32_t>& file_vertex = piece.mesh.file_vertex;
   // The facets, and per corner: welding's sort keys, index, position and file number (smooth),
   // or the copies below.
   check_memory_budget(n * (48 + (options.mode == NormalsMode::smooth ? 108 : 96)), options);
   CancelPoll poll;
+  ModelPiece piece;
   if (options.mode == NormalsMode::smooth) {
-    // Smooth normals need shared vertices, which STL does not have: corners with equal
-    // positions are welded into one (the file's vertex is the first such corner; vertices are
-    // numbered in the order of their first corners). Found by sorting the corners by position,
-    // O(n log n) whatever the positions are (a hash table's chains can be made long on purpose).
-    struct Key {
-      uint64_t xy, z_corner;  // the position's bits (-0 as +0, the same point), then the corner
-      bool operator<(const Key& o) const {
-        return xy < o.xy || (xy == o.xy && z_corner < o.z_corner);
-      }
-    };
-    std::vector<Key> keys(3 * n);
-    for (size_t c = 0; c < 3 * n; ++c) {
-      poll.tick();
-      uint32_t b[3];
-      std::memcpy(b, &f.corners[3 * c], 12);
-      for (uint32_t& x : b)
-        if (x == 0x80000000u) x = 0;  // -0 and +0 are the same point
-      keys[c] = {uint64_t(b[0]) << 32 | b[1], uint64_t(b[2]) << 32 | c};
-    }
-    // In blocks, so that a cancelled request stops within one; then merged.
-    constexpr size_t kBlock = size_t{1} << 16;
-    for (size_t b = 0; b < keys.size(); b += kBlock) {
-      throw_if_cancelled();
-      std::sort(keys.begin() + b, keys.begin() + std::min(keys.size(), b + kBlock));
-    }
-    for (size_t width = kBlock; width < keys.size(); width *= 2) {
-      for (size_t b = 0; b + width < keys.size(); b += 2 * width) {
-        throw_if_cancelled();
-        std::inplace_merge(keys.begin() + b, keys.begin() + b + width,
-                           keys.begin() + std::min(keys.size(), b + 2 * width));
-      }
-    }
-    // indices[c]: first the first corner of c's position; then, in corner order, its vertex.
-    mesh.indices.resize(3 * n);
-    for (size_t j = 0; j < keys.size(); ++j) {
-      poll.tick();
-      const bool same = j > 0 && keys[j].xy == keys[j - 1].xy &&
-                        keys[j].z_corner >> 32 == keys[j - 1].z_corner >> 32;
-      mesh.indices[uint32_t(keys[j].z_corner)] =
-          same ? mesh.indices[uint32_t(keys[j - 1].z_corner)] : uint32_t(keys[j].z_corner);
-    }
-    std::vector<Key>().swap(keys);
-    for (size_t c = 0; c < 3 * n; ++c) {
-      poll.tick();
-      if (mesh.indices[c] == c) {
-        const float* p = &f.corners[3 * c];
-        mesh.indices[c] = uint32_t(mesh.positions.size() / 3);
-        mesh.positions.insert(mesh.positions.end(), p, p + 3);
-        file_vertex.push_back(uint32_t(c));
-      } else {
-        mesh.indices[c] = mesh.indices[mesh.indices[c]];  // an earlier corner: its vertex
-      }
-    }
+    weld_corners(f, piece.mesh, poll);
   } else {
-    mesh.positions = f.corners;
-    file_vertex.resize(3 * n);
-    for (size_t c = 0; c < 3 * n; ++c) {
-      poll.tick();
-      file_vertex[c] = uint32_t(c);
-    }
-    mesh.indices = file_vertex;
-    if (options.mode == NormalsMode::given) {
-      // The facet normal at each of its corners.
-      mesh.normals.resize(9 * n);
-      for (size_t t = 0; t < n; ++t) {
-        poll.tick();
-        for (int c = 0; c < 3; ++c)
-          std::memcpy(&mesh.normals[9 * t + 3 * c], &f.normals[3 * t], 12);
-      }
-    }
+    separate_corners(f, options.mode == NormalsMode::given, piece.mesh, poll);
   }
   // STL is faceted by nature: its facets share no vertices. "auto" is faceted (normals from the
   // corners' winding; the stored facet normals are often zero or stale, so only "given" uses them).
