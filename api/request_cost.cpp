@@ -20,28 +20,13 @@
 #include "api/scene_dump.h"
 #include "core/cancellation.h"
 #include "core/primitives.h"
+#include "core/saturating.h"
 
 namespace lightcast::api {
 namespace {
 
-constexpr size_t kSaturated = std::numeric_limits<size_t>::max();
-
-size_t mul(size_t a, size_t b) {
-  size_t r;
-  return __builtin_mul_overflow(a, b, &r) ? kSaturated : r;
-}
-size_t add(size_t a, size_t b) {
-  size_t r;
-  return __builtin_add_overflow(a, b, &r) ? kSaturated : r;
-}
-// a + b + ..., saturating.
-template <class... T>
-size_t sum(size_t a, T... rest) {
-  ((a = add(a, rest)), ...);
-  return a;
-}
 size_t round_up(size_t n, size_t m) {
-  return add(n, m - 1) / m * m;
+  return saturating_add(n, m - 1) / m * m;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -205,10 +190,11 @@ std::string primitive_field(const Primitive& p) {
 
 template <class V>
 size_t bytes_of(const V& v) {
-  return mul(v.size(), sizeof(typename V::value_type));
+  return saturating_mul(v.size(), sizeof(typename V::value_type));
 }
 size_t mesh_bytes(const Mesh& m) {
-  return sum(bytes_of(m.positions), bytes_of(m.indices), bytes_of(m.normals), bytes_of(m.colors));
+  return saturating_sum(bytes_of(m.positions), bytes_of(m.indices), bytes_of(m.normals),
+                        bytes_of(m.colors));
 }
 
 size_t digits(size_t v) {
@@ -230,19 +216,20 @@ size_t normals_transient(Split split, NormalWeighting weighting, size_t v, size_
                          bool smooth) {
   switch (split) {
     case Split::faceted:
-      return mul(12, t);  // the checked index copy
+      return saturating_mul(12, t);  // the checked index copy
     case Split::crease:
     case Split::groups:
     case Split::file_groups: {
       // Index copy, face normals, corner list; weights; vertex starts and fill; one grown
       // output array's old copy.
-      size_t weights = weighting == NormalWeighting::area    ? mul(4, t)
-                       : weighting == NormalWeighting::angle ? mul(12, t)
+      size_t weights = weighting == NormalWeighting::area    ? saturating_mul(4, t)
+                       : weighting == NormalWeighting::angle ? saturating_mul(12, t)
                                                              : 0;
-      return sum(mul(36, t), weights, mul(8, v), mul(16, v_out));
+      return saturating_sum(saturating_mul(36, t), weights, saturating_mul(8, v),
+                            saturating_mul(16, v_out));
     }
     case Split::none:
-      return smooth ? mul(4, v) : 0;  // smooth: the weight totals
+      return smooth ? saturating_mul(4, v) : 0;  // smooth: the weight totals
   }
   return 0;
 }
@@ -259,8 +246,9 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
                        bool unsplit) {
   ObjectCost c;
   const std::string at = "/objects/" + std::to_string(index);
-  c.scene = add(kObjectOverhead, o.name.size());
-  if (o.normals.smoothing_groups) c.scene = add(c.scene, bytes_of(*o.normals.smoothing_groups));
+  c.scene = saturating_add(kObjectOverhead, o.name.size());
+  if (o.normals.smoothing_groups)
+    c.scene = saturating_add(c.scene, bytes_of(*o.normals.smoothing_groups));
 
   size_t v = 0, t = 0;           // the mesh normals are built on
   bool colors = false;           // mesh colours carried to the shaded vertices
@@ -273,7 +261,7 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
   size_t source_limit = 0;
 
   if (const Mesh* m = std::get_if<Mesh>(&o.geometry)) {
-    c.scene = add(c.scene, mesh_bytes(*m));
+    c.scene = saturating_add(c.scene, mesh_bytes(*m));
     v = m->vertex_count();
     t = m->triangle_count();
     colors = !m->colors.empty();
@@ -287,7 +275,7 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
     primitive = true;
     v = primitive_vertex_count(*p);
     t = primitive_triangle_count(*p);
-    tessellation = sum(mul(24, v), mul(12, t));
+    tessellation = saturating_sum(saturating_mul(24, v), saturating_mul(12, t));
     if (mode == NormalsMode::automatic || mode == NormalsMode::given) mode = NormalsMode::analytic;
     c.size_path = at + primitive_field(*p);
     c.label = std::string(primitive_label(*p)) + " primitive";
@@ -297,8 +285,8 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
     c.label = "model file";
     if (f.loaded) {
       const LoadedFileMesh& l = *f.loaded;
-      c.scene =
-          sum(c.scene, mesh_bytes(l.mesh), bytes_of(l.file_vertex), bytes_of(l.smoothing_groups));
+      c.scene = saturating_sum(c.scene, mesh_bytes(l.mesh), bytes_of(l.file_vertex),
+                               bytes_of(l.smoothing_groups));
       v = l.mesh.vertex_count();
       t = l.mesh.triangle_count();
       colors = !l.mesh.colors.empty();
@@ -314,7 +302,7 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
   c.triangles = t;
   c.split = unsplit ? Split::none : split_of(o.normals, mode, file_groups);
   c.unsplit_vertices = v;
-  c.vertices = c.split == Split::none ? v : mul(3, t);
+  c.vertices = c.split == Split::none ? v : saturating_mul(3, t);
   if (c.split == Split::faceted) {
     c.split_path = at + "/normals/mode";
   } else if (c.split == Split::groups) {
@@ -333,7 +321,7 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
     per_vertex += 16 + (two_side ? 16 : 0);
     if (ctx.scene.lighting.separate_specular) per_vertex += 28 + (two_side ? 28 : 0);
   }
-  c.shaded = sum(mul(per_vertex, vo), mul(12, t), 64);
+  c.shaded = saturating_sum(saturating_mul(per_vertex, vo), saturating_mul(12, t), 64);
 
   const bool smooth = mode == NormalsMode::smooth;
   size_t transient = normals_transient(c.split, o.normals.weighting, v, t, vo, smooth);
@@ -341,7 +329,8 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
     // Analytic: the tessellation's positions and normals become the shaded mesh's, its indices
     // are copied (checked) while it lives. Otherwise the whole tessellation lives while the
     // normals are built from it.
-    transient = mode == NormalsMode::analytic ? mul(12, t) : add(tessellation, transient);
+    transient = mode == NormalsMode::analytic ? saturating_mul(12, t)
+                                              : saturating_add(tessellation, transient);
   }
   c.transient = transient;
 
@@ -350,8 +339,9 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
     const bool facing = two_side || o.cull != Cull::none;
     const bool clip =
         facing || (interpolation == Interpolation::screen && shading != Shading::flat);
-    c.render = sum(clip ? mul(12, vo) : 0, vo, mul(2, t), mul(kKeptPerTriangle, t),
-                   mul(kBvhPerTriangle, t), kEmbreeGeometryOverhead);
+    c.render = saturating_sum(clip ? saturating_mul(12, vo) : 0, vo, saturating_mul(2, t),
+                              saturating_mul(kKeptPerTriangle, t),
+                              saturating_mul(kBvhPerTriangle, t), kEmbreeGeometryOverhead);
   }
 
   if (ctx.work != Work::render && ctx.work != Work::validate) {
@@ -384,9 +374,9 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
 // The image's pixels: the region's, or the frame's.
 size_t image_pixels(const ImageSettings& im) {
   if (im.region)
-    return mul(size_t(std::max(0, im.region->x1 - im.region->x0)),
-               size_t(std::max(0, im.region->y1 - im.region->y0)));
-  return mul(size_t(std::max(0, im.width)), size_t(std::max(0, im.height)));
+    return saturating_mul(size_t(std::max(0, im.region->x1 - im.region->x0)),
+                          size_t(std::max(0, im.region->y1 - im.region->y0)));
+  return saturating_mul(size_t(std::max(0, im.width)), size_t(std::max(0, im.height)));
 }
 
 std::pair<size_t, size_t> image_size(const ImageSettings& im) {
@@ -400,7 +390,7 @@ std::pair<size_t, size_t> image_size(const ImageSettings& im) {
 std::pair<size_t, size_t> encoder_bytes(const ImageSettings& im, const OutputSettings& out,
                                         size_t threads) {
   const auto [w, h] = image_size(im);
-  const size_t pixels = mul(w, h);
+  const size_t pixels = saturating_mul(w, h);
   const size_t bytes_per_sample = out.bit_depth >= 16 ? size_t(out.bit_depth / 8) : 1;
   if (w > size_t(INT32_MAX) || h > size_t(INT32_MAX)) return {kSaturated, kSaturated};
   const size_t file = encoded_size_bound(int(w), int(h), out.format, out.bit_depth);
@@ -408,15 +398,17 @@ std::pair<size_t, size_t> encoder_bytes(const ImageSettings& im, const OutputSet
     case ImageFormat::png:
       // The bands, deflated in parallel, then the file assembled from them (the freed bands'
       // memory may stay with the allocator); per thread a band's workspace and zlib's state.
-      return {sum(mul(2, file), mul(threads, size_t{2} << 20)), file};
+      return {saturating_sum(saturating_mul(2, file), saturating_mul(threads, size_t{2} << 20)),
+              file};
     case ImageFormat::tiff:
       // The quantised image, and the file (written into the answer's reserved string).
-      return {sum(mul(mul(pixels, 4), bytes_per_sample), file), file};
+      return {saturating_sum(saturating_mul(saturating_mul(pixels, 4), bytes_per_sample), file),
+              file};
     case ImageFormat::jpeg:
-      return {sum(mul(pixels, 3), file), file};
+      return {saturating_sum(saturating_mul(pixels, 3), file), file};
     case ImageFormat::exr:
       // The writer converts the rows it is handed (4 MiB at a time) to its pixel type.
-      return {sum(file, size_t{16} << 20), file};
+      return {saturating_sum(file, size_t{16} << 20), file};
   }
   return {0, 0};
 }
@@ -457,7 +449,8 @@ Evaluation evaluate(const Scene& scene, const CostInputs& in, Work work,
   e.parse = in.parse_bytes;
 
   // The scene's own bytes: objects, lights, distinct file buffers.
-  e.scene = sum(mul(scene.lights.size(), 256), mul(scene.materials.size(), 256), 4096);
+  e.scene = saturating_sum(saturating_mul(scene.lights.size(), 256),
+                           saturating_mul(scene.materials.size(), 256), 4096);
   std::vector<const char*> buffers;
   for (const Object& o : scene.objects) {
     if (const auto* f = std::get_if<FileGeometry>(&o.geometry)) {
@@ -465,7 +458,7 @@ Evaluation evaluate(const Scene& scene, const CostInputs& in, Work work,
         if (b->empty() || std::find(buffers.begin(), buffers.end(), b->data()) != buffers.end())
           continue;
         buffers.push_back(b->data());
-        e.scene = add(e.scene, b->size());
+        e.scene = saturating_add(e.scene, b->size());
       }
     }
   }
@@ -477,19 +470,19 @@ Evaluation evaluate(const Scene& scene, const CostInputs& in, Work work,
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     poll.tick();
     ObjectCost c = object_cost(ctx, scene.objects[i], i, enc, unsplit && *unsplit == i);
-    e.scene = add(e.scene, c.scene);
-    shaded = add(shaded, c.shaded);
+    e.scene = saturating_add(e.scene, c.scene);
+    shaded = saturating_add(shaded, c.shaded);
     transient = std::max(transient, c.transient);
-    render = add(render, c.render);
-    e.answer = add(e.answer, c.answer);
-    e.cost.shaded_vertices = add(e.cost.shaded_vertices, c.vertices);
-    e.cost.triangles = add(e.cost.triangles, c.triangles);
+    render = saturating_add(render, c.render);
+    e.answer = saturating_add(e.answer, c.answer);
+    e.cost.shaded_vertices = saturating_add(e.cost.shaded_vertices, c.vertices);
+    e.cost.triangles = saturating_add(e.cost.triangles, c.triangles);
     e.objects.push_back(std::move(c));
   }
   e.cost.pixels = image_pixels(scene.image);
-  e.cost.rays = mul(e.cost.pixels, size_t(std::max(1, scene.image.samples)));
+  e.cost.rays = saturating_mul(e.cost.pixels, size_t(std::max(1, scene.image.samples)));
 
-  const size_t base = add(e.parse, e.scene);
+  const size_t base = saturating_add(e.parse, e.scene);
   size_t peak = base;
   e.phase = Evaluation::Phase::parse;
   const auto phase = [&](size_t bytes, Evaluation::Phase p) {
@@ -497,24 +490,26 @@ Evaluation evaluate(const Scene& scene, const CostInputs& in, Work work,
   };
   if (work == Work::validate) {
     e.answer = scene_json_bound(scene);
-    phase(add(base, e.answer), Evaluation::Phase::validate);
-    phase(sum(e.parse, e.answer, e.answer), Evaluation::Phase::send);
+    phase(saturating_add(base, e.answer), Evaluation::Phase::validate);
+    phase(saturating_sum(e.parse, e.answer, e.answer), Evaluation::Phase::send);
   } else {
-    phase(sum(base, shaded, transient), Evaluation::Phase::shade);
+    phase(saturating_sum(base, shaded, transient), Evaluation::Phase::shade);
     if (work == Work::render) {
       const OutputSettings out = in.output.value_or(scene.output);
-      e.image = mul(e.cost.pixels, 16);
-      e.tiles = mul(mul(threads, 256), mul(size_t(std::max(1, scene.image.samples)), kTileSample));
+      e.image = saturating_mul(e.cost.pixels, 16);
+      e.tiles =
+          saturating_mul(saturating_mul(threads, 256),
+                         saturating_mul(size_t(std::max(1, scene.image.samples)), kTileSample));
       const auto [encoder, file] = encoder_bytes(scene.image, out, threads);
       e.encoder = encoder;
       e.answer = file;
-      phase(sum(base, shaded, render, e.image, e.tiles), Evaluation::Phase::render);
-      phase(sum(base, e.image, e.encoder), Evaluation::Phase::encode);
+      phase(saturating_sum(base, shaded, render, e.image, e.tiles), Evaluation::Phase::render);
+      phase(saturating_sum(base, e.image, e.encoder), Evaluation::Phase::encode);
     } else {
-      e.answer = add(e.answer, 64);
-      phase(sum(base, shaded, e.answer), Evaluation::Phase::answer);
+      e.answer = saturating_add(e.answer, 64);
+      phase(saturating_sum(base, shaded, e.answer), Evaluation::Phase::answer);
       // The server's gzip copy of the answer (deflateBound: a little over the input).
-      phase(sum(e.parse, e.answer, e.answer, e.answer / 256), Evaluation::Phase::send);
+      phase(saturating_sum(e.parse, e.answer, e.answer, e.answer / 256), Evaluation::Phase::send);
     }
   }
   e.bytes = peak;
@@ -547,18 +542,18 @@ void attribute(const Scene& scene, const CostInputs& in, Evaluation& e, size_t b
   for (size_t i = 0; i < e.objects.size(); ++i) {
     const ObjectCost& c = e.objects[i];
     // The send phase holds only the body and the answer (and its gzip copy).
-    size_t b = e.phase == Phase::send ? mul(2, c.answer) : c.scene;
-    if (shaded) b = add(b, c.shaded);
-    if (e.phase == Phase::shade) b = add(b, c.transient);
-    if (e.phase == Phase::render) b = add(b, c.render);
-    if (e.phase == Phase::answer) b = add(b, c.answer);
+    size_t b = e.phase == Phase::send ? saturating_mul(2, c.answer) : c.scene;
+    if (shaded) b = saturating_add(b, c.shaded);
+    if (e.phase == Phase::shade) b = saturating_add(b, c.transient);
+    if (e.phase == Phase::render) b = saturating_add(b, c.render);
+    if (e.phase == Phase::answer) b = saturating_add(b, c.answer);
     shares.push_back({b, c.size_path,
                       c.label + " of " + std::to_string(c.triangles) + " triangles, " +
                           std::to_string(c.vertices) + " shaded vertices",
                       i});
   }
   if (e.phase == Phase::render || e.phase == Phase::encode) {
-    const size_t b = sum(e.image, e.phase == Phase::render ? e.tiles : e.encoder);
+    const size_t b = saturating_sum(e.image, e.phase == Phase::render ? e.tiles : e.encoder);
     shares.push_back({b, image_path(scene.image),
                       "the image of " + std::to_string(e.cost.pixels) + " pixels", std::nullopt});
   }
@@ -596,25 +591,25 @@ size_t primitive_vertex_count(const Primitive& primitive) {
   struct Count {
     size_t operator()(const Sphere& s) const {
       if (s.segments < 3 || s.rings < 2) return 0;
-      return add(2, mul(size_t(s.segments), size_t(s.rings) - 1));
+      return saturating_add(2, saturating_mul(size_t(s.segments), size_t(s.rings) - 1));
     }
     size_t operator()(const Torus& t) const {
       if (t.segments < 3 || t.rings < 3) return 0;
-      return mul(size_t(t.segments), size_t(t.rings));
+      return saturating_mul(size_t(t.segments), size_t(t.rings));
     }
     size_t operator()(const Cylinder& c) const {
       if (c.segments < 3) return 0;
       const size_t seg = size_t(c.segments);
-      return add(mul(2, seg), c.caps ? mul(2, seg + 1) : 0);
+      return saturating_add(saturating_mul(2, seg), c.caps ? saturating_mul(2, seg + 1) : 0);
     }
     size_t operator()(const Cone& c) const {
       if (c.segments < 3) return 0;
       const size_t seg = size_t(c.segments);
-      return add(mul(2, seg), c.caps ? seg + 1 : 0);
+      return saturating_add(saturating_mul(2, seg), c.caps ? seg + 1 : 0);
     }
     size_t grid(glm::ivec2 r) const {
       if (r.x < 1 || r.y < 1) return 0;
-      return mul(size_t(r.x) + 1, size_t(r.y) + 1);
+      return saturating_mul(size_t(r.x) + 1, size_t(r.y) + 1);
     }
     size_t operator()(const Plane& p) const { return grid(p.resolution); }
     size_t operator()(const Box&) const { return 24; }
@@ -626,28 +621,31 @@ size_t primitive_vertex_count(const Primitive& primitive) {
 size_t vertex_answer_bytes(const VertexAnswerShape& s) {
   const size_t v = s.vertices;
   // {"name":"...","vertex_count":N ... },
-  size_t bytes = sum(64, mul(6, s.name_bytes), digits(v));
+  size_t bytes = saturating_sum(64, saturating_mul(6, s.name_bytes), digits(v));
   const auto array = [&](size_t numbers, size_t json_bytes_each) {
     if (s.encoding == VertexEncoding::base64_f32)
-      return sum(24, mul(4, (add(mul(numbers, 4), 2)) / 3));
-    return sum(24, mul(numbers, json_bytes_each));
+      return saturating_sum(24,
+                            saturating_mul(4, (saturating_add(saturating_mul(numbers, 4), 2)) / 3));
+    return saturating_sum(24, saturating_mul(numbers, json_bytes_each));
   };
   // Floats (shortest round trip: at most 9 significant digits, fixed or scientific, whichever
   // is shorter): a sign, 9 digits, a point and a 2-digit exponent, 15 characters (-1.23456789e-05),
   // 14 without the sign (clamped colours). Plus the comma. A constant alpha is its own text.
   const auto colors = [&](std::optional<float> alpha) {
-    if (s.encoding == VertexEncoding::base64_f32 || !alpha) return array(mul(4, v), 15);
+    if (s.encoding == VertexEncoding::base64_f32 || !alpha) return array(saturating_mul(4, v), 15);
     char buf[32];
     const size_t alpha_bytes = size_t(std::to_chars(buf, buf + sizeof buf, *alpha).ptr - buf) + 1;
-    return sum(array(mul(3, v), 15), mul(v, alpha_bytes));
+    return saturating_sum(array(saturating_mul(3, v), 15), saturating_mul(v, alpha_bytes));
   };
-  bytes = add(bytes, colors(s.alpha));
-  if (s.two_side) bytes = add(bytes, colors(s.back_alpha));
+  bytes = saturating_add(bytes, colors(s.alpha));
+  if (s.two_side) bytes = saturating_add(bytes, colors(s.back_alpha));
   if (s.geometry) {
-    bytes = sum(bytes, array(mul(3, v), 16), array(mul(3, v), 16));
-    bytes = add(bytes, array(mul(3, s.triangles), digits(v > 0 ? v - 1 : 0) + 1));
+    bytes = saturating_sum(bytes, array(saturating_mul(3, v), 16), array(saturating_mul(3, v), 16));
+    bytes =
+        saturating_add(bytes, array(saturating_mul(3, s.triangles), digits(v > 0 ? v - 1 : 0) + 1));
     if (s.source)
-      bytes = add(bytes, array(v, digits(s.source_limit > 0 ? s.source_limit - 1 : 0) + 1));
+      bytes =
+          saturating_add(bytes, array(v, digits(s.source_limit > 0 ? s.source_limit - 1 : 0) + 1));
   }
   return bytes;
 }
@@ -670,37 +668,42 @@ size_t json_string_bytes(std::string_view s) {
     extra += 5 * size_t(control) + quote + 2 * size_t(high);
     i = end;
   }
-  return sum(s.size(), extra, 2);
+  return saturating_sum(s.size(), extra, 2);
 }
 
 size_t json_parse_bytes(std::string_view body, bool padded, size_t budget) {
   const size_t n = body.size();
-  const size_t copy = padded ? 0 : add(n, 64);
+  const size_t copy = padded ? 0 : saturating_add(n, 64);
   // What simdjson allocates for a body of n bytes (dom::parser::allocate): structural indexes
   // (uint32 per byte), tape (uint64 per byte), string buffer (5/3 of a byte per byte).
-  const size_t structural_capacity = add(round_up(n, 64), 9);
-  const size_t tape_capacity = round_up(add(n, 3), 64);
-  const size_t string_capacity = round_up(add(mul(5, n) / 3, 64), 64);
-  const size_t plain =
-      sum(copy, mul(4, structural_capacity), mul(8, tape_capacity), string_capacity, 65536);
+  const size_t structural_capacity = saturating_add(round_up(n, 64), 9);
+  const size_t tape_capacity = round_up(saturating_add(n, 3), 64);
+  const size_t string_capacity = round_up(saturating_add(saturating_mul(5, n) / 3, 64), 64);
+  const size_t plain = saturating_sum(copy, saturating_mul(4, structural_capacity),
+                                      saturating_mul(8, tape_capacity), string_capacity, 65536);
   if (plain <= budget) return plain;
   // Only what the body can make resident: a base64 mesh of 200 MB touches its copy and string
   // buffer, not a tape entry per byte.
   const JsonShape shape = json_shape(body);
   const size_t structurals =
-      std::min(structural_capacity, sum(shape.opens, shape.closes, shape.starts, 64));
-  const size_t tape = std::min(tape_capacity, add(mul(2, shape.opens), 72));
+      std::min(structural_capacity, saturating_sum(shape.opens, shape.closes, shape.starts, 64));
+  const size_t tape = std::min(tape_capacity, saturating_add(saturating_mul(2, shape.opens), 72));
   const size_t strings =
-      shape.quotes == 0 ? 64 : std::min(string_capacity, sum(n, mul(5, shape.quotes / 2 + 1), 64));
-  return sum(copy, mul(4, structurals), mul(8, tape), strings, 65536);
+      shape.quotes == 0 ? 64
+                        : std::min(string_capacity,
+                                   saturating_sum(n, saturating_mul(5, shape.quotes / 2 + 1), 64));
+  return saturating_sum(copy, saturating_mul(4, structurals), saturating_mul(8, tape), strings,
+                        65536);
 }
 
 size_t json_parsed_bytes(size_t body_size, bool padded, size_t structurals, size_t tape_entries) {
   const size_t n = body_size;
-  const size_t copy = padded ? 0 : add(n, 64);
-  const size_t string_capacity = round_up(add(mul(5, n) / 3, 64), 64);
-  const size_t strings = std::min(string_capacity, sum(n, mul(3, structurals), 64));
-  return sum(copy, mul(4, add(structurals, 64)), mul(8, add(tape_entries, 64)), strings, 65536);
+  const size_t copy = padded ? 0 : saturating_add(n, 64);
+  const size_t string_capacity = round_up(saturating_add(saturating_mul(5, n) / 3, 64), 64);
+  const size_t strings =
+      std::min(string_capacity, saturating_sum(n, saturating_mul(3, structurals), 64));
+  return saturating_sum(copy, saturating_mul(4, saturating_add(structurals, 64)),
+                        saturating_mul(8, saturating_add(tape_entries, 64)), strings, 65536);
 }
 
 std::optional<ApiError> check_body_cost(std::string_view body, bool padded, const Limits& limits,
@@ -708,7 +711,7 @@ std::optional<ApiError> check_body_cost(std::string_view body, bool padded, cons
   const size_t budget = limits.max_request_memory;
   // The body itself counts too: the DOM's bound must fit in what it leaves (else a scan).
   const size_t left = budget > body.size() ? budget - body.size() : 0;
-  parse_bytes = add(body.size(), json_parse_bytes(body, padded, left));
+  parse_bytes = saturating_add(body.size(), json_parse_bytes(body, padded, left));
   if (parse_bytes <= budget) return std::nullopt;
   return too_large("", "parsing this body of " + std::to_string(body.size()) +
                            " bytes would need about " + human_bytes(parse_bytes) +
@@ -732,19 +735,20 @@ std::optional<ApiError> check_request_cost(const Scene& scene, const CostInputs&
     size_t total = 0;
     for (size_t i = 0; i < e.objects.size(); ++i) {
       const ObjectCost& c = e.objects[i];
-      if (add(total, c.vertices) > limits.max_vertices) {
+      if (saturating_add(total, c.vertices) > limits.max_vertices) {
         const bool split = c.split != Split::none && !c.split_path.empty() &&
-                           add(total, c.unsplit_vertices) <= limits.max_vertices;
+                           saturating_add(total, c.unsplit_vertices) <= limits.max_vertices;
         const std::string how = split ? " (its normals split vertices: up to 3 per triangle, " +
                                             std::to_string(c.triangles) + " triangles)"
                                       : "";
         return too_large(split ? c.split_path : c.size_path,
                          "this " + c.label + " makes up to " + std::to_string(c.vertices) +
                              " shaded vertices" + how + ", which brings the request to " +
-                             std::to_string(add(total, c.vertices)) + ", over the limit of " +
-                             std::to_string(limits.max_vertices) + " vertices");
+                             std::to_string(saturating_add(total, c.vertices)) +
+                             ", over the limit of " + std::to_string(limits.max_vertices) +
+                             " vertices");
       }
-      total = add(total, c.vertices);
+      total = saturating_add(total, c.vertices);
     }
   }
   if (e.bytes <= limits.max_request_memory) return std::nullopt;

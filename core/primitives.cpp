@@ -19,20 +19,10 @@
 #include "core/error.h"
 #include "core/function_surface.h"
 #include "core/memory.h"
+#include "core/saturating.h"
 
 namespace lightcast {
 namespace {
-
-constexpr size_t kSaturated = std::numeric_limits<size_t>::max();
-
-size_t mul(size_t a, size_t b) {
-  size_t r;
-  return __builtin_mul_overflow(a, b, &r) ? kSaturated : r;
-}
-size_t add(size_t a, size_t b) {
-  size_t r;
-  return __builtin_add_overflow(a, b, &r) ? kSaturated : r;
-}
 
 // Smallest counts that make a closed surface without zero-area triangles (a torus of 2 rings
 // would be two coincident flat annuli).
@@ -84,25 +74,28 @@ struct Counts {
 Counts counts(const Sphere& s) {
   // Two pole fans of `segments` triangles, rings - 2 bands of quads; one vertex per pole.
   const size_t seg = size_t(s.segments), rings = size_t(s.rings);
-  return {mul(mul(2, seg), rings - 1), add(2, mul(seg, rings - 1))};
+  return {saturating_mul(saturating_mul(2, seg), rings - 1),
+          saturating_add(2, saturating_mul(seg, rings - 1))};
 }
 Counts counts(const Torus& t) {
-  const size_t n = mul(size_t(t.segments), size_t(t.rings));
-  return {mul(2, n), n};
+  const size_t n = saturating_mul(size_t(t.segments), size_t(t.rings));
+  return {saturating_mul(2, n), n};
 }
 Counts counts(const Cylinder& c) {
   // Side: a quad per segment on 2 * segments vertices; each cap: a fan around its own centre.
   const size_t seg = size_t(c.segments);
-  return {mul(seg, c.caps ? 4 : 2), add(mul(2, seg), c.caps ? mul(2, seg + 1) : 0)};
+  return {saturating_mul(seg, c.caps ? 4 : 2),
+          saturating_add(saturating_mul(2, seg), c.caps ? saturating_mul(2, seg + 1) : 0)};
 }
 Counts counts(const Cone& c) {
   // Side: one triangle per segment, with its own apex vertex; the base cap is a fan.
   const size_t seg = size_t(c.segments);
-  return {mul(seg, c.caps ? 2 : 1), add(mul(2, seg), c.caps ? seg + 1 : 0)};
+  return {saturating_mul(seg, c.caps ? 2 : 1),
+          saturating_add(saturating_mul(2, seg), c.caps ? seg + 1 : 0)};
 }
 Counts grid_counts(int nx, int ny) {
-  const size_t cells = mul(size_t(nx), size_t(ny));
-  return {mul(2, cells), mul(size_t(nx) + 1, size_t(ny) + 1)};
+  const size_t cells = saturating_mul(size_t(nx), size_t(ny));
+  return {saturating_mul(2, cells), saturating_mul(size_t(nx) + 1, size_t(ny) + 1)};
 }
 Counts counts(const Plane& p) {
   return grid_counts(p.resolution.x, p.resolution.y);

@@ -22,19 +22,11 @@
 #include <string>
 
 #include "core/cancellation.h"
+#include "core/saturating.h"
 #include "io/model.h"
 
 namespace lightcast::io {
 namespace {
-
-size_t saturating_add(size_t a, size_t b) {
-  size_t r;
-  return __builtin_add_overflow(a, b, &r) ? SIZE_MAX : r;
-}
-size_t saturating_mul(size_t a, size_t b) {
-  size_t r;
-  return __builtin_mul_overflow(a, b, &r) ? SIZE_MAX : r;
-}
 
 // Refuses JSON nested deeper than kMaxJsonDepth (objects and arrays), as the request's own
 // parser does, by counting brackets outside strings: one pass, no recursion. `offset` is where
