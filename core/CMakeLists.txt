@@ -1,5 +1,9 @@
 # core: scene model, geometry, normals, lighting. No JSON, no HTTP.
-file(GLOB LIGHTCAST_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# Sources are listed, not globbed (as in server/ and cli/): a new file shows up in review here.
+set(LIGHTCAST_CORE_SOURCES
+  camera.cpp embree_device.cpp function_surface.cpp lighting.cpp lighting_batch.cpp memory.cpp
+  mesh_indices.cpp normal_matrix.cpp normals.cpp primitives.cpp render.cpp render_objects.cpp
+  render_phong.cpp shade_geometry.cpp vertex_colors.cpp)
 add_library(lightcast_core STATIC ${LIGHTCAST_CORE_SOURCES})
 target_include_directories(lightcast_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lightcast_core PUBLIC glm::glm TBB::tbb embree PRIVATE muparser::muparser)

@@ -1,5 +1,7 @@
 # io: model file loaders (OBJ, PLY, STL, glTF) -> core meshes. No JSON types in the headers.
-file(GLOB LIGHTCAST_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# Sources are listed, not globbed (as in server/ and cli/): a new file shows up in review here.
+set(LIGHTCAST_IO_SOURCES
+  gltf.cpp limits_check.cpp obj.cpp ply.cpp stl.cpp triangulate.cpp)
 add_library(lightcast_io STATIC ${LIGHTCAST_IO_SOURCES})
 # nlohmann_json: a GLB's JSON chunk is read once with its SAX parser before tinygltf reads it.
 target_link_libraries(lightcast_io PUBLIC lightcast_core
