@@ -251,4 +251,15 @@ std::string base64_encode(const void* data, size_t size) {
   return out;
 }
 
+bool looks_like_base64(std::string_view s) {
+  if (s.empty() || s.size() % 4 != 0) return false;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    const bool alphabet = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') ||
+                          (c >= '0' && c <= '9') || c == '+' || c == '/';
+    if (!alphabet && !(c == '=' && i + 2 >= s.size())) return false;
+  }
+  return true;
+}
+
 }  // namespace lightcast::api

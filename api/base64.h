@@ -27,6 +27,11 @@ std::optional<size_t> base64_decoded_size(std::string_view text);
 // accepted, as most decoders do.
 std::optional<Base64Error> base64_decode(std::string_view text, uint8_t* out);
 
+// Whether inline file data is base64: made only of the base64 alphabet ('=' padding, no line
+// breaks); anything else is the file's text. A text model file always has spaces or line ends,
+// which base64 never has, so the two cannot be confused.
+bool looks_like_base64(std::string_view s);
+
 // The portable table-driven decoder alone; base64_decode uses it for what AVX2 (where the CPU
 // has it) does not do: the tail, and the exact place of an error. Exposed for tests.
 std::optional<Base64Error> base64_decode_scalar(std::string_view text, uint8_t* out);

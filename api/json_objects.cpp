@@ -2,6 +2,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "api/geometry_store.h"
 #include "api/json_geometry.h"
 #include "api/json_settings.h"
 #include "api/json_values.h"
@@ -51,7 +52,7 @@ Material read_material_ref(const JsonValue& value,
   return read_material(value);
 }
 
-enum class GeometryKind { mesh, file, primitive };
+enum class GeometryKind { mesh, file, primitive, ref };
 
 NormalsOptions read_normals(const JsonValue& value, GeometryKind kind, bool mesh_has_normals,
                             std::optional<size_t> triangles) {
@@ -81,7 +82,8 @@ NormalsOptions read_normals(const JsonValue& value, GeometryKind kind, bool mesh
   if (auto v = o.take_non_null("smoothing_groups")) {
     const auto a = v->array();
     const size_t count = element_count(a);
-    // For files the triangle count is known only once the file is loaded; its loader checks.
+    // For files the triangle count is known only once the file is loaded; its loader checks
+    // (for stored geometry: resolve_refs, api/stored_refs.h).
     if (triangles && count != *triangles) {
       v->fail("smoothing_groups has " + std::to_string(count) +
               " entries; it needs one per triangle, " + std::to_string(*triangles));
@@ -95,18 +97,19 @@ NormalsOptions read_normals(const JsonValue& value, GeometryKind kind, bool mesh
 
 Object read_object(const JsonValue& value, size_t index,
                    const std::map<std::string, Material>& materials, GeometryBudget& budget) {
-  JsonObject o = value.object({"name", "mesh", "file", "primitive", "transform", "material",
+  JsonObject o = value.object({"name", "mesh", "file", "primitive", "ref", "transform", "material",
                                "back_material", "normals", "color_material", "shading",
                                "interpolation", "flat_color", "front_face", "cull"});
   Object obj;
   obj.name = "object" + std::to_string(index);
   if (auto v = o.take("name")) obj.name = std::string(v->string());
 
-  const int given = int(o.has("mesh")) + int(o.has("file")) + int(o.has("primitive"));
+  const int given =
+      int(o.has("mesh")) + int(o.has("file")) + int(o.has("primitive")) + int(o.has("ref"));
   if (given != 1) {
     o.fail("object " + JsonValue::quote(obj.name) +
-           (given == 0 ? " has no geometry: give one of mesh, file or primitive"
-                       : " has more than one of mesh, file and primitive: give exactly one"));
+           (given == 0 ? " has no geometry: give one of mesh, file, primitive or ref"
+                       : " has more than one of mesh, file, primitive and ref: give exactly one"));
   }
   GeometryKind kind;
   std::optional<size_t> triangles;
@@ -120,6 +123,14 @@ Object read_object(const JsonValue& value, size_t index,
   } else if (auto v = o.take("file")) {
     kind = GeometryKind::file;
     obj.geometry = read_file_geometry(*v);
+  } else if (auto v = o.take("ref")) {
+    // Stored geometry (POST /v1/meshes), looked up once the scene is read (resolve_refs).
+    kind = GeometryKind::ref;
+    const std::string_view id = v->string();
+    if (!is_geometry_id(id))
+      v->fail("ref must be a geometry id (64 hex digits, as POST /v1/meshes answers), got " +
+              JsonValue::quote(id));
+    obj.geometry_key = std::string(id);
   } else {
     kind = GeometryKind::primitive;
     Primitive p = read_primitive(*o.take("primitive"), budget);

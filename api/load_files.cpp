@@ -7,6 +7,7 @@
 #include <variant>
 
 #include "api/base64.h"
+#include "api/stored_refs.h"
 #include "core/cancellation.h"
 #include "core/primitives.h"
 #include "io/model.h"
@@ -17,18 +18,17 @@ namespace {
 static_assert(std::endian::native == std::endian::little,
               "binary STL and GLB are read as little-endian in place");
 
-// Inline data is base64 when it is made only of the base64 alphabet ('=' padding, no line
-// breaks); anything else is the file's text. A text model file always has spaces or line ends,
-// which base64 never has, so the two cannot be confused.
-bool looks_like_base64(std::string_view s) {
-  if (s.empty() || s.size() % 4 != 0) return false;
-  for (size_t i = 0; i < s.size(); ++i) {
-    const char c = s[i];
-    const bool alphabet = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') ||
-                          (c >= '0' && c <= '9') || c == '+' || c == '/';
-    if (!alphabet && !(c == '=' && i + 2 >= s.size())) return false;
+// What a loaded model holds, for the cache's budget.
+size_t model_bytes(const io::Model& m) {
+  size_t b = sizeof(io::Model);
+  for (const io::ModelPiece& p : m.pieces) {
+    const Mesh& mesh = p.mesh.mesh;
+    b += sizeof(p) + p.label.size() +
+         4 * (mesh.positions.size() + mesh.indices.size() + mesh.normals.size() +
+              mesh.colors.size() + p.mesh.file_vertex.size() + p.mesh.smoothing_groups.size() +
+              p.file_triangle.size());
   }
-  return true;
+  return b;
 }
 
 std::string source_name(const FileGeometry& f) {
@@ -96,7 +96,8 @@ constexpr size_t kLeastBytesPerTriangle = 24;
 
 }  // namespace
 
-std::optional<ApiError> load_files(Scene& scene, const Limits& limits, size_t memory_left) {
+std::optional<ApiError> load_files(Scene& scene, const Limits& limits, size_t memory_left,
+                                   ByteBudgetCache* cache) {
   bool any = false;
   for (const Object& o : scene.objects) {
     const auto* f = std::get_if<FileGeometry>(&o.geometry);
@@ -137,7 +138,7 @@ std::optional<ApiError> load_files(Scene& scene, const Limits& limits, size_t me
     // Inline base64 is decoded here; a part's bytes are the file's bytes.
     std::vector<uint8_t> decoded;
     std::string_view bytes = file->data;
-    if (file->part.empty() && looks_like_base64(bytes)) {
+    if (file->part.empty() && !file->raw && looks_like_base64(bytes)) {
       if (auto error = base64_decode(bytes, decoded)) {
         return invalid_scene(data_path, "inline data: base64 at character " +
                                             std::to_string(error->offset) + ": " + error->message);
@@ -182,7 +183,26 @@ std::optional<ApiError> load_files(Scene& scene, const Limits& limits, size_t me
       model = earlier->model;
     } else
       try {
-        model = load(*file, bytes, options);
+        if (cache && !object.geometry_key.empty()) {
+          // Stored geometry: loaded once per load options, then copied from the cache, and
+          // held to this request's limits as a fresh load is.
+          const auto shared =
+              cache->get_or_build<io::Model>(model_key(object.geometry_key, object.normals), [&] {
+                auto m = std::make_shared<const io::Model>(load(*file, bytes, options));
+                return std::pair{m, model_bytes(*m)};
+              });
+          if (shared->vertices > options.max_vertices ||
+              shared->triangles > options.max_triangles) {
+            return too_large(
+                data_path,
+                source + ": its " + std::to_string(shared->vertices) + " vertices and " +
+                    std::to_string(shared->triangles) + " triangles are over what the limits" +
+                    (memory_bound ? " and the memory budget (max_request_memory)" : "") + " leave");
+          }
+          model = *shared;
+        } else {
+          model = load(*file, bytes, options);
+        }
         if (!file->part.empty()) {
           const bool named_again = std::any_of(scene.objects.begin() + std::ptrdiff_t(i) + 1,
                                                scene.objects.end(), [&](const Object& o) {
@@ -259,8 +279,12 @@ std::optional<ApiError> load_files(Scene& scene, const Limits& limits, size_t me
                                       " pieces bring the scene over the limit of " +
                                       std::to_string(limits.max_objects) + " objects");
     }
-    for (io::ModelPiece& piece : model.pieces) {
+    for (size_t k = 0; k < pieces; ++k) {
+      io::ModelPiece& piece = model.pieces[k];
       Object o;
+      // A piece of stored geometry is named by the file's id and its place in the file.
+      if (!object.geometry_key.empty())
+        o.geometry_key = object.geometry_key + "#" + std::to_string(k);
       o.name = pieces == 1 ? object.name
                            : object.name + "/" + (piece.label.empty() ? "default" : piece.label);
       FileGeometry g;

@@ -7,6 +7,7 @@
 
 #include "api/api_error.h"
 #include "api/limits.h"
+#include "core/byte_budget_cache.h"
 #include "core/scene.h"
 
 namespace lightcast::api {
@@ -29,7 +30,9 @@ namespace lightcast::api {
 // estimate, api/request_cost.h). The loaders get vertex and triangle limits no larger than the
 // least that many would cost to load and shade, so that a file too big for the budget stops
 // loading (413) instead of being loaded and refused afterwards.
+// `cache`: files of stored geometry (Object::geometry_key) are loaded once per load options
+// and kept there (api/stored_refs.h model_key); their pieces are named "<id>#<k>".
 std::optional<ApiError> load_files(Scene& scene, const Limits& limits,
-                                   size_t memory_left = SIZE_MAX);
+                                   size_t memory_left = SIZE_MAX, ByteBudgetCache* cache = nullptr);
 
 }  // namespace lightcast::api

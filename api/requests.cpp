@@ -10,6 +10,7 @@
 #include "api/request_cost.h"
 #include "api/scene_dump.h"
 #include "api/scene_parser.h"
+#include "api/stored_refs.h"
 #include "api/vertex_colors_answer.h"
 #include "core/cancellation.h"
 #include "core/error.h"
@@ -100,6 +101,7 @@ std::variant<Scene, ApiError> parse_for(RequestBody body, const Limits& limits,
   if (!scene) return parsed;
   if (auto error = attach_parts(*scene, body.parts ? *body.parts : kNoParts))
     return std::move(*error);
+  if (auto error = resolve_refs(*scene, body.store)) return std::move(*error);
   CostInputs cost;
   cost.work = body.work;
   cost.parse_bytes = parse_bytes;
@@ -110,7 +112,8 @@ std::variant<Scene, ApiError> parse_for(RequestBody body, const Limits& limits,
     // The loaders may use only what the rest of the request leaves of the budget.
     const size_t used = estimate_request(*scene, cost).bytes;
     const size_t left = used < limits.max_request_memory ? limits.max_request_memory - used : 0;
-    if (auto error = load_files(*scene, limits, left)) return std::move(*error);
+    if (auto error = load_files(*scene, limits, left, body.store ? &body.store->cache() : nullptr))
+      return std::move(*error);
     // With what the files really hold.
     if (auto error = check_request_cost(*scene, cost, limits)) return std::move(*error);
   }
@@ -137,14 +140,41 @@ std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FilePar
   return parse_request(RequestBody{body, false, &parts}, limits);
 }
 
-Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, RenderStats* stats) {
+namespace {
+
+// render(), through the store's caches when there is one.
+Image render_cached(Scene& scene, RenderStats* stats, GeometryStore* store) {
+  if (!store) return render(scene, stats);
+  attach_shaded_meshes(scene, store->cache());
+  const std::string key = visibility_key(scene);
+  if (key.empty()) return render(scene, stats);
+  // The first request for this frame traces and keeps its hits; one arriving meanwhile waits
+  // for them rather than tracing too; later ones shade them.
+  std::optional<Image> traced;
+  const auto visibility = store->cache().get_or_build<Visibility>(key, [&] {
+    VisibilityReuse reuse;
+    reuse.keep = true;
+    traced = render(scene, stats, {}, &reuse);
+    const size_t bytes = reuse.made->bytes();
+    return std::pair{reuse.made, bytes};
+  });
+  if (traced) return std::move(*traced);
+  VisibilityReuse reuse;
+  reuse.cached = visibility;
+  return render(scene, stats, {}, &reuse);
+}
+
+}  // namespace
+
+Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, RenderStats* stats,
+                    GeometryStore* store) {
   return guarded([&] {
     scene.output = effective_output(scene.output, default_format);
     if (auto problem = check_output(scene.output))
       return error_answer({422, "invalid_scene", *problem, "/output/bit_depth"});
     RenderStats local;
     if (!stats) stats = &local;
-    const Image image = render(scene, stats);
+    const Image image = render_cached(scene, stats, store);
     Answer a;
     a.content_type = content_type(scene.output.format);
     a.body = encode_image(image, scene.output);
@@ -155,14 +185,15 @@ Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, Ren
   });
 }
 
-Answer vertex_colors_scene(const Scene& scene) {
+Answer vertex_colors_scene(Scene& scene, GeometryStore* store) {
   return guarded([&] {
+    if (store) attach_shaded_meshes(scene, store->cache());
     const auto shaded = shade_vertices(scene);
     Answer a;
     a.body = vertex_colors_json(shaded, scene.vertex_encoding, scene.lighting.two_side);
     for (const auto& object : shaded) {
-      a.vertices += object.mesh.vertex_count();
-      a.triangles += object.mesh.indices.size() / 3;
+      a.vertices += object.mesh->vertex_count();
+      a.triangles += object.mesh->indices.size() / 3;
     }
     return a;
   });
@@ -174,7 +205,7 @@ Answer render_request(RequestBody body, const Limits& limits,
     body.work = Work::render;
     auto parsed = parse_for(body, limits, default_format);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
-    return render_scene(std::get<Scene>(parsed), default_format, stats);
+    return render_scene(std::get<Scene>(parsed), default_format, stats, body.store);
   });
 }
 
@@ -183,7 +214,7 @@ Answer vertex_colors_request(RequestBody body, const Limits& limits) {
     body.work = Work::vertex_colors;
     auto parsed = parse_for(body, limits, std::nullopt);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
-    return vertex_colors_scene(std::get<Scene>(parsed));
+    return vertex_colors_scene(std::get<Scene>(parsed), body.store);
   });
 }
 
@@ -206,6 +237,9 @@ Answer validate_request(RequestBody body, const Limits& limits) {
     Scene& scene = std::get<Scene>(parsed);
     if (body.parts)
       if (auto error = attach_parts(scene, *body.parts)) return error_answer(std::move(*error));
+    // Refs are checked (a client learns of an unknown one here too), not expanded: the
+    // canonical scene keeps them.
+    if (auto error = resolve_refs(scene, body.store, false)) return error_answer(std::move(*error));
     // The canonical scene's answer (files' text escaped, meshes as base64) before it is written.
     CostInputs cost;
     cost.work = Work::validate;

@@ -9,8 +9,9 @@
 
 #include "api/api_error.h"
 #include "api/file_parts.h"
-#include "api/request_cost.h"
+#include "api/geometry_store.h"
 #include "api/limits.h"
+#include "api/request_cost.h"
 #include "core/render.h"
 #include "core/scene.h"
 
@@ -29,6 +30,9 @@ struct RequestBody {
   // What will be computed from it, which decides what parse_request's memory estimate covers
   // (api/request_cost.h); `unknown` admits only what both render and vertex-colors could do.
   Work work = Work::unknown;
+  // The geometry store that objects' refs name and that caches what is derived from them
+  // (api/geometry_store.h); null: no store (the CLI), a ref is then 422 unknown_ref.
+  GeometryStore* store = nullptr;
 };
 
 struct Answer {
@@ -65,11 +69,14 @@ std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FilePar
 // deadline_exceeded (the server answers its own 504 from the task group's status anyway);
 // std::bad_alloc and std::length_error 413 too_large; anything else 500 internal_error with a
 // fixed message (the exception's text goes to internal_detail, not to the client).
+// With `store`, objects of stored geometry take their shaded meshes from its caches, and a
+// scene made only of stored geometry takes the visibility of its frame from there too (traced
+// once per geometry, transforms, culling, camera and image: api/stored_refs.h).
 Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format = std::nullopt,
-                    RenderStats* stats = nullptr);
+                    RenderStats* stats = nullptr, GeometryStore* store = nullptr);
 
 // Lights every vertex of a parsed scene: the per-vertex colours answer. Never throws.
-Answer vertex_colors_scene(const Scene& scene);
+Answer vertex_colors_scene(Scene& scene, GeometryStore* store = nullptr);
 
 // POST /v1/vertex-colors: parse_request + vertex_colors_scene.
 Answer vertex_colors_request(RequestBody body, const Limits& limits);

@@ -363,7 +363,9 @@ void write_normals(Writer& w, const NormalsOptions& n) {
 void write_object(Writer& w, const Object& o) {
   w.open('{');
   w.key("name").string(o.name);
-  if (const auto* mesh = std::get_if<Mesh>(&o.geometry)) {
+  if (!o.geometry_key.empty()) {
+    w.key("ref").string(o.geometry_key);  // stored geometry, as the request named it
+  } else if (const auto* mesh = std::get_if<Mesh>(&o.geometry)) {
     w.key("mesh");
     write_mesh(w, *mesh);
   } else if (const auto* file = std::get_if<FileGeometry>(&o.geometry)) {

@@ -138,7 +138,9 @@ void hash(Hasher& h, const Geometry& g) {
 
 void hash(Hasher& h, const Object& o) {
   h(o.name);
-  hash(h, o.geometry);
+  // Stored geometry is named by its content's hash (and a file's pieces by their place in it).
+  h(o.geometry_key);
+  if (o.geometry_key.empty()) hash(h, o.geometry);
   h(o.model);
   hash(h, o.material);
   hash(h, o.back_material);

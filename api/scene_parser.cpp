@@ -9,6 +9,7 @@
 #include <new>
 #include <vector>
 
+#include "api/json_geometry.h"
 #include "api/json_number_fallback.h"
 #include "api/json_objects.h"
 #include "api/json_reader.h"
@@ -174,8 +175,13 @@ bool worth_keeping(size_t resident) {
 
 }  // namespace
 
-std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits,
-                                          bool body_is_padded, size_t* parse_bytes) {
+namespace {
+
+// The body parsed with a pooled parser and read by `read` (root JsonValue -> T), every error an
+// ApiError (parse_scene's contract).
+template <class T, class Read>
+std::variant<T, ApiError> parse_document(std::string_view body, const Limits& limits,
+                                         bool body_is_padded, size_t* parse_bytes, Read&& read) {
   // An empty view may have no data at all; simdjson copies it with memcpy, which must not be
   // given a null pointer even for 0 bytes (found by UBSan replaying the fuzz corpus).
   if (body.data() == nullptr) {
@@ -205,7 +211,7 @@ std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& l
     if (error) return parse_error(error, body);
     // The request's estimate goes on with what the parse really holds, when that is less.
     if (parse_bytes) *parse_bytes = std::min(cost, body.size() + resident);
-    return read_scene(JsonValue(root, "", "scene"), limits);
+    return read(root);
   } catch (const ApiException& e) {
     return e.error();
   } catch (const Cancelled& e) {
@@ -216,6 +222,30 @@ std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& l
     // A bug, not the body's fault; what it was is no business of the client's.
     return ApiError{500, "internal_error", "internal error while parsing the scene", ""};
   }
+}
+
+}  // namespace
+
+std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& limits,
+                                          bool body_is_padded, size_t* parse_bytes) {
+  return parse_document<Scene>(body, limits, body_is_padded, parse_bytes,
+                               [&](simdjson::dom::element root) {
+                                 return read_scene(JsonValue(root, "", "scene"), limits);
+                               });
+}
+
+std::variant<Geometry, ApiError> parse_geometry_upload(std::string_view body, const Limits& limits,
+                                                       bool body_is_padded) {
+  return parse_document<Geometry>(
+      body, limits, body_is_padded, nullptr, [&](simdjson::dom::element root) -> Geometry {
+        const JsonValue value(root, "", "body");
+        JsonObject o = value.object({"mesh", "file"});
+        if (o.has("mesh") == o.has("file"))
+          o.fail("the body gives a geometry as an object does: exactly one of mesh and file");
+        GeometryBudget budget{limits};
+        if (auto v = o.take("mesh")) return read_mesh(*v, budget);
+        return read_file_geometry(*o.take("file"));
+      });
 }
 
 }  // namespace lightcast::api

@@ -35,6 +35,12 @@ std::variant<Scene, ApiError> parse_scene(std::string_view body, const Limits& l
                                           bool body_is_padded = false,
                                           size_t* parse_bytes = nullptr);
 
+// The body of POST /v1/meshes: {"mesh": {...}} or {"file": {...}}, read and checked exactly as
+// an object's mesh or file (JSON Pointers from the body's root: /mesh/positions). The same
+// errors, limits and buffers as parse_scene.
+std::variant<Geometry, ApiError> parse_geometry_upload(std::string_view body, const Limits& limits,
+                                                       bool body_is_padded = false);
+
 // Largest body whose parser buffers are kept (default 64 MB; 0: never keep), and then only when
 // what its parse made resident is at most 4x that (a body of JSON numbers touches ~12 B a byte:
 // such parsers are freed). Process-wide.

@@ -98,13 +98,13 @@ std::string vertex_colors_json(const std::vector<ObjectVertexColors>& objects,
   sources.reserve(objects.size());
   size_t bound = 64;
   for (const auto& o : objects) {
-    sources.push_back(source_range(o.mesh));
+    sources.push_back(source_range(*o.mesh));
     VertexAnswerShape shape;
     shape.name_bytes = o.name.size();
-    shape.vertices = o.mesh.vertex_count();
-    shape.triangles = o.mesh.triangle_count();
+    shape.vertices = o.mesh->vertex_count();
+    shape.triangles = o.mesh->triangle_count();
     shape.source_limit = sources.back().second;
-    shape.geometry = o.mesh.vertex_set_changed;
+    shape.geometry = o.mesh->vertex_set_changed;
     shape.source = sources.back().first;
     shape.two_side = two_side;
     shape.encoding = encoding;
@@ -124,14 +124,14 @@ std::string vertex_colors_json(const std::vector<ObjectVertexColors>& objects,
     out += nlohmann::json(o.name).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     out += ',';
     w.key("vertex_count");
-    out += std::to_string(o.mesh.vertex_count());
+    out += std::to_string(o.mesh->vertex_count());
     w.floats("colors", o.colors);
     if (two_side) w.floats("back_colors", o.back_colors);
-    if (o.mesh.vertex_set_changed) {
-      w.floats("positions", o.mesh.positions);
+    if (o.mesh->vertex_set_changed) {
+      w.floats("positions", o.mesh->positions);
       w.floats("normals", o.eye_normals);
-      w.uints("indices", o.mesh.indices);
-      if (sources[i].first) w.uints("source_vertex", o.mesh.source_vertex);
+      w.uints("indices", o.mesh->indices);
+      if (sources[i].first) w.uints("source_vertex", o.mesh->source_vertex);
     }
     out += '}';
   }

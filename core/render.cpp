@@ -22,6 +22,7 @@
 #include "core/render_objects.h"
 #include "core/render_phong.h"
 #include "core/sample_pattern.h"
+#include "core/visibility.h"
 
 namespace lightcast {
 namespace {
@@ -32,21 +33,15 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-constexpr int kTile = 16;
+constexpr int kTile = kRenderTile;
 
 // The object's own shading, else the scene's.
 Shading shading_of(const Scene& scene, const Object& object) {
   return object.shading.value_or(scene.shading);
 }
 
-// One camera sample's hit: object, triangle of its shaded mesh, its vertices and barycentric
-// weights (carried here so that shading does not look the triangle up again).
-struct Hit {
-  uint32_t object;  // RTC_INVALID_GEOMETRY_ID: background
-  uint32_t triangle;
-  uint32_t v[3];
-  glm::vec3 weights;  // hit point = weights.x v0 + weights.y v1 + weights.z v2
-};
+using Hit = SampleHit;
+static_assert(kMissedObject == RTC_INVALID_GEOMETRY_ID);
 
 // The camera: a window position (GL window coordinates of the full frame, y up) to an eye-space
 // ray from the near plane to the far plane, which is how GL's near/far clipping sees it.
@@ -193,9 +188,14 @@ struct PacketShape<4> {
 
 class Renderer {
  public:
+  // bvh null: shade the hits of `cached` (a Visibility of this frame) instead of tracing.
+  // `keep`: trace into `keep`'s frame-wide hits (sized here) rather than per-tile buffers.
   Renderer(const Scene& scene, const std::vector<RenderObject>& objects, RTCScene bvh,
-           const LightingContext& ctx, int packet_width)
+           const LightingContext& ctx, int packet_width, const Visibility* cached = nullptr,
+           Visibility* keep = nullptr)
       : packet_(packet_width ? packet_width : native_packet_width()),
+        cached_(cached),
+        keep_(keep),
         scene_(scene),
         objects_(objects),
         bvh_(bvh),
@@ -207,6 +207,18 @@ class Renderer {
     region_ = scene.image.region.value_or(Region{0, 0, scene.image.width, scene.image.height});
   }
 
+  // The frame's visibility record: its size, and its hits' storage when this render keeps them.
+  static void size_visibility(const Scene& scene, Visibility& v) {
+    const Region region =
+        scene.image.region.value_or(Region{0, 0, scene.image.width, scene.image.height});
+    v.width = scene.image.width;
+    v.height = scene.image.height;
+    v.samples = static_cast<int>(sample_offsets(scene.image.samples).size());
+    v.region = region;
+    v.tiles_x = (region.x1 - region.x0 + kTile - 1) / kTile;
+    v.tiles_y = (region.y1 - region.y0 + kTile - 1) / kTile;
+  }
+
   Image run(RenderStats* stats) {
     Image image;
     image.width = region_.x1 - region_.x0;
@@ -216,6 +228,13 @@ class Renderer {
     reserve_prefaulted(image.rgba, 4 * static_cast<size_t>(image.width) * image.height);
     image.rgba.resize(4 * static_cast<size_t>(image.width) * image.height);
     const int packet = packet_;
+    if (keep_) {
+      size_visibility(scene_, *keep_);
+      const size_t slots = size_t(keep_->tiles_x) * keep_->tiles_y * keep_->slots_per_tile();
+      // Written tile by tile like the per-tile buffers (slots outside the image never are).
+      reserve_prefaulted(keep_->hits, slots);
+      keep_->hits.resize(slots);
+    }
     tbb::enumerable_thread_specific<TileBuffers> tile_buffers;
     tbb::parallel_for(
         tbb::blocked_range2d<int>(0, (image.height + kTile - 1) / kTile, 1, 0,
@@ -226,6 +245,10 @@ class Renderer {
           TileBuffers& buffers = tile_buffers.local();
           for (int ty = r.rows().begin(); ty != r.rows().end(); ++ty)
             for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
+              if (cached_) {
+                shade_cached_tile(image, tx, ty, buffers);
+                continue;
+              }
               switch (packet) {
                 case 16:
                   tile<16>(image, tx, ty, buffers);
@@ -244,7 +267,7 @@ class Renderer {
     if (stats) {
       stats->trace_ms = trace_ns_.load() * 1e-6;
       stats->shade_ms = shade_ns_.load() * 1e-6;
-      stats->rays = static_cast<size_t>(image.width) * image.height * offsets_.size();
+      stats->rays = cached_ ? 0 : static_cast<size_t>(image.width) * image.height * offsets_.size();
     }
     return image;
   }
@@ -266,7 +289,14 @@ class Renderer {
     const int samples = static_cast<int>(offsets_.size());
     // Not cleared: the trace below writes every slot of the tile's w x h pixels, hit or miss,
     // and nothing else is read (clearing the whole buffer per tile cost more than the writes).
-    buf.hits.resize(static_cast<size_t>(kTile) * kTile * samples);
+    const size_t tile_slots = static_cast<size_t>(kTile) * kTile * samples;
+    Hit* hits;
+    if (keep_) {
+      hits = keep_->hits.data() + (size_t(ty) * keep_->tiles_x + tx) * tile_slots;
+    } else {
+      buf.hits.resize(tile_slots);
+      hits = buf.hits.data();
+    }
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -303,7 +333,7 @@ class Renderer {
                 // (inside the tile: the lane was valid) is written here.
                 valid[lane] = 0;
                 const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
-                buf.hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s].object =
+                hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s].object =
                     RTC_INVALID_GEOMETRY_ID;
               }
           }
@@ -311,7 +341,7 @@ class Renderer {
           for (int lane = 0; lane < N; ++lane) {
             if (!valid[lane]) continue;
             const int lx = px + lane % Shape::w, ly = py + lane / Shape::w;
-            Hit& hit = buf.hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s];
+            Hit& hit = hits[(static_cast<size_t>(ly) * kTile + lx) * samples + s];
             const uint32_t g = rh.hit.geomID[lane];
             hit.object = g;
             if (g == RTC_INVALID_GEOMETRY_ID) continue;
@@ -321,20 +351,33 @@ class Renderer {
         }
     }
     const auto t1 = Clock::now();
-    shade_tile(image, x0, y0, w, h, buf);
+    shade_tile(image, x0, y0, w, h, hits, tile_slots, buf);
     trace_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
     shade_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t1).count();
   }
 
-  void shade_tile(Image& image, int x0, int y0, int w, int h, TileBuffers& buf) {
+  // Tile (tx, ty) from the cached visibility's hits: shading only.
+  void shade_cached_tile(Image& image, int tx, int ty, TileBuffers& buf) {
+    const auto t0 = Clock::now();
+    const int x0 = tx * kTile, y0 = ty * kTile;
+    const int w = std::min(kTile, image.width - x0), h = std::min(kTile, image.height - y0);
+    const size_t tile_slots = cached_->slots_per_tile();
+    shade_tile(image, x0, y0, w, h,
+               cached_->hits.data() + (size_t(ty) * cached_->tiles_x + tx) * tile_slots, tile_slots,
+               buf);
+    shade_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count();
+  }
+
+  void shade_tile(Image& image, int x0, int y0, int w, int h, const Hit* hits, size_t slots,
+                  TileBuffers& buf) {
     const int samples = static_cast<int>(offsets_.size());
-    buf.colors.assign(buf.hits.size(), scene_.image.background);
-    buf.phong.reset(buf.hits.size());
+    buf.colors.assign(slots, scene_.image.background);
+    buf.phong.reset(slots);
     for (int ly = 0; ly < h; ++ly)
       for (int lx = 0; lx < w; ++lx)
         for (int s = 0; s < samples; ++s) {
           const uint32_t slot = (static_cast<uint32_t>(ly) * kTile + lx) * samples + s;
-          const Hit& hit = buf.hits[slot];
+          const Hit& hit = hits[slot];
           if (hit.object == RTC_INVALID_GEOMETRY_ID) continue;
           shade_sample(hit, slot, region_.x0 + x0 + lx, region_.y0 + y0 + ly, offsets_[s], buf);
         }
@@ -407,7 +450,7 @@ class Renderer {
         // back side's -n is applied by the batch (normal_sign). The mesh colour only matters
         // where color_material tracks it.
         buf.phong.add(hit.object * 2 + (back ? 1 : 0), slot, v, bary);
-        const auto& mc = lit.mesh.colors;
+        const auto& mc = lit.mesh->colors;
         if (ro.object->color_material != ColorMaterial::none)
           buf.phong.set_vertex_color(
               mc.empty() ? Color(1.0f)
@@ -418,6 +461,8 @@ class Renderer {
   }
 
   int packet_;
+  const Visibility* cached_;
+  Visibility* keep_;
   const Scene& scene_;
   const std::vector<RenderObject>& objects_;
   RTCScene bvh_;
@@ -430,7 +475,34 @@ class Renderer {
 
 }  // namespace
 
-Image render(const Scene& scene, RenderStats* stats, const RenderOptions& options) {
+namespace {
+
+// Whether `v` was traced for this frame and these shaded meshes (the caller's key says so; this
+// is the check that a stale or mismatched entry cannot be shaded into garbage).
+bool visibility_fits(const Visibility& v, const Scene& scene,
+                     const std::vector<ObjectVertexColors>& lit) {
+  Visibility frame;
+  Renderer::size_visibility(scene, frame);
+  if (v.width != frame.width || v.height != frame.height || v.samples != frame.samples ||
+      v.region.x0 != frame.region.x0 || v.region.y0 != frame.region.y0 ||
+      v.region.x1 != frame.region.x1 || v.region.y1 != frame.region.y1 ||
+      v.tiles_x != frame.tiles_x || v.tiles_y != frame.tiles_y ||
+      v.hits.size() != size_t(v.tiles_x) * v.tiles_y * v.slots_per_tile() ||
+      v.objects.size() != lit.size())
+    return false;
+  for (size_t i = 0; i < lit.size(); ++i) {
+    const Visibility::PerObject& o = v.objects[i];
+    if (o.vertices != lit[i].mesh->vertex_count() || o.triangles != lit[i].mesh->triangle_count() ||
+        o.front.size() != o.triangles || o.clip_xyw.size() != o.vertices)
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Image render(const Scene& scene, RenderStats* stats, const RenderOptions& options,
+             VisibilityReuse* reuse) {
   const auto start = Clock::now();
   RenderStats local;
   RenderStats& st = stats ? *stats : local;
@@ -443,10 +515,8 @@ Image render(const Scene& scene, RenderStats* stats, const RenderOptions& option
   const std::vector<ObjectVertexColors> lit = shade_vertices(scene, colors_needed);
   st.vertex_ms = ms_since(t);
 
-  t = Clock::now();
-  const glm::mat4 projection =
-      projection_matrix(scene.camera, static_cast<float>(scene.image.width) / scene.image.height);
-  const bool frustum_cull = frustum_cull_valid(projection);
+  const LightingContext ctx =
+      prepare_lighting(scene.lighting, scene.lights, view_matrix(scene.camera));
   std::vector<RenderObject> objects(scene.objects.size());
   for (size_t i = 0; i < objects.size(); ++i) {
     RenderObject& ro = objects[i];
@@ -454,9 +524,35 @@ Image render(const Scene& scene, RenderStats* stats, const RenderOptions& option
     ro.lit = &lit[i];
     ro.shading = shading_of(scene, *ro.object);
     ro.interpolation = ro.object->interpolation.value_or(scene.interpolation);
+  }
+
+  if (reuse && reuse->cached && visibility_fits(*reuse->cached, scene, lit)) {
+    // What was traced for this camera and geometry: no BVH, no ray. Shading reads the facing
+    // and clip coordinates the trace computed.
+    t = Clock::now();
+    for (size_t i = 0; i < objects.size(); ++i) {
+      objects[i].front = reuse->cached->objects[i].front;
+      objects[i].clip_xyw = reuse->cached->objects[i].clip_xyw;
+    }
+    st.setup_ms = ms_since(t);
+    reuse->used_cached = true;
+    Renderer renderer(scene, objects, nullptr, ctx, options.packet_width, reuse->cached.get());
+    Image image = renderer.run(&st);
+    st.total_ms = ms_since(start);
+    return image;
+  }
+
+  t = Clock::now();
+  const bool keep = reuse && reuse->keep;
+  const glm::mat4 projection =
+      projection_matrix(scene.camera, static_cast<float>(scene.image.width) / scene.image.height);
+  const bool frustum_cull = frustum_cull_valid(projection);
+  for (RenderObject& ro : objects) {
     RenderNeeds needs;
-    needs.facing = scene.lighting.two_side;  // which colour set a hit takes
-    needs.clip = ro.interpolation == Interpolation::screen && ro.shading != Shading::flat;
+    // Kept visibility serves later requests with two-sided lighting or screen interpolation
+    // too, so it always has both (computing them changes no hit and no colour).
+    needs.facing = scene.lighting.two_side || keep;  // which colour set a hit takes
+    needs.clip = keep || (ro.interpolation == Interpolation::screen && ro.shading != Shading::flat);
     needs.pair_quads = options.pair_quads;
     prepare_render_object(ro, projection, needs, frustum_cull);
   }
@@ -466,10 +562,20 @@ Image render(const Scene& scene, RenderStats* stats, const RenderOptions& option
   const EmbreeScene bvh = build_embree_scene(embree_device(), objects, options.bvh);
   st.build_ms = ms_since(t);
 
-  const LightingContext ctx =
-      prepare_lighting(scene.lighting, scene.lights, view_matrix(scene.camera));
-  Renderer renderer(scene, objects, bvh.get(), ctx, options.packet_width);
+  auto kept = keep ? std::make_shared<Visibility>() : nullptr;
+  Renderer renderer(scene, objects, bvh.get(), ctx, options.packet_width, nullptr, kept.get());
   Image image = renderer.run(&st);
+  if (kept) {
+    kept->objects.resize(objects.size());
+    for (size_t i = 0; i < objects.size(); ++i) {
+      Visibility::PerObject& o = kept->objects[i];
+      o.vertices = lit[i].mesh->vertex_count();
+      o.triangles = lit[i].mesh->triangle_count();
+      o.front = std::move(objects[i].front);
+      o.clip_xyw = std::move(objects[i].clip_xyw);
+    }
+    reuse->made = std::move(kept);
+  }
   st.total_ms = ms_since(start);
   return image;
 }

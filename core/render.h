@@ -5,6 +5,7 @@
 #include "core/embree_device.h"
 #include "core/image.h"
 #include "core/scene.h"
+#include "core/visibility.h"
 
 namespace lightcast {
 
@@ -29,7 +30,9 @@ struct RenderOptions {
 
 // The image of `scene` (its image.region, or the whole frame). Runs on the calling thread's TBB
 // arena; the result does not depend on the number of threads. Throws SceneError for geometry
-// that cannot be built.
-Image render(const Scene& scene, RenderStats* stats = nullptr, const RenderOptions& options = {});
+// that cannot be built. `reuse` (core/visibility.h): shade a cached trace of this frame instead
+// of tracing (when it fits the scene's frame and meshes; else it traces), or keep the trace.
+Image render(const Scene& scene, RenderStats* stats = nullptr, const RenderOptions& options = {},
+             VisibilityReuse* reuse = nullptr);
 
 }  // namespace lightcast

@@ -57,7 +57,7 @@ bool pair_rotations(const uint32_t* a, const uint32_t* b, uint8_t& r1, uint8_t& 
 bool make_quads(RenderObject& ro, const uint32_t* kept, size_t count) {
   if (count == 0) return false;
   const auto kept_at = [kept](size_t j) { return kept ? kept[j] : static_cast<uint32_t>(j); };
-  const std::vector<uint32_t>& idx = ro.lit->mesh.indices;
+  const std::vector<uint32_t>& idx = ro.lit->mesh->indices;
   const size_t chunks = (count + kChunk - 1) / kChunk;
   std::vector<size_t> quads_in(chunks + 1, 0);
   const auto walk = [&](size_t chunk, auto&& emit) {
@@ -154,7 +154,7 @@ bool frustum_cull_valid(const glm::mat4& projection) {
 
 void prepare_render_object(RenderObject& ro, const glm::mat4& projection, RenderNeeds needs,
                            bool frustum_cull) {
-  const ShadedMesh& mesh = ro.lit->mesh;
+  const ShadedMesh& mesh = *ro.lit->mesh;
   const size_t n = mesh.vertex_count();
   const size_t t = mesh.triangle_count();
   const Cull cull = ro.object->cull;
@@ -252,7 +252,7 @@ void prepare_render_object(RenderObject& ro, const glm::mat4& projection, Render
 }
 
 EmbreeGeometry new_embree_geometry(RTCDevice device, const RenderObject& ro) {
-  const ShadedMesh& mesh = ro.lit->mesh;
+  const ShadedMesh& mesh = *ro.lit->mesh;
   const size_t vertices = mesh.vertex_count();
   // Empty geometry still takes its id, so that geometry id = object index.
   static const float kNoVertex[4] = {0, 0, 0, 0};

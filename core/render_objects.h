@@ -69,7 +69,7 @@ struct RenderObject {
   MeshHit hit(uint32_t prim, float u, float v) const {
     if (!quads) {
       const uint32_t t = triangle(prim);
-      const uint32_t* idx = &lit->mesh.indices[3 * size_t(t)];
+      const uint32_t* idx = &lit->mesh->indices[3 * size_t(t)];
       return {t, {idx[0], idx[1], idx[2]}, glm::vec3(1.0f - u - v, u, v)};
     }
     const Quad& q = quad_list[prim];

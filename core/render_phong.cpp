@@ -66,7 +66,7 @@ void PhongSamples::shade_block(const LightingContext& ctx, const RenderObject& r
   alignas(64) float px[kLightBlock], py[kLightBlock], pz[kLightBlock], nx[kLightBlock],
       ny[kLightBlock], nz[kLightBlock];
   interpolate_eye_samples(ro.lit->eye_positions.data(), ro.lit->eye_normals.data(),
-                          ro.lit->mesh.vertex_count(), i0, i1, i2, w0, w1, w2, count, px, py, pz,
+                          ro.lit->mesh->vertex_count(), i0, i1, i2, w0, w1, w2, count, px, py, pz,
                           nx, ny, nz);
   const Material& material = back ? ro.object->back_material : ro.object->material;
   LightSumsBlock sums;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -176,6 +177,7 @@ struct FileGeometry {
   SharedBytes mtl;         // OBJ: the MTL library's text (inline, or the bytes of mtl_part)
   std::string mtl_part;    // OBJ: multipart part holding the MTL
   bool mtl_given = false;  // an MTL was given (mtl or mtl_part), even an empty one
+  bool raw = false;        // data is the file's bytes, never base64 (stored geometry)
   std::optional<LoadedFileMesh> loaded;  // set by loading; shade_geometry needs it
 };
 
@@ -195,10 +197,16 @@ enum class FlatColor { average, provoking };
 enum class FrontFace { ccw, cw };
 enum class Cull { none, back, front };
 
+struct ShadedMesh;
+
 struct Object {
   std::string name;
   Geometry geometry;
-  glm::mat4 model{1.0f};  // object to world
+  // Stored geometry (api/geometry_store.h): its content id, and the pieces' shaded meshes as
+  // the caches hold them. Empty / null for geometry given inline.
+  std::string geometry_key;
+  std::shared_ptr<const ShadedMesh> shaded;  // set: shade_vertices uses it as it is
+  glm::mat4 model{1.0f};                     // object to world
   Material material;
   Material back_material;  // equals material unless given
   NormalsOptions normals;

@@ -120,13 +120,13 @@ void combine_block(const LightModel& model, const Material& material, ColorMater
 
 // Only the eye-space positions and normals of the mesh (no lighting).
 void eye_space_only(const glm::mat4& model_view, ObjectVertexColors& out) {
-  const size_t n = out.mesh.vertex_count();
+  const size_t n = out.mesh->vertex_count();
   reserve_prefaulted(out.eye_positions, 3 * n + 1);
   reserve_prefaulted(out.eye_normals, 3 * n);
   out.eye_positions.resize(3 * n + 1);
   out.eye_positions[3 * n] = 0.0f;  // the padding: not a vertex, never written below
   out.eye_normals.resize(3 * n);
-  for_each_eye_vertex(out.mesh, model_view, [&](size_t i, glm::vec3 e, glm::vec3 m) {
+  for_each_eye_vertex(*out.mesh, model_view, [&](size_t i, glm::vec3 e, glm::vec3 m) {
     float* ep = &out.eye_positions[3 * i];
     ep[0] = e.x, ep[1] = e.y, ep[2] = e.z;
     float* en = &out.eye_normals[3 * i];
@@ -139,7 +139,7 @@ void eye_space_only(const glm::mat4& model_view, ObjectVertexColors& out) {
 // front (and back), combine. No mesh-sized temporaries.
 void light_object(const LightingContext& ctx, const Object& object, const glm::mat4& model_view,
                   ObjectVertexColors& out) {
-  const ShadedMesh& mesh = out.mesh;
+  const ShadedMesh& mesh = *out.mesh;
   const size_t n = mesh.vertex_count();
   const bool two_side = ctx.model.two_side;
   // Written in full below: faulted in up front (one system call instead of a fault per page).
@@ -218,7 +218,8 @@ std::vector<ObjectVertexColors> shade_vertices(const Scene& scene,
     ObjectVertexColors out;
     out.name = object.name;
     try {
-      out.mesh = shade_geometry(object);
+      out.mesh = object.shaded ? object.shaded
+                               : std::make_shared<const ShadedMesh>(shade_geometry(object));
     } catch (const SceneError& e) {
       // Make the field a JSON Pointer from the scene's root.
       throw SceneError(e.what(), "/objects/" + std::to_string(index) +

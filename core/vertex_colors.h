@@ -1,6 +1,7 @@
 // Per-vertex colours: every vertex of every object lit as OpenGL's fixed-function pipeline does.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,7 +13,8 @@ namespace lightcast {
 
 struct ObjectVertexColors {
   std::string name;
-  ShadedMesh mesh;  // object-space geometry that was lit
+  std::shared_ptr<const ShadedMesh> mesh;  // object-space geometry that was lit (may be shared
+                                           // with the caches: Object::shaded)
   // Written in full once sized (Buffer: sizing does not zero-fill them first).
   Buffer<float> eye_positions;  // xyz per vertex, eye space, plus one float of padding
                                 // (Embree reads 16 bytes at the last vertex)

@@ -22,12 +22,31 @@ using Clock = std::chrono::steady_clock;
 }  // namespace
 
 Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
-                        const api::Limits& limits, const std::string& if_none_match) {
+                        const api::Limits& limits, const std::string& if_none_match,
+                        api::GeometryStore* store) {
   Computed computed;
+  if (kind == ComputeKind::upload) {
+    if (!store || store->cache().budget() == 0) {
+      computed.answer = api::error_answer(
+          {404, "not_found", "this server has no geometry store (--store-bytes 0)", ""});
+      return computed;
+    }
+    auto uploaded = api::upload_geometry(body, true, parts, limits, *store);
+    if (auto* error = std::get_if<api::ApiError>(&uploaded)) {
+      computed.answer = api::error_answer(std::move(*error));
+      return computed;
+    }
+    const api::Upload& up = std::get<api::Upload>(uploaded);
+    computed.answer.status = up.created ? 201 : 200;
+    computed.answer.body = api::stored_geometry_json(*up.stored);
+    computed.location = "/v1/meshes/" + up.stored->id;
+    return computed;
+  }
   const api::Work work = kind == ComputeKind::render          ? api::Work::render
                          : kind == ComputeKind::vertex_colors ? api::Work::vertex_colors
                                                               : api::Work::validate;
-  const api::RequestBody request{body, true, &parts, work};
+  api::RequestBody request{body, true, &parts, work};
+  request.store = store;
   if (kind == ComputeKind::validate) {
     computed.answer = api::validate_request(request, limits);
     return computed;
@@ -45,12 +64,13 @@ Computed compute_answer(ComputeKind kind, std::string_view body, const api::File
         computed.not_modified = true;
         return computed;
       }
-      computed.answer = api::render_scene(scene);
+      computed.answer = api::render_scene(scene, std::nullopt, nullptr, store);
       break;
     case ComputeKind::vertex_colors:
-      computed.answer = api::vertex_colors_scene(scene);
+      computed.answer = api::vertex_colors_scene(scene, store);
       break;
     case ComputeKind::validate:
+    case ComputeKind::upload:
       break;  // answered above
   }
   return computed;
@@ -171,7 +191,7 @@ void Service::run_compute(ComputeKind kind, const httplib::Request& req, httplib
   const std::string if_none_match = req.get_header_value("If-None-Match");
   Computed computed;
   const bool finished = arena_->run(*deadlines_, deadline, [&] {
-    computed = compute_answer(kind, body, parts, config_.limits, if_none_match);
+    computed = compute_answer(kind, body, parts, config_.limits, if_none_match, store_.get());
   });
 
   if (!finished) {
@@ -186,6 +206,12 @@ void Service::run_compute(ComputeKind kind, const httplib::Request& req, httplib
     return;
   }
   api::Answer& answer = computed.answer;
+  if (!computed.location.empty()) {  // an upload: 201 Created, or 200 when already stored
+    res.status = answer.status;
+    res.set_header("Location", computed.location);
+    move_content(res, std::move(answer.body), "application/json");
+    return;
+  }
   if (!answer.ok()) {
     if (answer.status >= 500 && answer.status != 503 && answer.status != 504) {
       log_.write(LogLevel::error, "internal_error",

@@ -19,20 +19,23 @@
 
 namespace lightcast::server {
 
-enum class ComputeKind { render, vertex_colors, validate };
+enum class ComputeKind { render, vertex_colors, validate, upload };
 
 // What compute_answer() came to.
 struct Computed {
   api::Answer answer;         // unset when not_modified
   std::string etag;           // a render's ETag (quoted), once its scene is parsed
   bool not_modified = false;  // If-None-Match named the ETag: nothing was rendered
+  std::string location;       // an upload's Location (answer.status 201 or 200)
 };
 
 // Parses the scene in `body`, hashes it for a render's ETag and computes the answer, on the calling
 // thread. kBodyPadding readable bytes must follow `body` (a ReceivedBody's scene has them). Throws
 // Cancelled (the deadline) and what memory cannot hold (std::bad_alloc).
+// `store`: what refs name and where derived data is cached; uploads go into it.
 Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
-                        const api::Limits& limits, const std::string& if_none_match);
+                        const api::Limits& limits, const std::string& if_none_match,
+                        api::GeometryStore* store = nullptr);
 
 // A render's ETag: the scene's hash, seeded with the version, since another version may render the
 // same scene differently.

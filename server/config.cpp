@@ -255,6 +255,17 @@ const std::vector<Option>& options() {
          return "";
        },
        [](const ServerConfig& c) { return num(c.max_body_memory); }},
+      {"store-bytes", "LIGHTCAST_STORE_BYTES", "BYTES",
+       "most bytes of stored geometry (POST /v1/meshes) and of what is cached from it (loaded "
+       "models, shaded meshes, visibility), together; least recently used goes first (0: no "
+       "store)",
+       [](ServerConfig& c, const std::string& t) -> std::string {
+         auto v = parse_bytes(t);
+         if (!v || *v > (1ull << 40)) return "must be bytes from 0 to 1024G";
+         c.store_bytes = *v;
+         return "";
+       },
+       [](const ServerConfig& c) { return num(c.store_bytes); }},
       {"max-parts", "LIGHTCAST_MAX_PARTS", "N", "most parts of a multipart request",
        integer(&ServerConfig::max_parts, 1, 1u << 20),
        [](const ServerConfig& c) { return num(c.max_parts); }},

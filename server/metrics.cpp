@@ -7,6 +7,7 @@
 #include <prometheus/registry.h>
 #include <prometheus/text_serializer.h>
 
+#include "core/byte_budget_cache.h"
 #include "server/process_stats.h"
 
 namespace lightcast::server {
@@ -32,9 +33,18 @@ struct Metrics::Families {
   prometheus::Gauge& start_time;
   prometheus::Gauge& open_fds;
   prometheus::Gauge& max_fds;
+  prometheus::Family<prometheus::Gauge>& store_bytes;
+  prometheus::Family<prometheus::Gauge>& store_entries;
+  prometheus::Family<prometheus::Counter>& store_hits;
+  prometheus::Family<prometheus::Counter>& store_misses;
+  prometheus::Family<prometheus::Counter>& store_evictions;
+  prometheus::Gauge& store_budget;
 };
 
 namespace {
+
+// The kinds of the store's entries (api/geometry_store.h), a fixed label set.
+constexpr const char* kStoreKinds[] = {"geometry", "model", "shaded", "visibility"};
 
 // Seconds: from a health check (well under 1 ms) to a huge render.
 const prometheus::Histogram::BucketBoundaries kLatencyBuckets = {
@@ -86,6 +96,27 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
       gauge("process_start_time_seconds", "Start time of the process since unix epoch in seconds"),
       gauge("process_open_fds", "Number of open file descriptors"),
       gauge("process_max_fds", "Maximum number of open file descriptors"),
+      prometheus::BuildGauge()
+          .Name("lightcast_store_bytes")
+          .Help("Bytes held by the geometry store and its caches, by kind")
+          .Register(r),
+      prometheus::BuildGauge()
+          .Name("lightcast_store_entries")
+          .Help("Entries of the geometry store and its caches, by kind")
+          .Register(r),
+      prometheus::BuildCounter()
+          .Name("lightcast_store_hits_total")
+          .Help("Lookups that found their entry, by kind")
+          .Register(r),
+      prometheus::BuildCounter()
+          .Name("lightcast_store_misses_total")
+          .Help("Lookups that did not (an unknown ref, or derived data built), by kind")
+          .Register(r),
+      prometheus::BuildCounter()
+          .Name("lightcast_store_evictions_total")
+          .Help("Entries dropped to make room (least recently used first), by kind")
+          .Register(r),
+      gauge("lightcast_store_budget_bytes", "The store's byte budget (--store-bytes)"),
   });
 }
 
@@ -124,7 +155,7 @@ void Metrics::rejected(const std::string& reason) {
 }
 
 std::string Metrics::text(size_t in_flight, size_t queue_depth, size_t workers,
-                          size_t queue_capacity, bool ready) {
+                          size_t queue_capacity, bool ready, const ByteBudgetCache* store) {
   families_->in_flight.Set(static_cast<double>(in_flight));
   families_->queue_depth.Set(static_cast<double>(queue_depth));
   families_->workers.Set(static_cast<double>(workers));
@@ -140,6 +171,24 @@ std::string Metrics::text(size_t in_flight, size_t queue_depth, size_t workers,
   families_->start_time.Set(p.start_time_seconds);
   families_->open_fds.Set(p.open_fds);
   families_->max_fds.Set(p.max_fds);
+  if (store) {
+    families_->store_budget.Set(static_cast<double>(store->budget()));
+    for (const char* kind : kStoreKinds) {
+      const CacheKindStats k = store->stats(kind);
+      const prometheus::Labels labels{{"kind", kind}};
+      families_->store_bytes.Add(labels).Set(static_cast<double>(k.bytes));
+      families_->store_entries.Add(labels).Set(static_cast<double>(k.entries));
+      // The cache counts; the counters follow it (as process_cpu_seconds_total does above).
+      const auto follow = [&](prometheus::Family<prometheus::Counter>& f, size_t value) {
+        prometheus::Counter& c = f.Add(labels);
+        if (const double delta = static_cast<double>(value) - c.Value(); delta > 0)
+          c.Increment(delta);
+      };
+      follow(families_->store_hits, k.hits);
+      follow(families_->store_misses, k.misses);
+      follow(families_->store_evictions, k.evictions);
+    }
+  }
   return prometheus::TextSerializer().Serialize(registry_->Collect());
 }
 

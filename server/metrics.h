@@ -10,6 +10,10 @@ namespace prometheus {
 class Registry;
 }
 
+namespace lightcast {
+class ByteBudgetCache;
+}
+
 namespace lightcast::server {
 
 class Metrics {
@@ -29,8 +33,9 @@ class Metrics {
   void rejected(const std::string& reason);  // overloaded, draining, deadline
 
   // The exposition text; gauges of the moment are passed in.
+  // `store`: the geometry store's cache, whose series are added (lightcast_store_*).
   std::string text(size_t in_flight, size_t queue_depth, size_t workers, size_t queue_capacity,
-                   bool ready);
+                   bool ready, const ByteBudgetCache* store = nullptr);
 
  private:
   struct Families;

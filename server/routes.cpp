@@ -28,19 +28,30 @@ const std::map<std::string, std::string, std::less<>>& known_routes() {
       {"/v1/validate", "POST, OPTIONS"},   {"/v1/health", "GET, HEAD, OPTIONS"},
       {"/v1/ready", "GET, HEAD, OPTIONS"}, {"/v1/info", "GET, HEAD, OPTIONS"},
       {"/metrics", "GET, HEAD, OPTIONS"},  {"/openapi.json", "GET, HEAD, OPTIONS"},
+      {"/v1/meshes", "POST, OPTIONS"},     {"/v1/meshes/{id}", "GET, HEAD, DELETE, OPTIONS"},
   };
   return routes;
+}
+
+constexpr std::string_view kStoredPrefix = "/v1/meshes/";
+
+// /v1/meshes/<anything> is the one parametrised route: its table entry is "/v1/meshes/{id}".
+std::string_view route_of(std::string_view path) {
+  if (path.size() > kStoredPrefix.size() && path.substr(0, kStoredPrefix.size()) == kStoredPrefix &&
+      path.find('/', kStoredPrefix.size()) == std::string_view::npos)
+    return "/v1/meshes/{id}";
+  return path;
 }
 
 }  // namespace
 
 const std::string* allowed_methods(std::string_view path) {
-  auto route = known_routes().find(path);
+  auto route = known_routes().find(route_of(path));
   return route == known_routes().end() ? nullptr : &route->second;
 }
 
 std::string route_label(const std::string& path) {
-  return allowed_methods(path) ? path : "unmatched";
+  return allowed_methods(path) ? std::string(route_of(path)) : "unmatched";
 }
 
 bool method_not_allowed(std::string_view method, std::string_view path) {
@@ -77,7 +88,8 @@ void Service::install_routes() {
   http.Get("/metrics", [this](const Request&, Response& res) {
     send_body(res,
               metrics_->text(admission_->running(), admission_->waiting(), admission_->workers(),
-                             admission_->queue_capacity(), !stopping_ && admission_->ready()),
+                             admission_->queue_capacity(), !stopping_ && admission_->ready(),
+                             &store_->cache()),
               "text/plain; version=0.0.4; charset=utf-8");
   });
   http.Get("/openapi.json", [this](const Request&, Response& res) {
@@ -87,6 +99,11 @@ void Service::install_routes() {
   http.Post("/v1/render", compute_route(ComputeKind::render));
   http.Post("/v1/vertex-colors", compute_route(ComputeKind::vertex_colors));
   http.Post("/v1/validate", compute_route(ComputeKind::validate));
+  http.Post("/v1/meshes", compute_route(ComputeKind::upload));
+  http.Get("/v1/meshes/([^/]+)",
+           [this](const Request& req, Response& res) { answer_stored(req, res); });
+  http.Delete("/v1/meshes/([^/]+)",
+              [this](const Request& req, Response& res) { answer_stored(req, res); });
 
   // Everything else: 405 on a known path, 404 elsewhere, for every method cpp-httplib routes
   // (without these, some methods end in a bare 400). What cpp-httplib routes nowhere gets the
@@ -126,6 +143,24 @@ void Service::answer_ready(httplib::Response& res) {
   } else {
     res.set_content(R"({"status":"ready"})", "application/json");
   }
+}
+
+void Service::answer_stored(const httplib::Request& req, httplib::Response& res) {
+  const std::string id = req.matches.size() > 1 ? std::string(req.matches[1]) : std::string();
+  if (!api::is_geometry_id(id)) {
+    return send_error(res, 404, "not_found",
+                      "no stored geometry " + id +
+                          " (ids are 64 lower-case hex digits, as POST /v1/meshes answers)");
+  }
+  if (req.method == "DELETE") {
+    if (!store_->erase(id))
+      return send_error(res, 404, "not_found", "no stored geometry has the id " + id);
+    res.status = 204;
+    return;
+  }
+  const auto stored = store_->peek(id);
+  if (!stored) return send_error(res, 404, "not_found", "no stored geometry has the id " + id);
+  send_body(res, api::stored_geometry_json(*stored), "application/json");
 }
 
 void Service::answer_options(const httplib::Request& req, httplib::Response& res) {

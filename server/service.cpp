@@ -68,6 +68,7 @@ Service::Service(ServerConfig config, Log& log)
       cors_(std::make_unique<Cors>(config_.cors_origins)),
       deadlines_(std::make_unique<DeadlineWatch>()),
       arena_(std::make_unique<ComputeArena>(config_.render_threads)),
+      store_(std::make_unique<api::GeometryStore>(config_.store_bytes)),
       info_(info_json(config_)) {
   const size_t threads = warm_connection_threads(config_);
   const size_t max_threads = max_connection_threads(config_);

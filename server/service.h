@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "api/file_parts.h"
+#include "api/geometry_store.h"
 #include "server/config.h"
 
 namespace httplib {
@@ -60,6 +61,8 @@ class Service {
   void install_routes();
   void answer_ready(httplib::Response& res);
   void answer_options(const httplib::Request& req, httplib::Response& res);
+  // GET and DELETE /v1/meshes/<id>.
+  void answer_stored(const httplib::Request& req, httplib::Response& res);
   // The one 404/405 answer (routes.h: no_route).
   void send_no_route(const httplib::Request& req, httplib::Response& res, NotFoundNames names);
 
@@ -89,6 +92,7 @@ class Service {
   std::unique_ptr<Cors> cors_;
   std::unique_ptr<DeadlineWatch> deadlines_;
   std::unique_ptr<ComputeArena> arena_;
+  std::unique_ptr<api::GeometryStore> store_;
   std::string info_;
   std::atomic<bool> stopping_{false};
 };

@@ -141,9 +141,7 @@ TEST(Cancellation, EmbreeBuildStopsAtItsProgressMonitor) {
   objects[0].object = &scene.objects[0];
   objects[0].lit = &lit[0];
   prepare_render_object(objects[0], glm::mat4(1.0f), RenderNeeds{}, false);
-  const auto build = [&] {
-    const EmbreeScene bvh = build_embree_scene(embree_device(), objects);
-  };
+  const auto build = [&] { const EmbreeScene bvh = build_embree_scene(embree_device(), objects); };
   const double full = uncancelled_ms(build);
   const Outcome o = run_cancelled_after(std::chrono::milliseconds(50), build);
   expect_stopped_by_cancel(o, full, "BVH build");
@@ -169,13 +167,15 @@ TEST(Cancellation, VertexColorsAnswerWritingStops) {
   ObjectVertexColors& o = objects[0];
   const size_t n = 3'000'000;
   o.name = "big";
-  o.mesh.positions.resize(3 * n);
-  o.mesh.indices.resize(3 * n);
+  auto mesh = std::make_shared<ShadedMesh>();
+  mesh->positions.resize(3 * n);
+  mesh->indices.resize(3 * n);
   for (size_t i = 0; i < 3 * n; ++i) {
-    o.mesh.positions[i] = 0.123456789f * float(i % 1000);
-    o.mesh.indices[i] = uint32_t(i / 3);
+    mesh->positions[i] = 0.123456789f * float(i % 1000);
+    mesh->indices[i] = uint32_t(i / 3);
   }
-  o.mesh.vertex_set_changed = true;
+  mesh->vertex_set_changed = true;
+  o.mesh = std::move(mesh);
   o.eye_normals.assign(3 * n, 0.57735026f);
   o.colors.assign(4 * n, 0.33333334f);
   const auto job = [&] { api::vertex_colors_json(objects, VertexEncoding::json, false); };
@@ -239,8 +239,9 @@ TEST(Cancellation, WholeRequestsAnswer504) {
   const std::string body =
       R"({"lights":[{}],"objects":[{"primitive":{"type":"sphere","segments":2000,"rings":1000}}]})";
   api::Answer answer;
-  const Outcome o = run_cancelled_after(
-      std::chrono::milliseconds(50), [&] { answer = api::vertex_colors_request(body, api::Limits{}); });
+  const Outcome o = run_cancelled_after(std::chrono::milliseconds(50), [&] {
+    answer = api::vertex_colors_request(body, api::Limits{});
+  });
   EXPECT_FALSE(o.threw_cancelled);
   EXPECT_TRUE(o.group_cancelled);
   EXPECT_EQ(answer.status, 504);

@@ -20,16 +20,18 @@ struct TestObject {
   RenderObject ro;
 
   TestObject(std::vector<float> positions, std::vector<uint32_t> indices) {
-    lit.mesh.positions = positions;
-    lit.mesh.indices = std::move(indices);
+    auto mesh = std::make_shared<ShadedMesh>();
+    mesh->positions = positions;
+    mesh->indices = std::move(indices);
+    lit.mesh = std::move(mesh);
     lit.eye_positions.assign(positions.begin(), positions.end());
     lit.eye_positions.push_back(0.0f);  // Embree's 16-byte read at the last vertex
     ro.object = &object;
     ro.lit = &lit;
   }
   glm::vec3 vertex(uint32_t i) const {
-    return glm::vec3(lit.mesh.positions[3 * i], lit.mesh.positions[3 * i + 1],
-                     lit.mesh.positions[3 * i + 2]);
+    return glm::vec3(lit.mesh->positions[3 * i], lit.mesh->positions[3 * i + 1],
+                     lit.mesh->positions[3 * i + 2]);
   }
 };
 
@@ -84,9 +86,9 @@ TEST(RenderObjects, QuadHitsMapBackToTheTriangleAndItsWeights) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   const glm::vec3 weights[] = {{0.2f, 0.3f, 0.5f}, {0.6f, 0.3f, 0.1f}, {0.15f, 0.7f, 0.15f}};
-  for (uint32_t tri = 0; tri < t.lit.mesh.triangle_count(); ++tri)
+  for (uint32_t tri = 0; tri < t.lit.mesh->triangle_count(); ++tri)
     for (const glm::vec3& w : weights) {
-      const uint32_t* v = &t.lit.mesh.indices[3 * tri];
+      const uint32_t* v = &t.lit.mesh->indices[3 * tri];
       const glm::vec3 p = w.x * t.vertex(v[0]) + w.y * t.vertex(v[1]) + w.z * t.vertex(v[2]);
       RTCRayHit rh{};
       rh.ray = {p.x, p.y, 0.0f, 0.0f, 0.0f, 0.0f, -1.0f, 0.0f, 10.0f, 0xFFFFFFFFu, 0, 0};

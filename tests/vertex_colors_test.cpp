@@ -38,7 +38,7 @@ TEST(VertexColors, DefaultMaterialUnderLight0) {
   EXPECT_EQ(out[0].name, "tri");
   ASSERT_EQ(out[0].colors.size(), 12u);
   EXPECT_TRUE(out[0].back_colors.empty());
-  EXPECT_FALSE(out[0].mesh.vertex_set_changed);  // given normals keep the vertices
+  EXPECT_FALSE(out[0].mesh->vertex_set_changed);  // given normals keep the vertices
   for (int v = 0; v < 3; ++v) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(out[0].colors[4 * v + c], 0.84f, 1e-6f);  // 0.04 + 0.8
     EXPECT_NEAR(out[0].colors[4 * v + 3], 1.0f, 1e-6f);

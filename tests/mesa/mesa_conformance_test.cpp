@@ -285,7 +285,7 @@ TEST(MesaConformance, NonUniformScaleNeedsInverseTranspose) {
 
   const std::vector<ObjectVertexColors> ours = shade_vertices(scene);
   ASSERT_EQ(ours.size(), 1u);
-  const ShadedMesh& mesh = ours[0].mesh;
+  const ShadedMesh& mesh = *ours[0].mesh;
   ASSERT_GT(mesh.vertex_count(), 100u);
 
   MesaScene s;
