@@ -37,7 +37,7 @@ struct ServerConfig {
   size_t max_body_memory = size_t{512} << 20;
   size_t max_parts = 1024;  // multipart parts per request
   // The geometry store (POST /v1/meshes) and the caches derived from it, together: an LRU.
-  size_t store_bytes = size_t{512} << 20;
+  size_t store_bytes = size_t{256} << 20;
   // Connections served at once (one thread each) and connections waiting for one; beyond
   // those a connection gets 503 at once. 0: 512.
   size_t max_connections = 0;

@@ -213,6 +213,8 @@ ENDPOINTS = {
     "/v1/info": "get",
     "/metrics": "get",
     "/openapi.json": "get",
+    "/v1/meshes": "post",
+    "/v1/meshes/{id}": "get",
 }
 
 
@@ -310,6 +312,7 @@ CONTEXT_RULES = [
     (r"/camera/up", "parallel to the view direction"),  # the default position [0,0,5], up +z
     (r"/objects/\d+/mesh/indices/\d+", "is out of range: the mesh has"),  # index 4294967295
     (r"/image/region", "must satisfy 0 <= x0 < x1 <= width"),  # width 1 with a region
+    (r"/objects/\d+/ref", "no stored geometry has the id"),  # a well-formed id nobody stored
 ]
 
 

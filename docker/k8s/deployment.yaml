@@ -56,6 +56,9 @@ spec:
               value: "1536M"
             - name: LIGHTCAST_MAX_BODY_MEMORY
               value: "512M"
+            # Stored geometry and what is cached from it (POST /v1/meshes), in the same budget.
+            - name: LIGHTCAST_STORE_BYTES
+              value: "256M"
             # No LIGHTCAST_WORKERS / LIGHTCAST_RENDER_THREADS: the server reads the cgroup CPU
             # quota that limits.cpu sets (2 -> 2 threads), not the node's core count.
           resources:
@@ -64,7 +67,7 @@ spec:
               memory: 1Gi
             limits:
               cpu: "2"
-              memory: 4Gi  # 2 workers x max-request-memory 1.5 GiB + max-body-memory 512 MiB + ~140 MiB
+              memory: 4Gi  # 2 workers x max-request-memory 1.5 GiB + max-body-memory 512 MiB + store 256 MiB + ~140 MiB
           readinessProbe:
             httpGet:
               path: /v1/ready

@@ -122,8 +122,8 @@ Color rgba_at(const Buffer<float>& v, size_t i) {
 // reordering would not be mistaken for a lighting error.
 std::vector<size_t> shaded_index(const ObjectVertexColors& o, size_t inputs) {
   std::vector<size_t> at(inputs, SIZE_MAX);
-  for (size_t j = 0; j < o.mesh.vertex_count(); ++j) {
-    const size_t src = o.mesh.vertex_set_changed ? o.mesh.source_vertex.at(j) : j;
+  for (size_t j = 0; j < o.mesh->vertex_count(); ++j) {
+    const size_t src = o.mesh->vertex_set_changed ? o.mesh->source_vertex.at(j) : j;
     if (src < inputs && at[src] == SIZE_MAX) at[src] = j;
   }
   return at;
