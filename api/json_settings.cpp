@@ -5,6 +5,7 @@
 #include <tuple>
 
 #include "api/json_values.h"
+#include "api/vertex_fields.h"
 #include "core/camera.h"
 
 namespace lightcast::api {
@@ -163,15 +164,48 @@ LightModel read_lighting(const JsonValue& value) {
   return m;
 }
 
-VertexEncoding read_vertex_output(const JsonValue& value) {
-  JsonObject o = value.object({"encoding"});
-  VertexEncoding e = VertexEncoding::json;
-  if (auto v = o.take("encoding")) {
-    e = v->enumeration<VertexEncoding>(
-        {{"json", VertexEncoding::json}, {"base64-f32", VertexEncoding::base64_f32}});
+namespace {
+
+VertexField read_vertex_field(const JsonValue& value) {
+  const std::string_view s = value.string();
+  for (unsigned f = 0; f < kVertexFieldCount; ++f) {
+    if (s == kVertexFieldNames[f]) return VertexField(f);
   }
+  std::string list;
+  for (std::string_view name : kVertexFieldNames)
+    list += (list.empty() ? "" : ", ") + std::string(name);
+  value.fail(value.label() + " must be one of " + list + ", got " + JsonValue::quote(s));
+}
+
+// A set, but written as a list: a name given twice is refused rather than ignored, since it
+// most likely stands where another name was meant.
+VertexFields read_vertex_fields(const JsonValue& value) {
+  if (!value.is_array()) value.expected("an array of the answer's array names");
+  VertexFields fields;
+  size_t i = 0;
+  for (simdjson::dom::element e : value.array()) {
+    const JsonValue item = value.element_at(e, i++);
+    const VertexField f = read_vertex_field(item);
+    if (fields.has(f)) item.fail(std::string(vertex_field_name(f)) + " is listed twice");
+    fields.add(f);
+  }
+  return fields;
+}
+
+}  // namespace
+
+VertexOutput read_vertex_output(const JsonValue& value) {
+  JsonObject o = value.object({"encoding", "fields"});
+  VertexOutput out;
+  if (auto v = o.take("encoding")) {
+    out.encoding =
+        v->enumeration<VertexEncoding>({{"json", VertexEncoding::json},
+                                        {"base64-f32", VertexEncoding::base64_f32},
+                                        {"base64-unorm8", VertexEncoding::base64_unorm8}});
+  }
+  if (auto v = o.take("fields")) out.fields = read_vertex_fields(*v);
   o.finish();
-  return e;
+  return out;
 }
 
 Shading read_shading(const JsonValue& value) {

@@ -18,7 +18,12 @@ ImageSettings read_image(const JsonValue& value, const Limits& limits);
 void check_image_size(const ImageSettings& image, const Limits& limits, const std::string& path);
 OutputSettings read_output(const JsonValue& value);
 LightModel read_lighting(const JsonValue& value);
-VertexEncoding read_vertex_output(const JsonValue& value);
+// vertex_output: how the per-vertex answer is written and which of its arrays are sent.
+struct VertexOutput {
+  VertexEncoding encoding = VertexEncoding::json;
+  VertexFields fields = VertexFields::all();
+};
+VertexOutput read_vertex_output(const JsonValue& value);
 std::vector<Light> read_lights(const JsonValue& value, const Limits& limits);
 std::map<std::string, Material> read_materials(const JsonValue& value);
 

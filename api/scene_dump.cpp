@@ -9,6 +9,7 @@
 
 #include "api/base64.h"
 #include "api/request_cost.h"
+#include "api/vertex_fields.h"
 #include "core/cancellation.h"
 #include "core/primitives.h"
 
@@ -431,7 +432,12 @@ void write_scene(Writer& w, const Scene& s) {
   w.key("shading").string(shading_name(s.shading));
   w.key("interpolation").string(interpolation_name(s.interpolation));
   w.key("vertex_output").open('{');
-  w.key("encoding").string(s.vertex_encoding == VertexEncoding::base64_f32 ? "base64-f32" : "json");
+  w.key("encoding").string(vertex_encoding_name(s.vertex_encoding));
+  w.key("fields").open('[');
+  for (unsigned f = 0; f < kVertexFieldCount; ++f) {
+    if (s.vertex_fields.has(VertexField(f))) w.string(kVertexFieldNames[f]);
+  }
+  w.close(']');
   w.close('}');
   w.key("lights").open('[');
   for (const Light& l : s.lights) write_light(w, l);

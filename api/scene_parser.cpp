@@ -62,7 +62,11 @@ Scene read_scene(const JsonValue& root, const Limits& limits) {
   if (auto v = o.take("lighting")) scene.lighting = read_lighting(*v);
   if (auto v = o.take("shading")) scene.shading = read_shading(*v);
   if (auto v = o.take("interpolation")) scene.interpolation = read_interpolation(*v);
-  if (auto v = o.take("vertex_output")) scene.vertex_encoding = read_vertex_output(*v);
+  if (auto v = o.take("vertex_output")) {
+    const VertexOutput out = read_vertex_output(*v);
+    scene.vertex_encoding = out.encoding;
+    scene.vertex_fields = out.fields;
+  }
   if (auto v = o.take("lights")) scene.lights = read_lights(*v, limits);
   if (auto v = o.take("materials")) scene.materials = read_materials(*v);
   scene.objects = read_objects(o.require("objects"), scene.materials, limits);

@@ -97,7 +97,30 @@ struct OutputSettings {
 
 enum class Shading { flat, gouraud, phong };
 enum class Interpolation { perspective, screen };
-enum class VertexEncoding { json, base64_f32 };
+// How the per-vertex answer writes its arrays: JSON numbers; base64 of little-endian float32
+// (uint32 for indices); or that with the colours as RGBA8 unsigned normalized bytes.
+enum class VertexEncoding { json, base64_f32, base64_unorm8 };
+
+// The arrays of the per-vertex answer (api/vertex_colors_answer.h), in the answer's order.
+enum class VertexField : uint8_t {
+  colors,
+  back_colors,
+  positions,
+  normals,
+  indices,
+  source_vertex
+};
+inline constexpr unsigned kVertexFieldCount = 6;
+
+// A set of VertexField, one bit each: the arrays a client asks for (vertex_output.fields).
+struct VertexFields {
+  uint8_t bits = 0;
+
+  static constexpr VertexFields all() { return {uint8_t((1u << kVertexFieldCount) - 1)}; }
+  constexpr bool has(VertexField f) const { return (bits >> unsigned(f)) & 1u; }
+  constexpr void add(VertexField f) { bits = uint8_t(bits | (1u << unsigned(f))); }
+  bool operator==(const VertexFields&) const = default;
+};
 
 // Triangles, counter-clockwise front faces. Flat arrays, as they arrive on the wire.
 struct Mesh {
@@ -218,6 +241,8 @@ struct Scene {
   Shading shading = Shading::gouraud;
   Interpolation interpolation = Interpolation::perspective;
   VertexEncoding vertex_encoding = VertexEncoding::json;
+  // Every array there is, by default: an array is sent where the answer has it and it is listed.
+  VertexFields vertex_fields = VertexFields::all();
   std::vector<Light> lights;
   std::map<std::string, Material> materials;  // named materials, already resolved into objects
   std::vector<Object> objects;

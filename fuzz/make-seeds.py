@@ -459,6 +459,11 @@ def generated_scenes():
                  "normals_b64": b64(struct.pack("<9f", *([0, 0, 1] * 3))),
                  "colors_b64": b64(struct.pack("<12f", *([0.5] * 12)))},
         "normals": {"mode": "faceted"}}], vertex_output={"encoding": "base64-f32"})
+    s["vertex-output-unorm8-fields"] = base_scene([
+        {"mesh": dict(TRIANGLE), "normals": {"mode": "faceted"}},
+        {"primitive": {"type": "box"}}],
+        lighting={"two_side": True},
+        vertex_output={"encoding": "base64-unorm8", "fields": ["source_vertex", "colors"]})
     s["normals-modes"] = base_scene([
         {"primitive": {"type": "sphere", "segments": 6, "rings": 4},
          "normals": {"mode": "analytic"}},

@@ -6,7 +6,8 @@
 2. Every scene of examples/*.json and tests/openapi/valid-scenes.json is valid by the schema and
    accepted by the parser; /v1/validate's answer for it matches the ValidateAnswer schema, and its
    canonical scene, sent again, is accepted and dumps to the same bytes. Their /v1/vertex-colors
-   answers (both encodings) match VertexColorsAnswer, and every error answer below matches Error.
+   answers (every encoding, and some vertex_output.fields) match VertexColorsAnswer, and every
+   error answer below matches Error.
 3. Schema and parser agree. The schema is walked together with those scenes: at every place a
    schema property occurs, values are derived from the schema (its enum values, const, default,
    examples, each bound and the nearest value just outside it, a wrong type, a non-integer for an
@@ -546,6 +547,9 @@ CROSS_FIELD = [  # the schema states these; both must reject, the parser with th
     ({"objects": [], "lights": {}}, "/lights"),
     ({"materials": {"m": {"shininess": 129}}, "objects": []}, "/materials/m/shininess"),
     ({"materials": {"a/b": {"colour": [1, 1, 1]}}, "objects": []}, "/materials/a~1b/colour"),
+    ({"vertex_output": {"fields": ["colors", "normals", "colors"]}, "objects": []}, "/vertex_output/fields/2"),
+    ({"vertex_output": {"fields": None}, "objects": []}, "/vertex_output/fields"),
+    ({"vertex_output": {"fields": ["colours"]}, "objects": []}, "/vertex_output/fields/0"),
 ]
 
 CROSS_FIELD_VALID = [  # the near misses of the above: both accept
@@ -570,6 +574,8 @@ CROSS_FIELD_VALID = [  # the near misses of the above: both accept
     obj(transform={"scale": [0, 0, 0]}),
     obj(material={}, back_material={}),
     {"materials": {"": {}}, "objects": [{"mesh": TRI, "material": ""}]},
+    {"vertex_output": {"fields": []}, "objects": []},
+    {"vertex_output": {"encoding": "base64-unorm8", "fields": ["source_vertex", "indices", "normals", "positions", "back_colors", "colors"]}, "objects": []},
 ]
 
 PARSER_ONLY = [  # rules JSON Schema cannot state: the schema accepts, the parser refuses at the field
@@ -652,8 +658,10 @@ def main():
     for _, scene in named_scenes:
         if any("file" in o for o in scene.get("objects", [])):
             continue
-        for encoding in ("json", "base64-f32"):
+        for encoding in ("json", "base64-f32", "base64-unorm8"):
             variants.append(dict(scene, vertex_output={"encoding": encoding}))
+        for fields in ([], ["colors"], ["back_colors", "source_vertex", "positions"]):
+            variants.append(dict(scene, vertex_output={"encoding": "base64-unorm8", "fields": fields}))
     for scene, (status, answer) in zip(variants, parser.run(variants, "--vertex-colors")):
         if status != 200:
             fail("vertex-colors of %s: %d %s" % (json.dumps(scene)[:80], status, answer))

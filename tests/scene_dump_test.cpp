@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -140,6 +141,7 @@ void same_scene(const Scene& a, const Scene& b) {
   SAME(shading);
   SAME(interpolation);
   SAME(vertex_encoding);
+  SAME(vertex_fields.bits);
   ASSERT_EQ(a.lights.size(), b.lights.size());
   for (size_t i = 0; i < a.lights.size(); ++i) {
     where = "lights[" + std::to_string(i) + "]";
@@ -236,7 +238,8 @@ TEST(SceneDump, BareLightIsGlLight0AndEmptySceneHasEveryDefault) {
       "local_viewer":false,"two_side":false,"separate_specular":false})"));
   EXPECT_EQ(s["shading"], "gouraud");
   EXPECT_EQ(s["interpolation"], "perspective");
-  EXPECT_EQ(s["vertex_output"], json::parse(R"({"encoding":"json"})"));
+  EXPECT_EQ(s["vertex_output"], json::parse(R"({"encoding":"json","fields":["colors",
+      "back_colors","positions","normals","indices","source_vertex"]})"));
   EXPECT_EQ(s["materials"], json::object());
   EXPECT_EQ(s["objects"], json::array());
 }
@@ -421,7 +424,19 @@ class RandomScene {
     }
     if (coin()) s["shading"] = pick({"flat", "gouraud", "phong"});
     if (coin()) s["interpolation"] = pick({"perspective", "screen"});
-    if (coin()) s["vertex_output"] = {{"encoding", pick({"json", "base64-f32"})}};
+    if (coin()) {
+      json v = json::object();
+      if (coin()) v["encoding"] = pick({"json", "base64-f32", "base64-unorm8"});
+      if (coin()) {
+        // Any subset, in any order.
+        std::vector<std::string> fields = {"colors",  "back_colors", "positions",
+                                           "normals", "indices",     "source_vertex"};
+        std::shuffle(fields.begin(), fields.end(), rng_);
+        fields.resize(range(0, 6));
+        v["fields"] = fields;
+      }
+      s["vertex_output"] = v;
+    }
     if (coin()) {
       s["lights"] = json::array();
       for (int i = int(range(0, 4)); i > 0; --i) s["lights"].push_back(light());

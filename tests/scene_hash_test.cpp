@@ -43,6 +43,14 @@ TEST(SceneHash, SameSceneWrittenDifferentlyHashesTheSame) {
                    std::string(R"("positions":[0,0,0,1,0,0,0,1,0])").size(),
                    "\"positions_b64\":\"" + b64 + "\"");
   EXPECT_EQ(hash_of(with_b64), base);
+  // vertex_output.fields is a set: its order does not matter, and all of it is the default.
+  const auto with_fields = [&](const std::string& fields) {
+    return hash_of(R"({"vertex_output":{"fields":)" + fields + "}," + kBase.substr(1));
+  };
+  EXPECT_EQ(with_fields(R"(["normals","colors"])"), with_fields(R"(["colors","normals"])"));
+  EXPECT_EQ(with_fields(R"(["source_vertex","indices","normals","positions","back_colors",)"
+                        R"("colors"])"),
+            base);
 }
 
 TEST(SceneHash, EveryKindOfChangeChangesIt) {
@@ -67,6 +75,10 @@ TEST(SceneHash, EveryKindOfChangeChangesIt) {
       {R"("image":)", R"("lighting":{"local_viewer":true},"image":)"},
       {R"("image":)", R"("output":{"format":"jpeg"},"image":)"},
       {R"("image":)", R"("interpolation":"screen","image":)"},
+      {R"("image":)", R"("vertex_output":{"encoding":"base64-f32"},"image":)"},
+      {R"("image":)", R"("vertex_output":{"encoding":"base64-unorm8"},"image":)"},
+      {R"("image":)", R"("vertex_output":{"fields":["colors"]},"image":)"},
+      {R"("image":)", R"("vertex_output":{"fields":[]},"image":)"},
   };
   for (const auto& [from, to] : edits) {
     std::string s = kBase;

@@ -102,6 +102,8 @@ TEST(SceneParser, EmptySceneHasApiDefaults) {
   EXPECT_EQ(s.shading, Shading::gouraud);
   EXPECT_EQ(s.interpolation, Interpolation::perspective);
   EXPECT_EQ(s.vertex_encoding, VertexEncoding::json);
+  EXPECT_EQ(s.vertex_fields.bits, VertexFields::all().bits);
+  for (unsigned f = 0; f < kVertexFieldCount; ++f) EXPECT_TRUE(s.vertex_fields.has(VertexField(f)));
   EXPECT_TRUE(s.lights.empty());
   EXPECT_TRUE(s.materials.empty());
   EXPECT_TRUE(s.objects.empty());
@@ -182,7 +184,7 @@ TEST(SceneParser, EveryTopLevelFieldIsRead) {
     "output": {"format": "tiff", "bit_depth": 16},
     "lighting": {"model": "lecture", "ambient": [0.1, 0.1, 0.1, 0.5], "local_viewer": true,
                  "two_side": true, "separate_specular": true},
-    "shading": "phong", "interpolation": "screen", "vertex_output": {"encoding": "base64-f32"},
+    "shading": "phong", "interpolation": "screen", "vertex_output": {"encoding": "base64-unorm8", "fields": ["source_vertex", "colors"]},
     "objects": []})");
   EXPECT_TRUE(Same<3>(s.camera.position, {1, 2, 3}));
   EXPECT_TRUE(Same<3>(s.camera.target, {0, 1, 0}));
@@ -210,7 +212,11 @@ TEST(SceneParser, EveryTopLevelFieldIsRead) {
   EXPECT_TRUE(s.lighting.separate_specular);
   EXPECT_EQ(s.shading, Shading::phong);
   EXPECT_EQ(s.interpolation, Interpolation::screen);
-  EXPECT_EQ(s.vertex_encoding, VertexEncoding::base64_f32);
+  EXPECT_EQ(s.vertex_encoding, VertexEncoding::base64_unorm8);
+  VertexFields fields;
+  fields.add(VertexField::colors);
+  fields.add(VertexField::source_vertex);
+  EXPECT_EQ(s.vertex_fields.bits, fields.bits);
 }
 
 TEST(SceneParser, MatricesAreColumnMajor) {

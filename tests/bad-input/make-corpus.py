@@ -183,6 +183,16 @@ case("multipart-missing-part",
      "\r\n--XYZ--\r\n",
      422, "invalid_scene", "/objects/0/file/part", content_type="multipart/form-data; boundary=XYZ")
 
+# The per-vertex answer's vertex_output.fields (appended here, so that the files above keep
+# their numbers).
+case("vertex-output-fields-unknown", scene(objects=[TRI], vertex_output={"fields": ["colors", "colours"]}),
+     422, "invalid_scene", "/vertex_output/fields/1", endpoint="/v1/vertex-colors")
+case("vertex-output-fields-twice",
+     scene(objects=[TRI], vertex_output={"encoding": "base64-unorm8", "fields": ["colors", "colors"]}),
+     422, "invalid_scene", "/vertex_output/fields/1", endpoint="/v1/vertex-colors")
+case("vertex-output-fields-not-array", scene(objects=[TRI], vertex_output={"fields": "colors"}),
+     422, "invalid_scene", "/vertex_output/fields", endpoint="/v1/vertex-colors")
+
 # Generated at test time (a file of this size would bloat the repository): a body over the
 # server's --max-body-bytes, which the test sets to 1 MiB.
 cases.append({"name": "body-over-limit", "generate": {"byte": " ", "count": (1 << 20) + 1},
