@@ -357,6 +357,7 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
     shape.source_limit = source_limit;
     shape.two_side = two_side;
     shape.encoding = encoding;
+    shape.fields = ctx.scene.vertex_fields;
     const bool tracked_alpha = colors && (o.color_material == ColorMaterial::diffuse ||
                                           o.color_material == ColorMaterial::ambient_and_diffuse);
     if (!tracked_alpha) {
@@ -622,28 +623,35 @@ size_t vertex_answer_bytes(const VertexAnswerShape& s) {
   const size_t v = s.vertices;
   // {"name":"...","vertex_count":N ... },
   size_t bytes = saturating_sum(64, saturating_mul(6, s.name_bytes), digits(v));
+  const auto base64 = [](size_t raw) {
+    return saturating_sum(24, saturating_mul(4, saturating_add(raw, 2) / 3));
+  };
   const auto array = [&](size_t numbers, size_t json_bytes_each) {
-    if (s.encoding == VertexEncoding::base64_f32)
-      return saturating_sum(24,
-                            saturating_mul(4, (saturating_add(saturating_mul(numbers, 4), 2)) / 3));
+    if (s.encoding != VertexEncoding::json) return base64(saturating_mul(numbers, 4));
     return saturating_sum(24, saturating_mul(numbers, json_bytes_each));
   };
   // Floats (shortest round trip: at most 9 significant digits, fixed or scientific, whichever
   // is shorter): a sign, 9 digits, a point and a 2-digit exponent, 15 characters (-1.23456789e-05),
   // 14 without the sign (clamped colours). Plus the comma. A constant alpha is its own text.
   const auto colors = [&](std::optional<float> alpha) {
+    if (s.encoding == VertexEncoding::base64_unorm8) return base64(saturating_mul(4, v));
     if (s.encoding == VertexEncoding::base64_f32 || !alpha) return array(saturating_mul(4, v), 15);
     char buf[32];
     const size_t alpha_bytes = size_t(std::to_chars(buf, buf + sizeof buf, *alpha).ptr - buf) + 1;
     return saturating_sum(array(saturating_mul(3, v), 15), saturating_mul(v, alpha_bytes));
   };
-  bytes = saturating_add(bytes, colors(s.alpha));
-  if (s.two_side) bytes = saturating_add(bytes, colors(s.back_alpha));
+  const auto want = [&](VertexField f) { return s.fields.has(f); };
+  if (want(VertexField::colors)) bytes = saturating_add(bytes, colors(s.alpha));
+  if (s.two_side && want(VertexField::back_colors))
+    bytes = saturating_add(bytes, colors(s.back_alpha));
   if (s.geometry) {
-    bytes = saturating_sum(bytes, array(saturating_mul(3, v), 16), array(saturating_mul(3, v), 16));
-    bytes =
-        saturating_add(bytes, array(saturating_mul(3, s.triangles), digits(v > 0 ? v - 1 : 0) + 1));
-    if (s.source)
+    if (want(VertexField::positions))
+      bytes = saturating_add(bytes, array(saturating_mul(3, v), 16));
+    if (want(VertexField::normals)) bytes = saturating_add(bytes, array(saturating_mul(3, v), 16));
+    if (want(VertexField::indices))
+      bytes = saturating_add(bytes,
+                             array(saturating_mul(3, s.triangles), digits(v > 0 ? v - 1 : 0) + 1));
+    if (s.source && want(VertexField::source_vertex))
       bytes =
           saturating_add(bytes, array(v, digits(s.source_limit > 0 ? s.source_limit - 1 : 0) + 1));
   }

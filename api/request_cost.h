@@ -122,6 +122,7 @@ struct VertexAnswerShape {
   bool source = false;      // source_vertex written
   bool two_side = false;
   VertexEncoding encoding = VertexEncoding::json;
+  VertexFields fields = VertexFields::all();  // the arrays asked for (of those written)
   // The colours' alpha when every vertex has the same (the material's diffuse alpha, unless
   // glColorMaterial tracks per-vertex colours into the diffuse): its text's length is exact.
   std::optional<float> alpha, back_alpha;

@@ -159,7 +159,8 @@ Answer vertex_colors_scene(const Scene& scene) {
   return guarded([&] {
     const auto shaded = shade_vertices(scene);
     Answer a;
-    a.body = vertex_colors_json(shaded, scene.vertex_encoding, scene.lighting.two_side);
+    a.body = vertex_colors_json(shaded, scene.vertex_encoding, scene.lighting.two_side,
+                                scene.vertex_fields);
     for (const auto& object : shaded) {
       a.vertices += object.mesh.vertex_count();
       a.triangles += object.mesh.indices.size() / 3;

@@ -7,11 +7,19 @@
 #include <span>
 
 #include "api/base64.h"
+#include "api/pixel_quantise.h"
 #include "api/request_cost.h"
+#include "api/vertex_fields.h"
 #include "core/cancellation.h"
 
 namespace lightcast::api {
 namespace {
+
+// GL's conversion of a colour component to an 8-bit unsigned normalized value: clamped to
+// [0,1], then round(c * 255), halves up (the 8-bit PNG's samples, api/pixel_quantise.h).
+uint8_t unorm8(float c) {
+  return quantise8(c);
+}
 
 // Large answers (millions of numbers) are written straight into one string: shortest round-trip
 // float text from std::to_chars, no DOM.
@@ -19,16 +27,16 @@ class AnswerWriter {
  public:
   AnswerWriter(std::string& out, VertexEncoding encoding) : out_(out), encoding_(encoding) {}
 
-  void key(const char* name) {
+  void key(std::string_view name) {
     out_ += '"';
     out_ += name;
     out_ += "\":";
   }
 
-  void floats(const char* name, std::span<const float> values) {
+  void floats(std::string_view name, std::span<const float> values) {
     out_ += ',';
     key(name);
-    if (encoding_ == VertexEncoding::base64_f32) {
+    if (encoding_ != VertexEncoding::json) {
       base64(values.data(), values.size() * sizeof(float));
       return;
     }
@@ -44,10 +52,30 @@ class AnswerWriter {
     out_ += ']';
   }
 
-  void uints(const char* name, const std::vector<uint32_t>& values) {
+  // RGBA colours: as the other floats, except under base64-unorm8.
+  void colors(std::string_view name, std::span<const float> values) {
+    if (encoding_ != VertexEncoding::base64_unorm8) return floats(name, values);
     out_ += ',';
     key(name);
-    if (encoding_ == VertexEncoding::base64_f32) {
+    out_ += '"';
+    // Converted in pieces of a multiple of 3 bytes, whose base64 joins into that of the whole
+    // (no padding in between): no temporary the size of the colours.
+    constexpr size_t kPiece = 3 * 4096;
+    uint8_t bytes[kPiece];
+    CancelPoll poll(16);
+    for (size_t i = 0; i < values.size(); i += kPiece) {
+      poll.tick();
+      const size_t n = std::min(kPiece, values.size() - i);
+      for (size_t j = 0; j < n; ++j) bytes[j] = unorm8(values[i + j]);
+      base64_encode_append(bytes, n, out_);
+    }
+    out_ += '"';
+  }
+
+  void uints(std::string_view name, const std::vector<uint32_t>& values) {
+    out_ += ',';
+    key(name);
+    if (encoding_ != VertexEncoding::json) {
       base64(values.data(), values.size() * sizeof(uint32_t));
       return;
     }
@@ -91,7 +119,7 @@ std::pair<bool, size_t> source_range(const ShadedMesh& mesh) {
 }  // namespace
 
 std::string vertex_colors_json(const std::vector<ObjectVertexColors>& objects,
-                               VertexEncoding encoding, bool two_side) {
+                               VertexEncoding encoding, bool two_side, VertexFields fields) {
   // Reserved at the answer's upper bound (request_cost.h), which the request's memory estimate
   // counted: the string never grows by copying itself, and what is not written is never touched.
   std::vector<std::pair<bool, size_t>> sources;
@@ -108,6 +136,7 @@ std::string vertex_colors_json(const std::vector<ObjectVertexColors>& objects,
     shape.source = sources.back().first;
     shape.two_side = two_side;
     shape.encoding = encoding;
+    shape.fields = fields;
     bound += vertex_answer_bytes(shape);
   }
   std::string out;
@@ -125,13 +154,19 @@ std::string vertex_colors_json(const std::vector<ObjectVertexColors>& objects,
     out += ',';
     w.key("vertex_count");
     out += std::to_string(o.mesh.vertex_count());
-    w.floats("colors", o.colors);
-    if (two_side) w.floats("back_colors", o.back_colors);
+    const auto want = [&](VertexField f) { return fields.has(f); };
+    if (want(VertexField::colors)) w.colors(vertex_field_name(VertexField::colors), o.colors);
+    if (two_side && want(VertexField::back_colors))
+      w.colors(vertex_field_name(VertexField::back_colors), o.back_colors);
     if (o.mesh.vertex_set_changed) {
-      w.floats("positions", o.mesh.positions);
-      w.floats("normals", o.eye_normals);
-      w.uints("indices", o.mesh.indices);
-      if (sources[i].first) w.uints("source_vertex", o.mesh.source_vertex);
+      if (want(VertexField::positions))
+        w.floats(vertex_field_name(VertexField::positions), o.mesh.positions);
+      if (want(VertexField::normals))
+        w.floats(vertex_field_name(VertexField::normals), o.eye_normals);
+      if (want(VertexField::indices))
+        w.uints(vertex_field_name(VertexField::indices), o.mesh.indices);
+      if (sources[i].first && want(VertexField::source_vertex))
+        w.uints(vertex_field_name(VertexField::source_vertex), o.mesh.source_vertex);
     }
     out += '}';
   }

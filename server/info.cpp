@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/vertex_fields.h"
 #include "core/embree_device.h"
 #include "lightcast/version.h"
 
@@ -63,7 +64,9 @@ std::string info_json(const ServerConfig& config) {
         {"lighting_models", {"opengl", "lecture"}},
         {"primitives", {"sphere", "torus", "cylinder", "cone", "plane", "box", "function"}},
         {"file_formats", {"obj", "ply", "stl", "gltf", "glb"}},
-        {"vertex_encodings", {"json", "base64-f32"}},
+        {"vertex_encodings", {"json", "base64-f32", "base64-unorm8"}},
+        {"vertex_fields",
+         std::vector<std::string>(api::kVertexFieldNames.begin(), api::kVertexFieldNames.end())},
         {"compression", {"gzip", "br"}},
         {"ray_packet_width", native_packet_width()}}},
   };

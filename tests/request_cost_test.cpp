@@ -356,7 +356,15 @@ TEST(RequestCost, AnswerBoundsHoldForRealAnswers) {
       R"("material":{"diffuse":[0.3,0.2,0.1,0.123456789]},"transform":{"scale":[1e-7,3e9,1]}}]})",
       with_objects(quad() + "," + quad(R"({"mode":"faceted"})")),
       R"({"vertex_output":{"encoding":"base64-f32"},"lights":[{}],"objects":[)"
-      R"({"primitive":{"type":"cone","segments":33}}]})"};
+      R"({"primitive":{"type":"cone","segments":33}}]})",
+      R"({"vertex_output":{"encoding":"base64-unorm8"},"lighting":{"two_side":true},)"
+      R"("lights":[{}],"objects":[{"primitive":{"type":"cone","segments":33}},)" +
+          quad(R"({"mode":"faceted"})") + "]}",
+      R"({"vertex_output":{"encoding":"base64-unorm8","fields":["colors"]},"lights":[{}],)"
+      R"("objects":[{"primitive":{"type":"sphere","segments":40,"rings":20}}]})",
+      R"({"vertex_output":{"fields":["colors","indices"]},"lights":[{}],"objects":[)" +
+          quad(R"({"mode":"faceted"})") + "]}",
+      R"({"vertex_output":{"fields":[]},"objects":[)" + quad(R"({"mode":"faceted"})") + "]}"};
   for (const std::string& body : bodies) {
     const RequestCost cost = cost_of(body, Work::vertex_colors);
     const Answer a = vertex_colors_request(body, Limits{});
@@ -364,6 +372,25 @@ TEST(RequestCost, AnswerBoundsHoldForRealAnswers) {
     EXPECT_LE(a.body.size(), cost.answer_bytes) << body;
     EXPECT_LE(cost.answer_bytes, 4 * a.body.size() + 4096) << body;
   }
+}
+
+TEST(RequestCost, SmallerAnswersAreCountedSmaller) {
+  // The memory estimate follows vertex_output: a faceted plane's full base64-f32 answer is
+  // colours (16 bytes a vertex), positions and normals (12 each), indices and source_vertex (4
+  // each) in base64; its colours as unorm8 are 4 bytes a vertex.
+  const auto answer_bytes = [](const std::string& vertex_output) {
+    return cost_of(R"({"vertex_output":)" + vertex_output +
+                       R"(,"objects":[{"primitive":{"type":"plane","resolution":[100,100]},)"
+                       R"("normals":{"mode":"faceted"}}]})",
+                   Work::vertex_colors)
+        .answer_bytes;
+  };
+  const double full = double(answer_bytes(R"({"encoding":"base64-f32"})"));
+  const double colours = double(answer_bytes(R"({"encoding":"base64-f32","fields":["colors"]})"));
+  const double unorm8 = double(answer_bytes(R"({"encoding":"base64-unorm8","fields":["colors"]})"));
+  EXPECT_NEAR(colours / full, 16.0 / 44.0, 0.01);
+  EXPECT_NEAR(unorm8 / full, 4.0 / 44.0, 0.01);
+  EXPECT_LT(answer_bytes(R"({"fields":[]})"), 200u);
 }
 
 TEST(RequestCost, AnswerNamesMayBeAnyBytes) {

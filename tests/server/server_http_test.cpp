@@ -11,6 +11,8 @@
 #include <regex>
 #include <thread>
 
+#include "api/base64.h"
+#include "api/requests.h"
 #include "server_process.h"
 
 namespace lightcast::testing {
@@ -184,6 +186,44 @@ TEST_F(ServerTest, VertexColorsAnswersJsonAndGzipWhenAsked) {
     EXPECT_FALSE(r->has_header("Content-Encoding")) << refused;
     EXPECT_EQ(r->body, plain->body) << refused;
   }
+}
+
+TEST_F(ServerTest, VertexColorsSendTheFieldsAskedForInTheirEncoding) {
+  // A relighting client's request: only the colours, as RGBA8, of an object whose vertex set
+  // changed (faceted). The same bytes as in-process (the CLI's path).
+  json scene = json::parse(R"({"lights":[{"type":"point","position":[1,2,3]}],
+      "objects":[{"primitive":{"type":"sphere","segments":16,"rings":8},
+                  "normals":{"mode":"faceted"}}],
+      "vertex_output":{"encoding":"base64-unorm8","fields":["colors"]}})");
+  auto r = client->Post("/v1/vertex-colors", scene.dump(), "application/json");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(r->body, api::vertex_colors_request(scene.dump(), api::Limits{}).body);
+  const json colours = json::parse(r->body)["objects"][0];
+  EXPECT_EQ(colours.size(), 3u) << colours.dump().substr(0, 200);  // name, vertex_count, colors
+  std::vector<uint8_t> rgba8;
+  ASSERT_FALSE(api::base64_decode(colours["colors"].get<std::string>(), rgba8));
+  EXPECT_EQ(rgba8.size(), 4 * colours["vertex_count"].get<size_t>());
+  // Without fields the same object sends its geometry too.
+  scene["vertex_output"].erase("fields");
+  r = client->Post("/v1/vertex-colors", scene.dump(), "application/json");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json full = json::parse(r->body)["objects"][0];
+  EXPECT_EQ(full["colors"], colours["colors"]);
+  for (const char* key : {"positions", "normals", "indices"}) EXPECT_TRUE(full.contains(key));
+  // /v1/info says what there is; a bad name is 422 at its index.
+  r = client->Get("/v1/info");
+  ASSERT_TRUE(r);
+  const json info = json::parse(r->body)["capabilities"];
+  EXPECT_EQ(info["vertex_encodings"], json({"json", "base64-f32", "base64-unorm8"}));
+  EXPECT_EQ(info["vertex_fields"],
+            json({"colors", "back_colors", "positions", "normals", "indices", "source_vertex"}));
+  scene["vertex_output"]["fields"] = {"colors", "colours"};
+  r = client->Post("/v1/vertex-colors", scene.dump(), "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 422);
+  EXPECT_EQ(error_of(r)["path"], "/vertex_output/fields/1");
 }
 
 TEST_F(ServerTest, ValidateFillsInTheDefaults) {
