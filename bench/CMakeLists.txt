@@ -7,6 +7,8 @@ foreach(src ${LIGHTCAST_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE lightcast_api lightcast_io lightcast_core benchmark::benchmark)
 endforeach()
+# The per-vertex answer's sizes on the wire are its gzip level 1 (the server's) sizes.
+target_link_libraries(vertex_answer_bench PRIVATE ZLIB::ZLIB)
 # The HTTP layer's cost: in-process answers against the same over loopback HTTP.
 add_executable(http_bench http_bench.cpp)
 target_link_libraries(http_bench PRIVATE lightcast_server benchmark::benchmark)
