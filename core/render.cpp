@@ -428,19 +428,30 @@ class Renderer {
   std::atomic<int64_t> trace_ns_{0}, shade_ns_{0};
 };
 
+// Tracing and per-sample shading alternate tile by tile on every thread, so neither has a wall
+// time of its own: the tiles' wall time `wall_ms` is split between them in the proportion of
+// their sums over threads.
+void add_trace_and_shade(RenderStats& st, double wall_ms) {
+  const double summed = st.trace_ms + st.shade_ms;
+  const double trace_share = summed > 0 ? st.trace_ms / summed : 1.0;
+  st.stages.add(Stage::trace, wall_ms * trace_share);
+  st.stages.add(Stage::shade, wall_ms * (1.0 - trace_share));
+}
+
 }  // namespace
 
 Image render(const Scene& scene, RenderStats* stats, const RenderOptions& options) {
   const auto start = Clock::now();
   RenderStats local;
   RenderStats& st = stats ? *stats : local;
+  st.stages = {};  // this render's, as the other fields are
 
   auto t = Clock::now();
   // Phong shading lights every sample: its objects need eye-space vertices, not colours.
   std::vector<bool> colors_needed(scene.objects.size());
   for (size_t i = 0; i < scene.objects.size(); ++i)
     colors_needed[i] = shading_of(scene, scene.objects[i]) != Shading::phong;
-  const std::vector<ObjectVertexColors> lit = shade_vertices(scene, colors_needed);
+  const std::vector<ObjectVertexColors> lit = shade_vertices(scene, colors_needed, &st.stages);
   st.vertex_ms = ms_since(t);
 
   t = Clock::now();
@@ -465,11 +476,14 @@ Image render(const Scene& scene, RenderStats* stats, const RenderOptions& option
   t = Clock::now();
   const EmbreeScene bvh = build_embree_scene(embree_device(), objects, options.bvh);
   st.build_ms = ms_since(t);
+  st.stages.add(Stage::bvh, st.setup_ms + st.build_ms);
 
   const LightingContext ctx =
       prepare_lighting(scene.lighting, scene.lights, view_matrix(scene.camera));
   Renderer renderer(scene, objects, bvh.get(), ctx, options.packet_width);
+  t = Clock::now();
   Image image = renderer.run(&st);
+  add_trace_and_shade(st, ms_since(t));
   st.total_ms = ms_since(start);
   return image;
 }

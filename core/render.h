@@ -5,6 +5,7 @@
 #include "core/embree_device.h"
 #include "core/image.h"
 #include "core/scene.h"
+#include "core/stage_times.h"
 
 namespace lightcast {
 
@@ -17,6 +18,9 @@ struct RenderStats {
   double shade_ms = 0;   // interpolation / per-sample lighting, summed over threads
   double total_ms = 0;   // wall clock of render()
   size_t rays = 0;
+  // The same time as pipeline stages (normals, bvh, trace, shade), each wall clock: what
+  // Server-Timing and --stats report, and where a cache says it was used.
+  StageTimes stages;
 };
 
 // How the renderer builds and traces. The defaults are what every request gets; the others are

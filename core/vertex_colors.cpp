@@ -208,7 +208,8 @@ std::vector<ObjectVertexColors> shade_vertices(const Scene& scene) {
 }
 
 std::vector<ObjectVertexColors> shade_vertices(const Scene& scene,
-                                               const std::vector<bool>& colors_needed) {
+                                               const std::vector<bool>& colors_needed,
+                                               StageTimes* times) {
   const glm::mat4 view = view_matrix(scene.camera);
   const LightingContext ctx = prepare_lighting(scene.lighting, scene.lights, view);
   std::vector<ObjectVertexColors> result;
@@ -218,16 +219,22 @@ std::vector<ObjectVertexColors> shade_vertices(const Scene& scene,
     ObjectVertexColors out;
     out.name = object.name;
     try {
+      // Objects are shaded one after the other (each in parallel inside), so the stage's
+      // per-object times add up to its wall time.
+      const StageClock clock(times, Stage::normals);
       out.mesh = shade_geometry(object);
     } catch (const SceneError& e) {
       // Make the field a JSON Pointer from the scene's root.
       throw SceneError(e.what(), "/objects/" + std::to_string(index) +
                                      (e.field().empty() ? "" : "/" + e.field()));
     }
-    if (index < colors_needed.size() && !colors_needed[index])
-      eye_space_only(view * object.model, out);
-    else
-      light_object(ctx, object, view * object.model, out);
+    {
+      const StageClock clock(times, Stage::shade);
+      if (index < colors_needed.size() && !colors_needed[index])
+        eye_space_only(view * object.model, out);
+      else
+        light_object(ctx, object, view * object.model, out);
+    }
     result.push_back(std::move(out));
   }
   return result;

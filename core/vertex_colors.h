@@ -7,6 +7,7 @@
 #include "core/memory.h"
 #include "core/scene.h"
 #include "core/shaded_mesh.h"
+#include "core/stage_times.h"
 
 namespace lightcast {
 
@@ -30,8 +31,11 @@ std::vector<ObjectVertexColors> shade_vertices(const Scene& scene);
 // As shade_vertices(), but objects whose entry of `colors_needed` is false get only their mesh
 // and eye-space vertices (colour arrays left empty): the renderer's Phong shading lights each
 // sample and never reads vertex colours, so lighting its vertices would be wasted work.
+// `times` (when given) gets the normals stage (shade_geometry) and the shade stage (eye space and
+// lighting) added.
 std::vector<ObjectVertexColors> shade_vertices(const Scene& scene,
-                                               const std::vector<bool>& colors_needed);
+                                               const std::vector<bool>& colors_needed,
+                                               StageTimes* times = nullptr);
 
 // Eye-space positions and unit normals of a shaded mesh under ModelView `model_view`
 // (normal matrix = inverse transpose of its upper-left 3x3), written structure-of-arrays and
