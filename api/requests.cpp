@@ -4,6 +4,7 @@
 #include <new>
 #include <stdexcept>
 #include <variant>
+#include <vector>
 
 #include "api/image_encoder.h"
 #include "api/load_files.h"
@@ -93,7 +94,9 @@ const FileParts kNoParts;
 
 // parse_request, with the output format render_request will default to (for the estimate).
 std::variant<Scene, ApiError> parse_for(RequestBody body, const Limits& limits,
-                                        std::optional<ImageFormat> default_format) {
+                                        std::optional<ImageFormat> default_format,
+                                        StageTimes* times) {
+  StageClock clock(times, Stage::parse);
   size_t parse_bytes = 0;
   auto parsed = parse_scene(body.bytes, limits, body.padded, &parse_bytes);
   Scene* scene = std::get_if<Scene>(&parsed);
@@ -107,6 +110,7 @@ std::variant<Scene, ApiError> parse_for(RequestBody body, const Limits& limits,
   // Before the files are loaded: primitives, meshes, image and answer as parsed.
   if (auto error = check_request_cost(*scene, cost, limits)) return std::move(*error);
   if (has_unloaded_files(*scene)) {
+    clock.next(Stage::load);
     // The loaders may use only what the rest of the request leaves of the budget.
     const size_t used = estimate_request(*scene, cost).bytes;
     const size_t left = used < limits.max_request_memory ? limits.max_request_memory - used : 0;
@@ -119,9 +123,10 @@ std::variant<Scene, ApiError> parse_for(RequestBody body, const Limits& limits,
 
 }  // namespace
 
-std::variant<Scene, ApiError> parse_request(RequestBody body, const Limits& limits) {
+std::variant<Scene, ApiError> parse_request(RequestBody body, const Limits& limits,
+                                            StageTimes* times) {
   try {
-    return parse_for(body, limits, std::nullopt);
+    return parse_for(body, limits, std::nullopt, times);
   } catch (const Cancelled& e) {
     // (The server answers its own 504 from the task group's status; this is for the others.)
     return ApiError{504, "deadline_exceeded", e.what(), ""};
@@ -137,16 +142,25 @@ std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FilePar
   return parse_request(RequestBody{body, false, &parts}, limits);
 }
 
-Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, RenderStats* stats) {
+Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, RenderStats* stats,
+                    StageTimes* times) {
   return guarded([&] {
     scene.output = effective_output(scene.output, default_format);
     if (auto problem = check_output(scene.output))
       return error_answer({422, "invalid_scene", *problem, "/output/bit_depth"});
     RenderStats local;
     if (!stats) stats = &local;
-    const Image image = render(scene, stats);
+    Image image;
+    try {
+      image = render(scene, stats);
+    } catch (...) {
+      if (times) times->add(stats->stages);  // how far it got
+      throw;
+    }
+    if (times) times->add(stats->stages);
     Answer a;
     a.content_type = content_type(scene.output.format);
+    const StageClock clock(times, Stage::encode);
     a.body = encode_image(image, scene.output);
     a.pixels = size_t(image.width) * size_t(image.height);
     a.samples = stats->rays;
@@ -155,10 +169,11 @@ Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, Ren
   });
 }
 
-Answer vertex_colors_scene(const Scene& scene) {
+Answer vertex_colors_scene(const Scene& scene, StageTimes* times) {
   return guarded([&] {
-    const auto shaded = shade_vertices(scene);
+    const auto shaded = shade_vertices(scene, std::vector<bool>(scene.objects.size(), true), times);
     Answer a;
+    const StageClock clock(times, Stage::encode);
     a.body = vertex_colors_json(shaded, scene.vertex_encoding, scene.lighting.two_side);
     for (const auto& object : shaded) {
       a.vertices += object.mesh.vertex_count();
@@ -169,21 +184,22 @@ Answer vertex_colors_scene(const Scene& scene) {
 }
 
 Answer render_request(RequestBody body, const Limits& limits,
-                      std::optional<ImageFormat> default_format, RenderStats* stats) {
+                      std::optional<ImageFormat> default_format, RenderStats* stats,
+                      StageTimes* times) {
   return guarded([&] {
     body.work = Work::render;
-    auto parsed = parse_for(body, limits, default_format);
+    auto parsed = parse_for(body, limits, default_format, times);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
-    return render_scene(std::get<Scene>(parsed), default_format, stats);
+    return render_scene(std::get<Scene>(parsed), default_format, stats, times);
   });
 }
 
-Answer vertex_colors_request(RequestBody body, const Limits& limits) {
+Answer vertex_colors_request(RequestBody body, const Limits& limits, StageTimes* times) {
   return guarded([&] {
     body.work = Work::vertex_colors;
-    auto parsed = parse_for(body, limits, std::nullopt);
+    auto parsed = parse_for(body, limits, std::nullopt, times);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
-    return vertex_colors_scene(std::get<Scene>(parsed));
+    return vertex_colors_scene(std::get<Scene>(parsed), times);
   });
 }
 
@@ -195,11 +211,12 @@ Answer validate_scene(const Scene& scene) {
   });
 }
 
-Answer validate_request(RequestBody body, const Limits& limits) {
+Answer validate_request(RequestBody body, const Limits& limits, StageTimes* times) {
   return guarded([&] {
     // The scene document as the client wrote it, every default filled in. Model files are not
     // loaded (their contents are checked by render and vertex-colors); with a multipart body,
     // every part a file names must be there.
+    StageClock clock(times, Stage::parse);
     size_t parse_bytes = 0;
     auto parsed = parse_scene(body.bytes, limits, body.padded, &parse_bytes);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
@@ -212,6 +229,7 @@ Answer validate_request(RequestBody body, const Limits& limits) {
     cost.parse_bytes = parse_bytes;
     if (auto error = check_request_cost(scene, cost, limits))
       return error_answer(std::move(*error));
+    clock.next(Stage::encode);
     return validate_scene(scene);
   });
 }

@@ -9,10 +9,11 @@
 
 #include "api/api_error.h"
 #include "api/file_parts.h"
-#include "api/request_cost.h"
 #include "api/limits.h"
+#include "api/request_cost.h"
 #include "core/render.h"
 #include "core/scene.h"
+#include "core/stage_times.h"
 
 namespace lightcast::api {
 
@@ -53,7 +54,11 @@ Answer error_answer(ApiError error);
 // are loaded (which may then use only what is left of the memory budget) and again after, all
 // before any normal, tessellation or image exists: 413 too_large with the field's JSON Pointer.
 // Never throws.
-std::variant<Scene, ApiError> parse_request(RequestBody body, const Limits& limits);
+//
+// Here and below, `times` (when given) gets the stages the call runs added (core/stage_times.h:
+// parse, load; normals, bvh, trace, shade; encode), also those of a request that fails.
+std::variant<Scene, ApiError> parse_request(RequestBody body, const Limits& limits,
+                                            StageTimes* times = nullptr);
 
 // parse_request for a body and its parts (the CLI's --part, tests).
 std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FileParts& parts,
@@ -66,13 +71,13 @@ std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FilePar
 // std::bad_alloc and std::length_error 413 too_large; anything else 500 internal_error with a
 // fixed message (the exception's text goes to internal_detail, not to the client).
 Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format = std::nullopt,
-                    RenderStats* stats = nullptr);
+                    RenderStats* stats = nullptr, StageTimes* times = nullptr);
 
 // Lights every vertex of a parsed scene: the per-vertex colours answer. Never throws.
-Answer vertex_colors_scene(const Scene& scene);
+Answer vertex_colors_scene(const Scene& scene, StageTimes* times = nullptr);
 
 // POST /v1/vertex-colors: parse_request + vertex_colors_scene.
-Answer vertex_colors_request(RequestBody body, const Limits& limits);
+Answer vertex_colors_request(RequestBody body, const Limits& limits, StageTimes* times = nullptr);
 inline Answer vertex_colors_request(std::string_view body, const Limits& limits) {
   return vertex_colors_request(RequestBody{body}, limits);
 }
@@ -83,7 +88,7 @@ Answer validate_scene(const Scene& scene);
 
 // POST /v1/validate: the scene document as parsed, defaults filled in, with its stats. Model
 // files are not loaded; with parts (a multipart body), every part a file names must be there.
-Answer validate_request(RequestBody body, const Limits& limits);
+Answer validate_request(RequestBody body, const Limits& limits, StageTimes* times = nullptr);
 inline Answer validate_request(std::string_view body, const Limits& limits) {
   return validate_request(RequestBody{body}, limits);
 }
@@ -91,7 +96,7 @@ inline Answer validate_request(std::string_view body, const Limits& limits) {
 // POST /v1/render: parse_request + render_scene.
 Answer render_request(RequestBody body, const Limits& limits,
                       std::optional<ImageFormat> default_format = std::nullopt,
-                      RenderStats* stats = nullptr);
+                      RenderStats* stats = nullptr, StageTimes* times = nullptr);
 inline Answer render_request(std::string_view body, const Limits& limits,
                              std::optional<ImageFormat> default_format = std::nullopt,
                              RenderStats* stats = nullptr) {
@@ -99,12 +104,12 @@ inline Answer render_request(std::string_view body, const Limits& limits,
 }
 inline Answer render_request(std::string_view body, const FileParts& parts, const Limits& limits,
                              std::optional<ImageFormat> default_format = std::nullopt,
-                             RenderStats* stats = nullptr) {
-  return render_request(RequestBody{body, false, &parts}, limits, default_format, stats);
+                             RenderStats* stats = nullptr, StageTimes* times = nullptr) {
+  return render_request(RequestBody{body, false, &parts}, limits, default_format, stats, times);
 }
 inline Answer vertex_colors_request(std::string_view body, const FileParts& parts,
-                                    const Limits& limits) {
-  return vertex_colors_request(RequestBody{body, false, &parts}, limits);
+                                    const Limits& limits, StageTimes* times = nullptr) {
+  return vertex_colors_request(RequestBody{body, false, &parts}, limits, times);
 }
 
 }  // namespace lightcast::api
