@@ -12,6 +12,7 @@
 #include "server/log.h"
 #include "server/metrics.h"
 #include "server/request_body.h"
+#include "server/server_timing.h"
 #include "server/service.h"
 
 namespace lightcast::server {
@@ -19,20 +20,25 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
 }  // namespace
 
 Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
-                        const api::Limits& limits, const std::string& if_none_match) {
+                        const api::Limits& limits, const std::string& if_none_match,
+                        StageTimes* times) {
   Computed computed;
   const api::Work work = kind == ComputeKind::render          ? api::Work::render
                          : kind == ComputeKind::vertex_colors ? api::Work::vertex_colors
                                                               : api::Work::validate;
   const api::RequestBody request{body, true, &parts, work};
   if (kind == ComputeKind::validate) {
-    computed.answer = api::validate_request(request, limits);
+    computed.answer = api::validate_request(request, limits, times);
     return computed;
   }
-  auto parsed = api::parse_request(request, limits);
+  auto parsed = api::parse_request(request, limits, times);
   if (auto* error = std::get_if<api::ApiError>(&parsed)) {
     computed.answer = api::error_answer(std::move(*error));
     return computed;
@@ -45,10 +51,10 @@ Computed compute_answer(ComputeKind kind, std::string_view body, const api::File
         computed.not_modified = true;
         return computed;
       }
-      computed.answer = api::render_scene(scene);
+      computed.answer = api::render_scene(scene, std::nullopt, nullptr, times);
       break;
     case ComputeKind::vertex_colors:
-      computed.answer = api::vertex_colors_scene(scene);
+      computed.answer = api::vertex_colors_scene(scene, times);
       break;
     case ComputeKind::validate:
       break;  // answered above
@@ -66,7 +72,19 @@ std::string render_etag(const Scene& scene) {
 
 void Service::compute(ComputeKind kind, const httplib::Request& req, httplib::Response& res,
                       const httplib::ContentReader& reader) {
-  const auto deadline = Clock::now() + config_.deadline;
+  // Every answer says where its time went, refusals and errors too. `total` ends here, once the
+  // answer is made: its sending comes after the header that reports it.
+  const auto start = Clock::now();
+  StageTimes times;
+  run_pipeline(kind, req, res, reader, start, times);
+  times.add(Stage::total, ms_since(start));
+  res.set_header("Server-Timing", server_timing(times));
+}
+
+void Service::run_pipeline(ComputeKind kind, const httplib::Request& req, httplib::Response& res,
+                           const httplib::ContentReader& reader, Clock::time_point start,
+                           StageTimes& times) {
+  const auto deadline = start + config_.deadline;
   if (stopping_) return refuse_draining(res);
   if (!req.is_multipart_form_data() && !is_json(req.get_header_value("Content-Type"))) {
     res.set_header("Connection", "close");  // the body is not read: the connection cannot go on
@@ -76,14 +94,19 @@ void Service::compute(ComputeKind kind, const httplib::Request& req, httplib::Re
                           "application/json') or multipart/form-data");
   }
   BodyMemory::Hold hold(*body_memory_);  // what the body holds, until the answer is made
+  auto stage_start = Clock::now();
   const ReceivedBody body =
       read_request_body(req, res, reader, {config_.max_body_bytes, config_.max_parts}, hold);
+  times.add(Stage::read, ms_since(stage_start));
   if (body.problem != BodyProblem::none) return refuse_body(res, body.problem);
 
   // Only now, with the whole body here, does the request take (or wait for) a worker.
   if (stopping_) return refuse_draining(res);
   Admission::Ticket ticket;
-  switch (admission_->enter(deadline, ticket)) {
+  stage_start = Clock::now();
+  const Admission::Outcome admitted = admission_->enter(deadline, ticket);
+  times.add(Stage::queue, ms_since(stage_start));
+  switch (admitted) {
     case Admission::Outcome::admitted:
       break;
     case Admission::Outcome::draining:
@@ -97,7 +120,7 @@ void Service::compute(ComputeKind kind, const httplib::Request& req, httplib::Re
                         "every worker is busy and the queue is full; retry after a second");
   }
   try {
-    run_compute(kind, req, res, body.scene.view(), body.parts, deadline);
+    run_compute(kind, req, res, body.scene.view(), body.parts, deadline, times);
   } catch (const std::bad_alloc&) {
     // The cost estimate let through what memory could not hold right now: the server's state,
     // not the request, so it may succeed later or elsewhere.
@@ -167,11 +190,12 @@ void Service::refuse_body(httplib::Response& res, BodyProblem problem) {
 
 void Service::run_compute(ComputeKind kind, const httplib::Request& req, httplib::Response& res,
                           std::string_view body, const api::FileParts& parts,
-                          Clock::time_point deadline) {
+                          Clock::time_point deadline, StageTimes& times) {
   const std::string if_none_match = req.get_header_value("If-None-Match");
   Computed computed;
+  // `times` is written on the arena's threads and read here only after run() has returned.
   const bool finished = arena_->run(*deadlines_, deadline, [&] {
-    computed = compute_answer(kind, body, parts, config_.limits, if_none_match);
+    computed = compute_answer(kind, body, parts, config_.limits, if_none_match, &times);
   });
 
   if (!finished) {

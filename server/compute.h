@@ -15,6 +15,7 @@
 #include "api/requests.h"
 #include "core/cancellation.h"
 #include "core/scene.h"
+#include "core/stage_times.h"
 #include "server/deadline_watch.h"
 
 namespace lightcast::server {
@@ -30,9 +31,11 @@ struct Computed {
 
 // Parses the scene in `body`, hashes it for a render's ETag and computes the answer, on the calling
 // thread. kBodyPadding readable bytes must follow `body` (a ReceivedBody's scene has them). Throws
-// Cancelled (the deadline) and what memory cannot hold (std::bad_alloc).
+// Cancelled (the deadline) and what memory cannot hold (std::bad_alloc). `times` (when given)
+// gets the stages it ran, as far as it got when it throws.
 Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
-                        const api::Limits& limits, const std::string& if_none_match);
+                        const api::Limits& limits, const std::string& if_none_match,
+                        StageTimes* times = nullptr);
 
 // A render's ETag: the scene's hash, seeded with the version, since another version may render the
 // same scene differently.

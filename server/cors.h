@@ -19,7 +19,9 @@ class Cors {
   static constexpr const char* kAllowMethods = "GET, POST, OPTIONS";
   static constexpr const char* kAllowHeaders =
       "Content-Type, If-None-Match, X-Request-Id, Accept-Encoding";
-  static constexpr const char* kExposeHeaders = "ETag, X-Request-Id, Retry-After, Content-Length";
+  // Server-Timing among them: fetch() shows a cross-origin answer's headers only when listed.
+  static constexpr const char* kExposeHeaders =
+      "ETag, X-Request-Id, Retry-After, Content-Length, Server-Timing";
   static constexpr const char* kMaxAge = "600";
 
  private:

@@ -132,6 +132,9 @@ void Service::install_hooks() {
     if (auto origin = cors_->allow_origin(req.get_header_value("Origin"))) {
       res.set_header("Access-Control-Allow-Origin", *origin);
       res.set_header("Access-Control-Expose-Headers", Cors::kExposeHeaders);
+      // The Resource Timing API (PerformanceResourceTiming.serverTiming) gives a cross-origin
+      // page the Server-Timing entries only with this.
+      res.set_header("Timing-Allow-Origin", *origin);
     }
     if (!config_.cors_origins.empty() && !cors_->any()) res.set_header("Vary", "Origin");
     return httplib::Server::HandlerResponse::Unhandled;

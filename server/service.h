@@ -20,6 +20,10 @@ struct Response;
 class ContentReader;
 }  // namespace httplib
 
+namespace lightcast {
+struct StageTimes;  // core/stage_times.h
+}  // namespace lightcast
+
 namespace lightcast::server {
 
 class Admission;
@@ -63,15 +67,18 @@ class Service {
   // The one 404/405 answer (routes.h: no_route).
   void send_no_route(const httplib::Request& req, httplib::Response& res, NotFoundNames names);
 
-  // compute.cpp: the compute routes' pipeline.
+  // compute.cpp: the compute routes' pipeline; compute() times it into Server-Timing.
   void compute(ComputeKind kind, const httplib::Request& req, httplib::Response& res,
                const httplib::ContentReader& reader);
+  void run_pipeline(ComputeKind kind, const httplib::Request& req, httplib::Response& res,
+                    const httplib::ContentReader& reader,
+                    std::chrono::steady_clock::time_point start, StageTimes& times);
   void refuse_draining(httplib::Response& res);
   void refuse_body(httplib::Response& res, BodyProblem problem);
   // The scene's computation in the arena; what it made goes into `res`.
   void run_compute(ComputeKind kind, const httplib::Request& req, httplib::Response& res,
                    std::string_view body, const api::FileParts& parts,
-                   std::chrono::steady_clock::time_point deadline);
+                   std::chrono::steady_clock::time_point deadline, StageTimes& times);
 
   // A 200 answer: moves `body` in, gzip-compressed when the client accepts it and it is text.
   void send_body(httplib::Response& res, std::string body, const std::string& type);

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <stdexcept>
+#include <string>
 #include <thread>
 #include <variant>
+#include <vector>
 
 #include "api/scene_hash.h"
 
@@ -95,6 +97,45 @@ TEST(Compute, BadScenesAreErrorAnswers) {
     EXPECT_EQ(c.answer.status, 422);
     EXPECT_EQ(c.answer.error.path, "/lights/0/spot_cutoff");
   }
+}
+
+// The names of the stages `times` holds, in pipeline order.
+std::vector<std::string> stages_of(const StageTimes& times) {
+  std::vector<std::string> names;
+  for (size_t i = 0; i < kStageCount; ++i)
+    if (times.stages[i].ran) names.push_back(stage_name(static_cast<Stage>(i)));
+  return names;
+}
+
+std::vector<std::string> timed(ComputeKind kind, const std::string& body,
+                               const std::string& if_none_match = "") {
+  const std::string bytes = padded(body);
+  StageTimes times;
+  compute_answer(kind, bytes, api::FileParts(), api::Limits(), if_none_match, &times);
+  return stages_of(times);
+}
+
+using Names = std::vector<std::string>;
+
+TEST(Compute, TimesTheStagesEachKindRuns) {
+  EXPECT_EQ(timed(ComputeKind::render, kTiny),
+            (Names{"parse", "normals", "bvh", "trace", "shade", "encode"}));
+  EXPECT_EQ(timed(ComputeKind::vertex_colors, kTiny),
+            (Names{"parse", "normals", "shade", "encode"}));
+  EXPECT_EQ(timed(ComputeKind::validate, kTiny), (Names{"parse", "encode"}));
+  // Model files are loaded by render and vertex-colors, not by validate.
+  const std::string file = R"({"image":{"width":8,"height":6},"objects":[{"file":{"format":"obj",)"
+                           R"("data":"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"}}]})";
+  EXPECT_EQ(timed(ComputeKind::render, file),
+            (Names{"parse", "load", "normals", "bvh", "trace", "shade", "encode"}));
+  EXPECT_EQ(timed(ComputeKind::validate, file), (Names{"parse", "encode"}));
+}
+
+TEST(Compute, TimesWhatRanBeforeAnErrorOrANotModified) {
+  for (ComputeKind kind : {ComputeKind::render, ComputeKind::vertex_colors, ComputeKind::validate})
+    EXPECT_EQ(timed(kind, R"({"objects": [)"), Names{"parse"});
+  const std::string etag = compute(ComputeKind::render, kTiny).etag;
+  EXPECT_EQ(timed(ComputeKind::render, kTiny, etag), Names{"parse"});  // 304: hashed, not drawn
 }
 
 TEST(ComputeArena, RunsToTheEndWithinTheDeadline) {

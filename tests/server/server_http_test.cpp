@@ -438,6 +438,8 @@ TEST(ServerCors, PreflightAndHeadersForAllowedOriginsOnly) {
   EXPECT_EQ(r->status, 200);
   EXPECT_EQ(r->get_header_value("Access-Control-Allow-Origin"), "http://localhost:3000");
   EXPECT_NE(r->get_header_value("Access-Control-Expose-Headers").find("ETag"), std::string::npos);
+  EXPECT_NE(r->get_header_value("Access-Control-Expose-Headers").find("Server-Timing"),
+            std::string::npos);
   r = client->Options("/v1/render", {{"Origin", "https://evil.example"},
                                      {"Access-Control-Request-Method", "POST"}});
   ASSERT_TRUE(r);
@@ -489,6 +491,11 @@ TEST(ServerBackPressure, FullQueueAnswers503WithRetryAfter) {
   EXPECT_EQ(refused->status, 503);
   EXPECT_EQ(refused->get_header_value("Retry-After"), "1");
   EXPECT_EQ(error_of(refused)["code"], "overloaded");
+  // Where its time went: the body, the queue that refused it (server_timing_http_test.cpp).
+  EXPECT_TRUE(
+      std::regex_match(refused->get_header_value("Server-Timing"),
+                       std::regex(R"(read;dur=[0-9.]+, queue;dur=[0-9.]+, total;dur=[0-9.]+)")))
+      << refused->get_header_value("Server-Timing");
   // Cheap endpoints still answer while the workers are busy.
   auto health = client->Get("/v1/health");
   ASSERT_TRUE(health);
@@ -519,6 +526,10 @@ TEST(ServerDeadline, ARequestPastItsDeadlineIs504AndFreesItsWorker) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 504);
   EXPECT_EQ(error_of(r)["code"], "deadline_exceeded");
+  // The stages that finished before the deadline, and the total.
+  EXPECT_TRUE(std::regex_match(r->get_header_value("Server-Timing"),
+                               std::regex(R"(read;dur=.*, parse;dur=.*, total;dur=[0-9.]+)")))
+      << r->get_header_value("Server-Timing");
   // Abandoned soon after the deadline, not after the whole render (several seconds here).
   EXPECT_LT(seconds, 3.0);
   // The single worker is free again.
