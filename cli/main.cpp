@@ -3,6 +3,7 @@
 // Same code path as the server: api parses, core shades, api encodes.
 #include <tbb/task_arena.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -18,6 +19,8 @@
 #include "api/limits.h"
 #include "api/requests.h"
 #include "cli/output_file.h"
+#include "cli/stage_report.h"
+#include "core/stage_times.h"
 #include "lightcast/version.h"
 
 namespace {
@@ -34,7 +37,8 @@ constexpr const char* kUsage =
     "options:\n"
     "  -o, --output FILE                        where the answer goes\n"
     "  --threads N                              worker threads (default: all cores)\n"
-    "  --stats                                  print where the time went (render) on stderr\n"
+    "  --stats                                  print where the time went on stderr, stage by\n"
+    "                                           stage (read, parse, ..., write), wall clock\n"
     "  --max-request-memory MIB                 memory the request may take (default 1536, the\n"
     "                                           server's default); more: refused with 413\n"
     "  --part NAME=FILE                         a model file for the scene's \"part\": NAME, as a\n"
@@ -168,7 +172,7 @@ int read_request(const CliOptions& o, std::string& body, lightcast::api::FilePar
 // The command, on its own arena of --threads threads.
 lightcast::api::Answer compute(const CliOptions& o, const std::string& body,
                                const lightcast::api::FileParts& parts,
-                               lightcast::RenderStats& stats) {
+                               lightcast::RenderStats& stats, lightcast::StageTimes& times) {
   std::optional<lightcast::ImageFormat> extension_format;
   if (o.command == "render") extension_format = lightcast::api::format_from_extension(o.output);
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
@@ -176,32 +180,36 @@ lightcast::api::Answer compute(const CliOptions& o, const std::string& body,
   arena.execute([&] {
     // The parts go through attach_parts exactly as the server's multipart parts do.
     result = o.command == "render"
-                 ? lightcast::api::render_request(body, parts, o.limits, extension_format, &stats)
-                 : lightcast::api::vertex_colors_request(body, parts, o.limits);
+                 ? lightcast::api::render_request(body, parts, o.limits, extension_format, &stats,
+                                                  &times)
+                 : lightcast::api::vertex_colors_request(body, parts, o.limits, &times);
   });
   return result;
 }
 
-int run(const CliOptions& o) {
+// Reads, computes and writes; `times` gets every stage it runs (read and write are the CLI's,
+// the others the request's), `rays` the render's camera rays.
+int run_stages(const CliOptions& o, lightcast::StageTimes& times, size_t& rays) {
+  using lightcast::Stage, lightcast::StageClock;
   std::string body;
   lightcast::api::FileParts parts;
-  if (const int failed = read_request(o, body, parts)) return failed;
+  {
+    const StageClock clock(&times, Stage::read);
+    if (const int failed = read_request(o, body, parts)) return failed;
+  }
   lightcast::RenderStats stats;
-  const lightcast::api::Answer result = compute(o, body, parts, stats);
+  const lightcast::api::Answer result = compute(o, body, parts, stats, times);
+  rays = stats.rays;
   if (!result.ok()) {
     const auto& e = result.error;
     std::cerr << "lightcast: " << (e.path.empty() ? "" : e.path + ": ") << e.message << "\n"
               << result.body << "\n";
     return 1;
   }
-  if (o.print_stats && o.command == "render") {
-    std::cerr << "vertex " << stats.vertex_ms << " ms, setup " << stats.setup_ms << " ms, bvh "
-              << stats.build_ms << " ms, trace " << stats.trace_ms << " ms (thread sum), shade "
-              << stats.shade_ms << " ms (thread sum), render total " << stats.total_ms << " ms, "
-              << stats.rays << " rays\n";
-  }
+  const StageClock clock(&times, Stage::write);
   if (o.output.empty()) {
     std::cout << result.body << "\n";
+    std::cout.flush();  // within the write stage
     return std::cout.good() ? 0 : 1;
   }
   std::string error;
@@ -210,6 +218,20 @@ int run(const CliOptions& o) {
     return 1;
   }
   return 0;
+}
+
+int run(const CliOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  lightcast::StageTimes times;
+  size_t rays = 0;
+  const int code = run_stages(o, times, rays);
+  if (o.print_stats) {  // also for a request that failed: as far as it got
+    times.add(lightcast::Stage::total,
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                  .count());
+    std::cerr << lightcast::cli::stage_report(times, rays);
+  }
+  return code;
 }
 
 }  // namespace

@@ -2,13 +2,17 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -251,6 +255,55 @@ TEST_F(Cli, PartsFeedFileGeometry) {
                 .exit_code,
             2);
   EXPECT_EQ(run("vertex-colors " + scene.string() + " --part tri=/nonexistent/x.obj").exit_code, 1);
+}
+
+// --stats' lines, `<stage> <ms> ms[ ...]`, in order: name and milliseconds.
+std::vector<std::pair<std::string, double>> stats_lines(const std::string& err) {
+  std::vector<std::pair<std::string, double>> lines;
+  std::istringstream in(err);
+  std::string line;
+  const std::regex stage(R"(([a-z]+) +([0-9]+\.[0-9]+) ms( .*)?)");
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_match(line, m, stage)) lines.emplace_back(m[1], std::stod(m[2]));
+  }
+  return lines;
+}
+
+TEST_F(Cli, StatsNameEveryStageOfTheProcess) {
+  const fs::path scene =
+      write("scene.json", R"({"objects":[{"name":"t","file":{"format":"obj","part":"tri"}}]})");
+  const fs::path obj = write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  const std::string part = " --part tri=" + obj.string();
+  const struct {
+    std::string command;
+    std::vector<std::string> stages;
+  } cases[] = {
+      {"render " + scene.string() + " -o " + (dir_ / "out.png").string() + part,
+       {"read", "parse", "load", "normals", "bvh", "trace", "shade", "encode", "write", "total"}},
+      {"vertex-colors " + scene.string() + " -o " + (dir_ / "out.json").string() + part,
+       {"read", "parse", "load", "normals", "shade", "encode", "write", "total"}},
+  };
+  for (const auto& c : cases) {
+    const CliRun r = run(c.command + " --stats");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto lines = stats_lines(r.err);
+    std::vector<std::string> names;
+    double largest = 0;
+    for (const auto& [name, ms] : lines) {
+      names.push_back(name);
+      EXPECT_GE(ms, 0.0) << name;
+      if (name != "total") largest = std::max(largest, ms);
+    }
+    EXPECT_EQ(names, c.stages) << r.err;
+    ASSERT_FALSE(lines.empty());
+    EXPECT_GE(lines.back().second, largest) << r.err;  // total: the whole process
+  }
+  // The render's trace line says how many rays (1 sample a pixel of the default 640x480).
+  const CliRun r = run(cases[0].command + " --stats");
+  EXPECT_NE(r.err.find(" 307200 rays"), std::string::npos) << r.err;
+  // Without --stats: nothing on stderr.
+  EXPECT_EQ(run(cases[0].command).err, "");
 }
 
 }  // namespace
