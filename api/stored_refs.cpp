@@ -68,27 +68,36 @@ std::string model_key(const std::string& geometry_key, const NormalsOptions& nor
          ":" + (normals.smoothing_groups ? "1" : "0");
 }
 
-void attach_shaded_meshes(Scene& scene, ByteBudgetCache& cache) {
+void attach_shaded_meshes(Scene& scene, ByteBudgetCache& cache, StageTimes* times) {
+  const StageClock clock(times, Stage::normals);
+  bool any = false, all_hit = true;
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     Object& o = scene.objects[i];
     if (o.geometry_key.empty() || o.shaded) continue;
+    any = true;
     Sha256 h;
     h.item(o.geometry_key);
     hash_normals(h, o.normals);
     const std::string key = std::string(kShadedKind) + ":" + h.hex();
+    bool hit = false;
     try {
-      o.shaded = cache.get_or_build<ShadedMesh>(key, [&] {
-        auto mesh = std::make_shared<const ShadedMesh>(shade_geometry(o));
-        const size_t bytes =
-            sizeof(ShadedMesh) +
-            4 * (mesh->positions.size() + mesh->normals.size() + mesh->colors.size() +
-                 mesh->indices.size() + mesh->source_vertex.size());
-        return std::pair{std::move(mesh), bytes};
-      });
+      o.shaded = cache.get_or_build<ShadedMesh>(
+          key,
+          [&] {
+            auto mesh = std::make_shared<const ShadedMesh>(shade_geometry(o));
+            const size_t bytes =
+                sizeof(ShadedMesh) +
+                4 * (mesh->positions.size() + mesh->normals.size() + mesh->colors.size() +
+                     mesh->indices.size() + mesh->source_vertex.size());
+            return std::pair{std::move(mesh), bytes};
+          },
+          &hit);
+      all_hit = all_hit && hit;
     } catch (const SceneError& e) {
       throw SceneError(e.what(), at_object(i) + (e.field().empty() ? "" : "/" + e.field()));
     }
   }
+  if (times && any) (*times)[Stage::normals].cache = all_hit ? CacheUse::hit : CacheUse::miss;
 }
 
 std::string visibility_key(const Scene& scene) {

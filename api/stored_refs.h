@@ -10,6 +10,7 @@
 #include "api/api_error.h"
 #include "api/geometry_store.h"
 #include "core/scene.h"
+#include "core/stage_times.h"
 #include "core/visibility.h"
 
 namespace lightcast::api {
@@ -23,7 +24,8 @@ std::optional<ApiError> resolve_refs(Scene& scene, GeometryStore* store, bool fi
 
 // Sets Object::shaded of every object of stored geometry from the cache (building it once,
 // shade_geometry). Throws SceneError (with the object's JSON Pointer) as shade_vertices does.
-void attach_shaded_meshes(Scene& scene, ByteBudgetCache& cache);
+// `times`: the normals stage, a hit when every such mesh was cached, else a miss.
+void attach_shaded_meshes(Scene& scene, ByteBudgetCache& cache, StageTimes* times = nullptr);
 
 // The visibility cache's key of the scene's frame, or empty when something in it is not
 // stored geometry (inline meshes and primitives are not hashed per request).

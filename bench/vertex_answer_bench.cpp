@@ -71,8 +71,8 @@ size_t gzip1_bytes(const std::string& s) {
 
 void encode(benchmark::State& state, VertexEncoding encoding, VertexFields fields) {
   const auto& objects = lit();
-  if (objects.empty() || objects[0].mesh.vertex_count() != size_t(kColumns) * kRows ||
-      !objects[0].mesh.vertex_set_changed) {
+  if (objects.empty() || objects[0].mesh->vertex_count() != size_t(kColumns) * kRows ||
+      !objects[0].mesh->vertex_set_changed) {
     state.SkipWithError("the scene is not the 500k-vertex changed vertex set it should be");
     return;
   }

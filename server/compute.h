@@ -15,6 +15,7 @@
 #include "api/requests.h"
 #include "core/cancellation.h"
 #include "core/scene.h"
+#include "core/stage_times.h"
 #include "server/deadline_watch.h"
 
 namespace lightcast::server {
@@ -31,11 +32,12 @@ struct Computed {
 
 // Parses the scene in `body`, hashes it for a render's ETag and computes the answer, on the calling
 // thread. kBodyPadding readable bytes must follow `body` (a ReceivedBody's scene has them). Throws
-// Cancelled (the deadline) and what memory cannot hold (std::bad_alloc).
-// `store`: what refs name and where derived data is cached; uploads go into it.
+// Cancelled (the deadline) and what memory cannot hold (std::bad_alloc). `store`: what refs
+// name and where derived data is cached; uploads go into it. `times` (when given) gets the
+// stages it ran, as far as it got when it throws.
 Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
                         const api::Limits& limits, const std::string& if_none_match,
-                        api::GeometryStore* store = nullptr);
+                        api::GeometryStore* store = nullptr, StageTimes* times = nullptr);
 
 // A render's ETag: the scene's hash, seeded with the version, since another version may render the
 // same scene differently.

@@ -80,16 +80,16 @@ class Expected {
     for (size_t i = 0; i < objects.size(); ++i) {
       const ObjectVertexColors& o = objects[i];
       s += (i ? ",{" : "{") + std::string("\"name\":") + json(o.name).dump() +
-           ",\"vertex_count\":" + std::to_string(o.mesh.vertex_count());
+           ",\"vertex_count\":" + std::to_string(o.mesh->vertex_count());
       bool from_input = false;
-      for (uint32_t v : o.mesh.source_vertex) from_input |= v != kNoSourceVertex;
-      const bool geometry = o.mesh.vertex_set_changed;
+      for (uint32_t v : o.mesh->source_vertex) from_input |= v != kNoSourceVertex;
+      const bool geometry = o.mesh->vertex_set_changed;
       array(s, "colors", true, colors(o.colors));
       array(s, "back_colors", two_side_, colors(o.back_colors));
-      array(s, "positions", geometry, floats(o.mesh.positions));
+      array(s, "positions", geometry, floats(o.mesh->positions));
       array(s, "normals", geometry, floats(o.eye_normals));
-      array(s, "indices", geometry, uints(o.mesh.indices));
-      array(s, "source_vertex", geometry && from_input, uints(o.mesh.source_vertex));
+      array(s, "indices", geometry, uints(o.mesh->indices));
+      array(s, "source_vertex", geometry && from_input, uints(o.mesh->source_vertex));
       s += '}';
     }
     return s + "]}";
@@ -315,8 +315,9 @@ TEST(VertexAnswer, Unorm8RoundsAsApiMdSays) {
   std::vector<ObjectVertexColors> objects(1);
   ObjectVertexColors& o = objects[0];
   o.name = "edges";
-  o.mesh.positions.assign(3 * ((n + 3) / 4), 0.0f);
-  o.colors.assign(4 * o.mesh.vertex_count(), 0.0f);
+  o.mesh = std::make_shared<ShadedMesh>(
+      ShadedMesh{.positions = std::vector<float>(3 * ((n + 3) / 4), 0.0f)});
+  o.colors.assign(4 * o.mesh->vertex_count(), 0.0f);
   for (size_t i = 0; i < n; ++i) o.colors[i] = cases[i].c;
   const json a = json::parse(
       vertex_colors_json(objects, VertexEncoding::base64_unorm8, false, VertexFields::all()));
@@ -367,7 +368,8 @@ TEST(VertexAnswer, Unorm8OfEveryStepAndItsNeighbours) {
   while (values.size() % 4) values.push_back(0.0f);
   std::vector<ObjectVertexColors> objects(1);
   ObjectVertexColors& o = objects[0];
-  o.mesh.positions.assign(3 * values.size() / 4, 0.0f);
+  o.mesh = std::make_shared<ShadedMesh>(
+      ShadedMesh{.positions = std::vector<float>(3 * values.size() / 4, 0.0f)});
   o.colors.assign(values.begin(), values.end());
   const json a = json::parse(vertex_colors_json(objects, VertexEncoding::base64_unorm8, false));
   const std::vector<uint8_t> bytes = decoded(a["objects"][0]["colors"]);
@@ -381,7 +383,7 @@ TEST(VertexAnswer, Unorm8OfManyVerticesJoinsItsPieces) {
   std::vector<ObjectVertexColors> objects(1);
   ObjectVertexColors& o = objects[0];
   const size_t n = 10'001;
-  o.mesh.positions.assign(3 * n, 0.0f);
+  o.mesh = std::make_shared<ShadedMesh>(ShadedMesh{.positions = std::vector<float>(3 * n, 0.0f)});
   o.colors.assign(4 * n, 0.0f);
   for (size_t i = 0; i < 4 * n; ++i) o.colors[i] = float((i * 37) % 1001) / 1000.0f;
   const json a = json::parse(vertex_colors_json(objects, VertexEncoding::base64_unorm8, false));
