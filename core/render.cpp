@@ -546,7 +546,6 @@ Image render(const Scene& scene, RenderStats* stats, const RenderOptions& option
       objects[i].clip_xyw = reuse->cached->objects[i].clip_xyw;
     }
     st.setup_ms = ms_since(t);
-    reuse->used_cached = true;
     Renderer renderer(scene, objects, nullptr, ctx, options.packet_width, reuse->cached.get());
     t = Clock::now();
     Image image = renderer.run(&st);

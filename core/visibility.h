@@ -64,7 +64,6 @@ struct VisibilityReuse {
   std::shared_ptr<const Visibility> cached;
   bool keep = false;
   std::shared_ptr<const Visibility> made;
-  bool used_cached = false;  // out: cached matched the scene and was shaded
 };
 
 }  // namespace lightcast
