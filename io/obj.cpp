@@ -135,6 +135,7 @@ struct Parsed {
   std::vector<uint32_t> face_first;  // first corner of each face, plus the end
   std::vector<int32_t> face_material;
   std::vector<tinyobj::material_t> materials;
+  std::vector<bool> illum_given;  // per material: the MTL has its `illum` (illum_given())
   int32_t material = -1;
   // tinyobjloader's parse loop knows nothing of cancellation; its callbacks poll (each a step),
   // and Cancelled passes through it to the caller.
@@ -185,7 +186,37 @@ class MemoryBuf : public std::streambuf {
   }
 };
 
-Material to_material(const tinyobj::material_t& m) {
+// Per material of the MTL, in tinyobjloader's order (each `newmtl` with a name, as LoadMtl
+// pushes them): whether it has an `illum` statement. LoadMtl reads an absent one as 0, which
+// is not "absent": a material without one keeps its colours as given.
+std::vector<bool> illum_given(std::string_view mtl) {
+  std::vector<bool> given;
+  bool named = false, has = false;
+  Lines lines(mtl);
+  std::string_view l;
+  CancelPoll poll;
+  while (lines.next(l)) {
+    poll.tick();
+    l = trim(l);
+    if (starts_with_word(l, "newmtl")) {
+      if (named) given.push_back(has);
+      named = !trim(l.substr(6)).empty();
+      has = false;
+    } else if (starts_with_word(l, "illum")) {
+      has = true;
+    }
+  }
+  if (named) given.push_back(has);
+  return given;
+}
+
+// The MTL illumination models as far as fixed-function GL can express them (docs/API.md):
+// 0 "colour on, ambient off" is the constant colour Kd, the emission, with no ambient, diffuse
+// or specular (the diffuse alpha stays d: GL's alpha); 1 "colour on, ambient on" has no
+// highlight (specular 0, whatever Ks says); 2 (highlight on) and the higher models (their
+// reflection, refraction and ray tracing have no GL counterpart) are Phong as given, as is a
+// material without `illum`.
+Material to_material(const tinyobj::material_t& m, bool has_illum) {
   Material out;
   out.ambient = Color(m.ambient[0], m.ambient[1], m.ambient[2], 1.0f);
   // d (dissolve) is the MTL's opacity: GL's alpha is the diffuse alpha.
@@ -194,6 +225,16 @@ Material to_material(const tinyobj::material_t& m) {
   out.emission = Color(m.emission[0], m.emission[1], m.emission[2], 1.0f);
   // Ns is the same Phong exponent as GL's shininess, whose range stops at 128.
   out.shininess = std::clamp(float(m.shininess), 0.0f, 128.0f);
+  if (has_illum && m.illum == 0) {
+    out.emission = Color(m.diffuse[0], m.diffuse[1], m.diffuse[2], 1.0f);
+    out.ambient = Color(0.0f, 0.0f, 0.0f, 1.0f);
+    out.diffuse = Color(0.0f, 0.0f, 0.0f, m.dissolve);
+    out.specular = Color(0.0f, 0.0f, 0.0f, 1.0f);
+    out.shininess = 0.0f;
+  } else if (has_illum && m.illum == 1) {
+    out.specular = Color(0.0f, 0.0f, 0.0f, 1.0f);
+    out.shininess = 0.0f;
+  }
   return out;
 }
 
@@ -296,6 +337,7 @@ void parse(std::string_view text, const Statements& statements, const LoadOption
     throw FileError(err.empty() ? std::string("tinyobjloader could not read the OBJ")
                                 : std::string(trim(err)));
   }
+  if (options.mtl && !d.materials.empty()) d.illum_given = illum_given(*options.mtl);
 }
 
 // What the parse does not refuse: a usemtl of a material the MTL lacks, faces it did not read
@@ -394,7 +436,9 @@ ModelPiece& piece_for(int material, const Parsed& d, bool use_normals, size_t tr
     ModelPiece piece;
     if (material >= 0) {
       piece.label = d.materials[size_t(material)].name;
-      piece.material = to_material(d.materials[size_t(material)]);
+      piece.material =
+          to_material(d.materials[size_t(material)],
+                      size_t(material) >= d.illum_given.size() || d.illum_given[size_t(material)]);
     }
     piece.mesh.automatic = use_normals ? NormalsMode::given : NormalsMode::smooth;
     if (d.materials.empty()) {  // one piece: its sizes are known
