@@ -38,6 +38,9 @@ std::string geometry_id(const Geometry& geometry) {
     h.item(f->data.view());
     h.u64(f->mtl_given ? 1 : 0);
     h.item(f->mtl.view());
+    // glTF buffers from parts: by name (the URI that names them) and content. None: the id of
+    // such a file is what it was before there were any.
+    for (const auto& [name, bytes] : f->resources) h.item(name), h.item(bytes.view());
   } else {
     throw std::logic_error("primitives are not stored");
   }
@@ -94,10 +97,15 @@ std::variant<Upload, ApiError> upload_geometry(std::string_view body, bool padde
       file.data = SharedBytes(std::string(file.data.view()));
     }
     file.mtl = SharedBytes(std::string(file.mtl.view()));
+    size_t resource_bytes = 0;
+    for (auto& [name, bytes] : file.resources) {
+      bytes = SharedBytes(std::string(bytes.view()));
+      resource_bytes += name.size() + bytes.size();
+    }
     file.part.clear();
     file.mtl_part.clear();
     file.raw = true;
-    stored->bytes = sizeof(StoredGeometry) + file.data.size() + file.mtl.size();
+    stored->bytes = sizeof(StoredGeometry) + file.data.size() + file.mtl.size() + resource_bytes;
     stored->geometry = std::move(file);
   }
   stored->id = geometry_id(stored->geometry);

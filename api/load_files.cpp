@@ -166,6 +166,7 @@ std::optional<ApiError> load_files(Scene& scene, const Limits& limits, size_t me
         std::min(options.max_pieces,
                  left(limits.max_objects, objects.size() + (scene.objects.size() - i - 1)));
     if (file->mtl_given) options.mtl = std::string_view(file->mtl);
+    options.resources = &file->resources;
 
     io::Model model;
     const auto earlier = std::find_if(loaded_parts.begin(), loaded_parts.end(),

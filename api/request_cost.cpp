@@ -455,7 +455,9 @@ Evaluation evaluate(const Scene& scene, const CostInputs& in, Work work,
   std::vector<const char*> buffers;
   for (const Object& o : scene.objects) {
     if (const auto* f = std::get_if<FileGeometry>(&o.geometry)) {
-      for (const SharedBytes* b : {&f->data, &f->mtl}) {
+      std::vector<const SharedBytes*> bytes = {&f->data, &f->mtl};
+      for (const auto& [name, b] : f->resources) bytes.push_back(&b);
+      for (const SharedBytes* b : bytes) {
         if (b->empty() || std::find(buffers.begin(), buffers.end(), b->data()) != buffers.end())
           continue;
         buffers.push_back(b->data());

@@ -127,6 +127,8 @@ void hash(Hasher& h, const Geometry& g) {
     // The content, not where it came from (the part's names).
     const auto& file = std::get<FileGeometry>(g);
     h(file.format), h(file.data.view()), h(file.mtl.view()), h(file.mtl_given);
+    h(uint64_t{file.resources.size()});
+    for (const auto& [name, bytes] : file.resources) h(name), h(bytes.view());
     h(file.loaded.has_value());
     if (file.loaded) {
       const auto& m = file.loaded->mesh;

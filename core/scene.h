@@ -200,7 +200,10 @@ struct FileGeometry {
   SharedBytes mtl;         // OBJ: the MTL library's text (inline, or the bytes of mtl_part)
   std::string mtl_part;    // OBJ: multipart part holding the MTL
   bool mtl_given = false;  // an MTL was given (mtl or mtl_part), even an empty one
-  bool raw = false;        // data is the file's bytes, never base64 (stored geometry)
+  // glTF / GLB: the bytes its buffers' relative URIs name, by the URI decoded (RFC 3986), which
+  // is the name of the multipart part they came from (api::attach_parts). Never the filesystem.
+  std::map<std::string, SharedBytes, std::less<>> resources;
+  bool raw = false;                      // data is the file's bytes, never base64 (stored geometry)
   std::optional<LoadedFileMesh> loaded;  // set by loading; shade_geometry needs it
 };
 

@@ -1,4 +1,5 @@
-// glTF 2.0 (.gltf with embedded buffers, .glb) through tinygltf: the default scene's node tree,
+// glTF 2.0 (.gltf, .glb) through tinygltf, buffers as data: URIs, the GLB chunk, or relative
+// URIs naming parts of the request (never a file of the server): the default scene's node tree,
 // each (node, primitive) a piece with the node's world transform, PBR base colour as the GL
 // material, KHR_lights_punctual lights as GL lights. tinygltf parses the JSON and buffers; the
 // accessors are read here, each checked against its buffer view and buffer before use.
@@ -11,6 +12,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <glm/gtc/matrix_transform.hpp>
@@ -19,6 +21,7 @@
 #include <new>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "core/cancellation.h"
@@ -114,16 +117,82 @@ class GlbBuffers : public nlohmann::json_sax<nlohmann::json> {
   CancelPoll poll_;
 };
 
-// The JSON of a .gltf, or the JSON chunk of a .glb (its header and first chunk header as the
-// specification lays them out; anything else is tinygltf's to report).
-void check_gltf_json(std::string_view bytes, bool binary) {
-  if (!binary) return check_json_depth(bytes, 0);
-  if (bytes.size() < 20 || bytes.substr(0, 4) != "glTF") return;
+// The buffers' URIs that are not data: URIs, read as GlbBuffers reads (no recursion).
+class ExternalBuffers : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  std::vector<GltfExternalBuffer> found;
+
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t& s) override {
+    if (uri_next_ && !s.starts_with("data:")) found.push_back({size_t(buffer_), s});
+    return value();
+  }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override {
+    value();
+    ++depth_;
+    if (in_buffers_ && depth_ == 3) ++buffer_;
+    return true;
+  }
+  bool end_object() override {
+    --depth_;
+    return value();
+  }
+  bool start_array(std::size_t) override {
+    value();
+    ++depth_;
+    if (depth_ == 2 && root_key_ == "buffers") in_buffers_ = true;
+    return true;
+  }
+  bool end_array() override {
+    if (depth_ == 2) in_buffers_ = false;
+    --depth_;
+    return value();
+  }
+  bool key(string_t& k) override {
+    if (depth_ == 1) root_key_ = k;
+    uri_next_ = in_buffers_ && depth_ == 3 && k == "uri";
+    poll_.tick();
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    return false;  // tinygltf reports it
+  }
+
+ private:
+  bool value() {
+    uri_next_ = false;
+    poll_.tick();
+    return true;
+  }
+  int depth_ = 0;
+  std::string root_key_;
+  bool in_buffers_ = false, uri_next_ = false;
+  int64_t buffer_ = -1;
+  CancelPoll poll_;
+};
+
+// The JSON chunk of a .glb (its header and first chunk header as the specification lays them
+// out); nothing when they are not there (tinygltf reports it).
+std::optional<std::string_view> glb_json(std::string_view bytes) {
+  if (bytes.size() < 20 || bytes.substr(0, 4) != "glTF") return std::nullopt;
   uint32_t length, type;
   std::memcpy(&length, bytes.data() + 12, 4);  // little-endian, as the host (load_files checks)
   std::memcpy(&type, bytes.data() + 16, 4);
-  if (type != 0x4E4F534Au) return;  // "JSON"
-  const std::string_view json = bytes.substr(20, std::min<size_t>(length, bytes.size() - 20));
+  if (type != 0x4E4F534Au) return std::nullopt;  // "JSON"
+  return bytes.substr(20, std::min<size_t>(length, bytes.size() - 20));
+}
+
+// The JSON of a .gltf, or the JSON chunk of a .glb.
+void check_gltf_json(std::string_view bytes, bool binary) {
+  if (!binary) return check_json_depth(bytes, 0);
+  const auto chunk = glb_json(bytes);
+  if (!chunk) return;
+  const std::string_view json = *chunk;
   check_json_depth(json, 20);
   GlbBuffers buffers;
   nlohmann::json::sax_parse(json.begin(), json.end(), &buffers);
@@ -133,17 +202,50 @@ void check_gltf_json(std::string_view bytes, bool binary) {
   }
 }
 
-// No file system: a request names no files on the server. External buffers fail to load;
-// external images are skipped (images are not used).
-bool no_file_exists(const std::string&, void*) {
-  return false;
+// tinygltf's own decoding of a URI (dlib::urldecode, in tiny_gltf.h): '+' is a space and "%xx"
+// a byte. The file callbacks below are asked for the URI in this form.
+std::string tinygltf_decoded(std::string_view uri) {
+  auto hex = [](unsigned char c) -> unsigned char {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return 0;
+  };
+  std::string out;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '+') {
+      out += ' ';
+    } else if (uri[i] == '%' && uri.size() > i + 2) {
+      out += char((hex(uri[i + 1]) << 4) | hex(uri[i + 2]));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
+// No file system: a request names no files on the server. The only "files" are the external
+// buffers' bytes, resolved from the request's parts before tinygltf runs, by the path tinygltf
+// asks for; anything else does not exist (an external image is then skipped: images are not
+// used).
+using Files = std::map<std::string, std::string_view, std::less<>>;
+bool file_exists(const std::string& path, void* files) {
+  return static_cast<const Files*>(files)->count(path) > 0;
 }
 std::string no_expand(const std::string& path, void*) {
   return path;
 }
-bool no_read(std::vector<unsigned char>*, std::string* err, const std::string& path, void*) {
-  if (err) *err += "external file \"" + path + "\" is not read: embed buffers as data: URIs\n";
-  return false;
+bool read_file(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+               void* files) {
+  const auto& f = *static_cast<const Files*>(files);
+  const auto it = f.find(path);
+  if (it == f.end()) {
+    if (err) *err += "\"" + path + "\" is not among the request's parts\n";
+    return false;
+  }
+  out->assign(it->second.begin(), it->second.end());
+  return true;
 }
 bool no_write(std::string*, const std::string&, const std::vector<unsigned char>&, void*) {
   return false;
@@ -602,13 +704,111 @@ struct Loader {
   }
 };
 
+// The external buffers' bytes by the path tinygltf will ask for, each checked here: its URI a
+// plain relative path naming a part of the request.
+Files external_files(std::string_view bytes, bool binary, const LoadOptions& options) {
+  Files files;
+  std::map<std::string, std::string, std::less<>> name_of;  // tinygltf path -> part name
+  size_t total = 0;
+  for (const GltfExternalBuffer& b : gltf_external_buffers(bytes, binary)) {
+    const std::string what = "buffer " + std::to_string(b.index) + "'s uri \"" + b.uri + "\"";
+    std::string name;
+    try {
+      name = gltf_uri_name(b.uri);
+    } catch (const FileError& e) {
+      throw FileError(what + ": " + e.what());
+    }
+    const SharedBytes* part = nullptr;
+    if (options.resources) {
+      const auto it = options.resources->find(name);
+      if (it != options.resources->end()) part = &it->second;
+    }
+    if (!part) {
+      throw FileError(what + " names no multipart part (a relative URI is the name of a part " +
+                      "of the request; no file on the server is ever opened)");
+    }
+    const std::string path = tinygltf_decoded(b.uri);
+    const auto [it, fresh] = name_of.emplace(path, name);
+    if (!fresh && it->second != name) {
+      throw FileError(what + " and the uri of part \"" + it->second + "\" read the same to " +
+                      "tinygltf ('+' as a space): write a space as %20 and '+' as it is");
+    }
+    if (fresh) total += part->size();
+    files.emplace(path, part->view());
+  }
+  check_memory_budget(total, options);  // tinygltf copies each buffer
+  return files;
+}
+
 }  // namespace
+
+std::vector<GltfExternalBuffer> gltf_external_buffers(std::string_view bytes, bool binary) {
+  std::string_view json = bytes;
+  if (binary) {
+    const auto chunk = glb_json(bytes);
+    if (!chunk) return {};
+    json = *chunk;
+  }
+  ExternalBuffers sax;
+  nlohmann::json::sax_parse(json.begin(), json.end(), &sax);
+  return std::move(sax.found);
+}
+
+std::string gltf_uri_name(std::string_view uri) {
+  if (uri.empty()) throw FileError("the uri is empty");
+  // A scheme: ALPHA *( ALPHA / DIGIT / "+" / "-" / "." ) ":" before any '/', '?' or '#'.
+  const size_t colon = uri.find(':');
+  if (colon != std::string_view::npos && colon < uri.find_first_of("/?#")) {
+    bool scheme = std::isalpha(static_cast<unsigned char>(uri[0])) != 0;
+    for (size_t i = 1; i < colon && scheme; ++i) {
+      const unsigned char c = static_cast<unsigned char>(uri[i]);
+      scheme = std::isalnum(c) || c == '+' || c == '-' || c == '.';
+    }
+    // (A first segment with a colon that is not a scheme is no relative reference either.)
+    throw FileError(scheme ? "a URI with a scheme is not a relative reference (only data: URIs "
+                             "and the names of parts of the request are read)"
+                           : "a colon in the first segment is not a relative path");
+  }
+  if (uri.front() == '/') throw FileError("an absolute path is not a part of the request");
+  if (uri.find_first_of("?#") != std::string_view::npos)
+    throw FileError("a query or fragment names no part");
+  if (uri.find('\\') != std::string_view::npos)
+    throw FileError("a backslash is not allowed in a URI (RFC 3986)");
+  std::string name;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    unsigned char c = static_cast<unsigned char>(uri[i]);
+    if (c == '%') {
+      if (i + 2 >= uri.size() || !std::isxdigit(static_cast<unsigned char>(uri[i + 1])) ||
+          !std::isxdigit(static_cast<unsigned char>(uri[i + 2])))
+        throw FileError("'%' must begin a percent-encoded byte (%XX)");
+      c = static_cast<unsigned char>(std::stoi(std::string(uri.substr(i + 1, 2)), nullptr, 16));
+      i += 2;
+    }
+    if (c < 0x20 || c == 0x7F) throw FileError("a control character names no part");
+    name += char(c);
+  }
+  // Dot segments, as written or percent-encoded (RFC 3986 6.2.2.2: "%2E" is "."). A decoded
+  // "%2F" is a '/' of the name, so the segments are those of the decoded name.
+  size_t start = 0;
+  while (true) {
+    const size_t end = name.find('/', start);
+    const std::string_view segment = std::string_view(name).substr(
+        start, end == std::string::npos ? std::string::npos : end - start);
+    if (segment == "." || segment == "..")
+      throw FileError("\".\" and \"..\" segments are not allowed: a part is named as it is");
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return name;
+}
 
 Model load_gltf(std::string_view bytes, bool binary, const LoadOptions& options) {
   check_gltf_json(bytes, binary);
+  const Files files = external_files(bytes, binary, options);
   tinygltf::TinyGLTF gltf;
   gltf.SetImageLoader(skip_image, nullptr);
-  gltf.SetFsCallbacks({no_file_exists, no_expand, no_read, no_write, nullptr});
+  gltf.SetFsCallbacks({file_exists, no_expand, read_file, no_write,
+                       const_cast<void*>(static_cast<const void*>(&files))});
   tinygltf::Model m;
   std::string err, warn;
   bool ok;

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -49,6 +50,9 @@ struct LoadOptions {
   static constexpr size_t kMaxPieces = size_t{1} << 20;
   // OBJ: the MTL library's text when one was given.
   std::optional<std::string_view> mtl;
+  // glTF / GLB: what a buffer's relative URI names, by the URI decoded (gltf_uri_name): the
+  // request's multipart parts (FileGeometry::resources). Null: none.
+  const std::map<std::string, SharedBytes, std::less<>>* resources = nullptr;
 };
 
 // A file that cannot be loaded. `where` is " (line 12)", " (byte 84)" or empty; too_large marks
@@ -83,6 +87,22 @@ Model load_stl(std::string_view bytes, const LoadOptions& options);
 Model load_gltf(std::string_view bytes, bool binary, const LoadOptions& options);
 
 inline constexpr size_t kMaxJsonDepth = 64;  // as the request's own JSON
+
+// A glTF buffer that names its bytes by a URI other than a data: URI (an external file).
+struct GltfExternalBuffer {
+  size_t index;     // in `buffers`
+  std::string uri;  // as the file writes it
+};
+// The glTF's (or the GLB's JSON chunk's) buffers with such a URI, read without recursion and
+// without tinygltf; JSON that does not parse gives the ones before the error (tinygltf reports
+// it when the file is loaded). Images are not listed: they are never read.
+std::vector<GltfExternalBuffer> gltf_external_buffers(std::string_view bytes, bool binary);
+// The part name a glTF URI names: an RFC 3986 relative reference (a relative path, as the glTF
+// specification has it), percent-decoded. FileError (its message says why) for what is not a
+// plain relative path: a scheme ("file:", "http:"), an absolute or network path ("/x", "//h"),
+// "." or ".." segments (also percent-encoded), a query or fragment, a backslash, a control
+// character (decoded too), bad percent-encoding, or nothing.
+std::string gltf_uri_name(std::string_view uri);
 
 // Checks claimed counts against the limits (413 FileError) before anything is allocated.
 void check_vertex_budget(size_t vertices, const LoadOptions& options);

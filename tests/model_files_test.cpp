@@ -842,7 +842,9 @@ TEST(GltfFile, BadInputIsAClearError) {
   EXPECT_EQ(e.status, 422) << e.message;
   e = error("gltf", gltf_json("/etc/hostname").dump());
   EXPECT_EQ(e.status, 422);
-  EXPECT_EQ(e.message, "part \"g\": File not found : /etc/hostname");  // never opened
+  EXPECT_EQ(e.path, "/objects/0/file");
+  EXPECT_EQ(e.message,
+            "buffer 0's uri \"/etc/hostname\": an absolute path is not a part of the request");
   std::string bad = bin;
   bad[76] = 9;  // third index = 9
   e = error("glb", glb(gltf_json(""), bad));
@@ -971,6 +973,85 @@ TEST(ModelFiles, EveryTruncationIsRefusedOrLoaded) {
   }
 }
 
+// A .gltf whose buffer is a separate file ("glTF separate"): its relative URI names a part.
+TEST(GltfFile, ABufferUriNamesAPartOfTheRequest) {
+  const std::string bin = gltf_buffer();
+  const json extra = {{"transform", {{"translate", {0, 0, -1}}}}};
+  const std::string scene = file_scene({{"format", "gltf"}, {"part", "m.gltf"}}, extra);
+  // The part named exactly the URI; a percent-encoded one is decoded (RFC 3986), '+' is a '+'.
+  expect_gltf_scene(
+      prepared(scene, {{"m.gltf", gltf_json("model.bin").dump()}, {"model.bin", bin}}));
+  expect_gltf_scene(
+      prepared(scene, {{"m.gltf", gltf_json("my%20model+1.bin").dump()}, {"my model+1.bin", bin}}));
+  expect_gltf_scene(
+      prepared(scene, {{"m.gltf", gltf_json("bin/model.bin").dump()}, {"bin/model.bin", bin}}));
+  // Inline glTF text, the buffer a part; and a GLB whose second buffer is a part.
+  expect_gltf_scene(
+      prepared(file_scene({{"format", "gltf"}, {"data", gltf_json("model.bin").dump()}}, extra),
+               {{"model.bin", bin}}));
+  // A URI naming no part: 422 at the file object, with the URI and the parts there are.
+  auto e = refused(scene, {{"m.gltf", gltf_json("model.bin").dump()}, {"other.bin", bin}});
+  EXPECT_EQ(e.status, 422);
+  EXPECT_EQ(e.path, "/objects/0/file");
+  EXPECT_EQ(e.message,
+            "buffer 0's uri \"model.bin\" names no multipart part (the request's parts are "
+            "\"m.gltf\", \"other.bin\"; a relative URI names a part of the request, never a "
+            "file)");
+  // Plain JSON (no parts at all): the same error.
+  e = refused(file_scene({{"format", "gltf"}, {"data", gltf_json("model.bin").dump()}}));
+  EXPECT_EQ(e.path, "/objects/0/file");
+  EXPECT_NE(e.message.find("names no multipart part"), std::string::npos) << e.message;
+  // Path tricks are refused before any lookup, even when a part has the name.
+  for (const std::string uri :
+       {"../model.bin", "a/../model.bin", "./model.bin", "%2E%2E/model.bin", "a/%2e%2E",
+        "/model.bin", "//host/model.bin", "file:///etc/passwd", "http://x/model.bin", "model.bin?x",
+        "model.bin#y", "a\\model.bin", "model%00.bin", "model%zz.bin", "model%2"}) {
+    e = refused(scene, {{"m.gltf", gltf_json(uri).dump()}, {uri, bin}, {"model.bin", bin}});
+    EXPECT_EQ(e.status, 422) << uri;
+    EXPECT_EQ(e.path, "/objects/0/file") << uri;
+    EXPECT_EQ(e.message.rfind("buffer 0's uri \"" + uri + "\": ", 0), 0u) << e.message;
+  }
+  // A part of the wrong size is tinygltf's error, at the part.
+  e = refused(scene, {{"m.gltf", gltf_json("model.bin").dump()}, {"model.bin", bin + "x"}});
+  EXPECT_EQ(e.path, "/objects/0/file/part");
+  EXPECT_NE(e.message.find("size mismatch"), std::string::npos) << e.message;
+  // data: URIs still work; an image URI naming no part is no error (images are never read).
+  json j = gltf_json("data:application/octet-stream;base64," + api::base64_encode(bin));
+  j["images"] = {{{"uri", "texture.png"}}, {{"uri", "../../etc/passwd"}}};
+  expect_gltf_scene(prepared(file_scene({{"format", "gltf"}, {"data", j.dump()}}, extra)));
+}
+
+// MTL illumination models as GL can express them (docs/API.md).
+TEST(ObjFile, MtlIllumModelsMapToWhatGlCanExpress) {
+  const std::string obj =
+      "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+      "usemtl c0\nf 1 2 3\nusemtl c1\nf 1 2 3\nusemtl c2\nf 1 2 3\nusemtl none\nf 1 2 3\n";
+  const std::string mtl =
+      "newmtl c0\nKa 0.1 0.1 0.1\nKd 0.5 0.25 1\nKs 1 1 1\nKe 0.3 0.3 0.3\nd 0.5\nillum 0\n"
+      "newmtl c1\nKa 0.2 0.2 0.2\nKd 0.75 0.75 0.75\nKs 1 1 1\nillum 1\n"
+      "newmtl c2\nKd 0.75 0.75 0.75\nKs 0.5 0.5 0.5\nNs 20\nillum 2\n"
+      "newmtl none\nKd 0.75 0.75 0.75\nKs 0.5 0.5 0.5\nNs 20\n";
+  const Scene scene = prepared(file_scene({{"format", "obj"}, {"data", obj}, {"mtl", mtl}}));
+  ASSERT_EQ(scene.objects.size(), 4u);
+  // 0: constant colour: Kd as the emission, nothing lit (alpha stays d).
+  const Material& m0 = scene.objects[0].material;
+  EXPECT_EQ(m0.emission, Color(0.5f, 0.25f, 1.0f, 1.0f));
+  EXPECT_EQ(m0.ambient, Color(0, 0, 0, 1));
+  EXPECT_EQ(m0.diffuse, Color(0, 0, 0, 0.5f));
+  EXPECT_EQ(m0.specular, Color(0, 0, 0, 1));
+  // 1: no highlight, whatever Ks says.
+  const Material& m1 = scene.objects[1].material;
+  EXPECT_EQ(m1.ambient, Color(0.2f, 0.2f, 0.2f, 1.0f));
+  EXPECT_EQ(m1.diffuse, Color(0.75f, 0.75f, 0.75f, 1.0f));
+  EXPECT_EQ(m1.specular, Color(0, 0, 0, 1));
+  // 2, and no illum at all: as given.
+  for (size_t k : {2u, 3u}) {
+    const Material& m = scene.objects[k].material;
+    EXPECT_EQ(m.specular, Color(0.5f, 0.5f, 0.5f, 1.0f)) << k;
+    EXPECT_EQ(m.shininess, 20.0f) << k;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The real model: glmark2-data's bunny (tools/install-deps.sh installs it).
 
@@ -1027,8 +1108,10 @@ TEST(BunnyFile, PerVertexColoursAgreeWithTheSameMeshAsJsonArrays) {
   const json file_scene_json = bunny_scene("file", {{"format", "obj"}, {"part", "bunny"}});
   const json array_scene_json = bunny_scene("mesh", bunny_as_arrays(text));
   ASSERT_EQ(array_scene_json["objects"][0]["mesh"]["positions"].size(), 3u * 34835u);
-  const api::Answer from_file = api::vertex_colors_request(file_scene_json.dump(), parts, api::Limits{});
-  const api::Answer from_arrays = api::vertex_colors_request(array_scene_json.dump(), api::Limits{});
+  const api::Answer from_file =
+      api::vertex_colors_request(file_scene_json.dump(), parts, api::Limits{});
+  const api::Answer from_arrays =
+      api::vertex_colors_request(array_scene_json.dump(), api::Limits{});
   ASSERT_TRUE(from_file.ok()) << from_file.body;
   ASSERT_TRUE(from_arrays.ok()) << from_arrays.body;
   const json f = json::parse(from_file.body)["objects"][0];
