@@ -20,7 +20,7 @@ test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev pngcheck
   libosmesa6-dev
   python3-yaml python3-kubernetes python3-jsonschema python3-brotli
-  curl wrk glmark2-data
+  curl wrk glmark2-data assimp-utils
   clang-16 libclang-rt-16-dev libfuzzer-16-dev llvm-16
 )
 
