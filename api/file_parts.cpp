@@ -57,7 +57,12 @@ std::optional<ApiError> attach_buffers(FileGeometry& file, const FileParts& part
 
 std::optional<ApiError> attach_parts(Scene& scene, const FileParts& parts) {
   // A part named by many glTF objects is read for its URIs once.
-  std::vector<std::pair<SharedBytes, std::map<std::string, SharedBytes, std::less<>>>> read;
+  struct Read {
+    SharedBytes data;
+    FileFormat format;
+    std::map<std::string, SharedBytes, std::less<>> resources;
+  };
+  std::vector<Read> read;
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     auto* file = std::get_if<FileGeometry>(&scene.objects[i].geometry);
     if (!file) continue;
@@ -68,13 +73,13 @@ std::optional<ApiError> attach_parts(Scene& scene, const FileParts& parts) {
         if (it != parts.end()) file->data = it->second;
       }
       const auto earlier = std::find_if(read.begin(), read.end(), [&](const auto& r) {
-        return !file->part.empty() && r.first.same_buffer(file->data);
+        return !file->part.empty() && r.data.same_buffer(file->data) && r.format == file->format;
       });
       if (earlier != read.end()) {
-        file->resources = earlier->second;
+        file->resources = earlier->resources;
       } else if (!file->data.empty()) {
         if (auto error = attach_buffers(*file, parts, at.substr(0, at.size() - 1))) return error;
-        if (!file->part.empty()) read.emplace_back(file->data, file->resources);
+        if (!file->part.empty()) read.push_back({file->data, file->format, file->resources});
       }
     }
     if (!file->part.empty()) {
