@@ -206,30 +206,28 @@ void expect_close(const Rendered& a, const Rendered& b, const std::string& what)
   EXPECT_LT(d.differing, kMaxDifferingFraction) << what;
 }
 
+// Every source in `normals` mode: the same triangle count, and each image close to the first's.
+void expect_all_alike(const std::vector<Source>& list, const std::string& normals) {
+  std::vector<Rendered> images;
+  for (const Source& s : list) {
+    images.push_back(render_source(s, normals));
+    EXPECT_EQ(images.back().triangles, kHorseTriangles) << s.label;
+  }
+  for (size_t k = 1; k < list.size(); ++k)
+    expect_close(images[0], images[k],
+                 list[k].label + " vs " + list[0].label + " (" + normals + ")");
+}
+
 TEST_F(Exported, EveryFormatHasTheSameTrianglesAndNearlyTheSameImage) {
   // With the files' normals (OBJ vn, PLY nx ny nz, glTF NORMAL; all assimp's smooth normals),
   // every format but STL, which has only facet normals.
-  const auto list = horse_sources(file, false);
-  std::vector<Rendered> given;
-  for (const Source& s : list) {
-    given.push_back(render_source(s, "auto"));
-    EXPECT_EQ(given.back().triangles, kHorseTriangles) << s.label;
-  }
-  for (size_t k = 1; k < list.size(); ++k)
-    expect_close(given[0], given[k], list[k].label + " vs " + list[0].label + " (file normals)");
+  expect_all_alike(horse_sources(file, false), "auto");
 }
 
 TEST_F(Exported, EveryFormatWithStlIsTheSameFaceted) {
   // STL shares no vertices and its normals are facet normals: compared with every other format
   // faceted (each triangle lit with its own plane's normal, whatever the file's are).
-  const auto list = horse_sources(file, true);
-  std::vector<Rendered> faceted;
-  for (const Source& s : list) {
-    faceted.push_back(render_source(s, "faceted"));
-    EXPECT_EQ(faceted.back().triangles, kHorseTriangles) << s.label;
-  }
-  for (size_t k = 1; k < list.size(); ++k)
-    expect_close(faceted[0], faceted[k], list[k].label + " vs " + list[0].label + " (faceted)");
+  expect_all_alike(horse_sources(file, true), "faceted");
 }
 
 TEST_F(Exported, ObjIsNotBlownOutWhereTheGlbIsShaded) {
