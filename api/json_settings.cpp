@@ -10,10 +10,44 @@
 
 namespace lightcast::api {
 
+namespace {
+
+// camera.fit: the view's direction and margin; the rest is fitted once the geometry is known
+// (api/requests.cpp, core/camera_fit.h).
+CameraFit read_camera_fit(const JsonValue& value) {
+  JsonObject o = value.object({"azimuth", "elevation", "margin"});
+  CameraFit fit;
+  if (auto v = o.take("azimuth")) fit.azimuth = v->to_float();
+  if (auto v = o.take("elevation")) fit.elevation = v->float_in(-90.0, 90.0);
+  if (auto v = o.take("margin")) {
+    fit.margin = v->float_in(0.0, 1.0);
+    if (!(fit.margin < 1.0f))
+      v->fail("margin must be >= 0 and < 1, got " + format_number(v->number()));
+  }
+  o.finish();
+  return fit;
+}
+
+}  // namespace
+
 Camera read_camera(const JsonValue& value) {
   JsonObject o = value.object({"position", "target", "up", "view_matrix", "projection", "fov_y",
-                               "near", "far", "height", "projection_matrix"});
+                               "near", "far", "height", "projection_matrix", "fit"});
   Camera c;
+  if (auto v = o.take("fit")) {
+    // Fit computes these; a value given too would be silently replaced, so it is refused.
+    for (std::string_view key :
+         {"position", "view_matrix", "projection_matrix", "height", "near", "far"}) {
+      if (o.has(key)) {
+        o.fail(std::string(key) + " cannot be given with fit (fit places the camera and sets " +
+                   "position, near, far and an orthographic height; target and up define its "
+                   "orbit)",
+               key);
+      }
+    }
+    c.fit = read_camera_fit(*v);
+    c.fit->target_given = o.has("target");
+  }
   if (auto v = o.take("view_matrix")) {
     for (std::string_view key : {"position", "target", "up"}) {
       if (o.has(key)) {
@@ -54,6 +88,16 @@ Camera read_camera(const JsonValue& value) {
   if (auto v = o.take("far")) c.far = v->to_float();
   o.finish();
 
+  if (c.fit) {
+    // The position is fitted later: only up must give the orbit a frame (any nonzero vector).
+    if (!(glm::length(c.up) > 0.0f)) o.fail("camera up vector is zero", "up");
+    Camera projection_only = c;
+    projection_only.view_matrix = glm::mat4(1.0f);
+    if (auto problem = check_camera(projection_only)) {
+      throw ApiException(invalid_scene(o.child_path(problem->field), problem->message));
+    }
+    return c;
+  }
   if (auto problem = check_camera(c)) {
     throw ApiException(invalid_scene(o.child_path(problem->field), problem->message));
   }

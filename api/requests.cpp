@@ -13,6 +13,7 @@
 #include "api/scene_parser.h"
 #include "api/stored_refs.h"
 #include "api/vertex_colors_answer.h"
+#include "core/camera_fit.h"
 #include "core/cancellation.h"
 #include "core/error.h"
 #include "core/render.h"
@@ -72,6 +73,26 @@ bool has_unloaded_files(const Scene& scene) {
   return false;
 }
 
+// camera.fit, once every object's geometry is there (files loaded, refs resolved): the scene
+// then holds the fitted camera, which is what is rendered, hashed (ETag, visibility key) and
+// written by /v1/validate.
+std::optional<ApiError> apply_camera_fit(Scene& scene) {
+  if (!scene.camera.fit) return std::nullopt;
+  try {
+    const auto sphere = scene_bounds(scene);
+    if (!sphere) {
+      return invalid_scene("/camera/fit",
+                           "camera.fit needs geometry to frame, and the scene's objects have no "
+                           "vertices (give objects, or a camera position instead of fit)");
+    }
+    const float aspect = float(scene.image.width) / float(scene.image.height);
+    scene.camera = fitted_camera(scene.camera, *sphere, aspect);
+  } catch (const SceneError& e) {
+    return invalid_scene(e.field(), e.what());
+  }
+  return std::nullopt;
+}
+
 size_t input_triangles(const Scene& scene) {
   size_t n = 0;
   for (const auto& object : scene.objects)
@@ -121,6 +142,7 @@ std::variant<Scene, ApiError> parse_for(RequestBody body, const Limits& limits,
     // With what the files really hold.
     if (auto error = check_request_cost(*scene, cost, limits)) return std::move(*error);
   }
+  if (auto error = apply_camera_fit(*scene)) return std::move(*error);
   return parsed;
 }
 
@@ -253,9 +275,9 @@ Answer validate_scene(const Scene& scene) {
 Answer validate_request(RequestBody body, const Limits& limits, StageTimes* times) {
   return guarded([&] {
     // The scene document as the client wrote it, every default filled in. Model files are not
-    // loaded (their contents are checked by render and vertex-colors); with a multipart body,
-    // every part a file names must be there.
-    StageClock clock(times, Stage::parse);
+    // loaded (their contents are checked by render and vertex-colors) unless camera.fit needs
+    // them; with a multipart body, every part a file names must be there.
+    std::optional<StageClock> clock(std::in_place, times, Stage::parse);
     size_t parse_bytes = 0;
     auto parsed = parse_scene(body.bytes, limits, body.padded, &parse_bytes);
     if (auto* error = std::get_if<ApiError>(&parsed)) return error_answer(std::move(*error));
@@ -271,7 +293,20 @@ Answer validate_request(RequestBody body, const Limits& limits, StageTimes* time
     cost.parse_bytes = parse_bytes;
     if (auto error = check_request_cost(scene, cost, limits))
       return error_answer(std::move(*error));
-    clock.next(Stage::encode);
+    if (scene.camera.fit) {
+      // The fit needs every object's geometry: the request is read once more as a render reads
+      // it (refs expanded, files loaded, admitted as a render), and its fitted camera is the
+      // one the canonical scene shows.
+      clock.reset();  // parse_for times its own stages
+      RequestBody render_body = body;
+      render_body.work = Work::render;
+      auto loaded = parse_for(render_body, limits, std::nullopt, times);
+      if (auto* error = std::get_if<ApiError>(&loaded)) return error_answer(std::move(*error));
+      scene.camera = std::get<Scene>(loaded).camera;
+      clock.emplace(times, Stage::encode);
+    } else {
+      clock->next(Stage::encode);
+    }
     return validate_scene(scene);
   });
 }

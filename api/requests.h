@@ -53,7 +53,9 @@ struct Answer {
 Answer error_answer(ApiError error);
 
 // Parses and validates a request body into a scene (every default filled in), attaches the
-// parts and loads the model files (load_files): the scene ready to shade. Admission by cost
+// parts, loads the model files (load_files) and fits camera.fit to the geometry (the scene's
+// camera is then the fitted one, fit cleared; 422 at /camera/fit for a scene without a vertex):
+// the scene ready to shade. Admission by cost
 // (api/request_cost.h) for body.work: the body before it is parsed, the scene before its files
 // are loaded (which may then use only what is left of the memory budget) and again after, all
 // before any normal, tessellation or image exists: 413 too_large with the field's JSON Pointer.
@@ -97,7 +99,9 @@ inline Answer vertex_colors_request(std::string_view body, const Limits& limits)
 Answer validate_scene(const Scene& scene);
 
 // POST /v1/validate: the scene document as parsed, defaults filled in, with its stats. Model
-// files are not loaded; with parts (a multipart body), every part a file names must be there.
+// files are not loaded, refs not expanded, unless the camera has a fit: the scene is then read
+// as a render reads it (files loaded, admitted as a render) and the answer's camera is the
+// fitted one. With parts (a multipart body), every part a file names must be there.
 Answer validate_request(RequestBody body, const Limits& limits, StageTimes* times = nullptr);
 inline Answer validate_request(std::string_view body, const Limits& limits) {
   return validate_request(RequestBody{body}, limits);

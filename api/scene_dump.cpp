@@ -177,7 +177,16 @@ const char* interpolation_name(Interpolation i) {
 
 void write_camera(Writer& w, const Camera& c) {
   w.open('{');
-  if (c.view_matrix) {
+  if (c.fit) {
+    // Not fitted yet (requests fit before they write): what the client gave, to fit later.
+    w.key("fit").open('{');
+    w.key("azimuth").number(c.fit->azimuth);
+    w.key("elevation").number(c.fit->elevation);
+    w.key("margin").number(c.fit->margin);
+    w.close('}');
+    if (c.fit->target_given) w.key("target").vec(c.target);
+    w.key("up").vec(c.up);
+  } else if (c.view_matrix) {
     w.key("view_matrix").mat4(*c.view_matrix);
   } else {
     w.key("position").vec(c.position);
@@ -191,13 +200,13 @@ void write_camera(Writer& w, const Camera& c) {
       break;
     case ProjectionKind::orthographic:
       w.key("projection").string("orthographic");
-      w.key("height").number(c.height);
+      if (!c.fit) w.key("height").number(c.height);
       break;
     case ProjectionKind::matrix:
       w.key("projection_matrix").mat4(c.projection_matrix);
       break;
   }
-  if (c.projection != ProjectionKind::matrix) {
+  if (c.projection != ProjectionKind::matrix && !c.fit) {
     w.key("near").number(c.near);
     w.key("far").number(c.far);
   }

@@ -92,6 +92,10 @@ void hash(Hasher& h, const Light& l) {
 void hash(Hasher& h, const Camera& c) {
   h(c.position), h(c.target), h(c.up), h(c.view_matrix);
   h(c.projection), h(c.fov_y), h(c.height), h(c.near), h(c.far), h(c.projection_matrix);
+  // Requests hash the fitted camera (fit cleared); a scene hashed before its fit has the
+  // fit's parameters in the hash instead.
+  h(c.fit.has_value());
+  if (c.fit) h(c.fit->azimuth), h(c.fit->elevation), h(c.fit->margin), h(c.fit->target_given);
 }
 
 void hash(Hasher& h, const Primitive& p) {

@@ -1,7 +1,7 @@
 # core: scene model, geometry, normals, lighting. No JSON, no HTTP.
 # Sources are listed, not globbed (as in server/ and cli/): a new file shows up in review here.
 set(LIGHTCAST_CORE_SOURCES
-  byte_budget_cache.cpp camera.cpp embree_device.cpp function_surface.cpp lighting.cpp lighting_batch.cpp memory.cpp
+  byte_budget_cache.cpp camera.cpp camera_fit.cpp embree_device.cpp function_surface.cpp lighting.cpp lighting_batch.cpp memory.cpp
   mesh_indices.cpp normal_matrix.cpp normals.cpp primitives.cpp object_bvh.cpp render.cpp render_objects.cpp
   render_phong.cpp shade_geometry.cpp vertex_colors.cpp)
 add_library(lightcast_core STATIC ${LIGHTCAST_CORE_SOURCES})

@@ -61,6 +61,15 @@ struct LightModel {
 
 enum class ProjectionKind { perspective, orthographic, matrix };
 
+// camera.fit (core/camera_fit.h): where the camera looks from, the rest is computed from the
+// scene's bounding sphere. Angles in degrees, in the orbit frame of Camera::up (docs/API.md).
+struct CameraFit {
+  float azimuth = 0.0f;       // about up; 0 looks from +z (up +y), positive counter-clockwise
+  float elevation = 0.0f;     // above the plane normal to up, -90..90
+  float margin = 0.05f;       // the sphere is fitted as one of radius r * (1 + margin); 0 <= m < 1
+  bool target_given = false;  // Camera::target is the orbit centre; else the sphere's centre
+};
+
 struct Camera {
   // gluLookAt form, used unless view_matrix is set.
   glm::vec3 position{0.0f, 0.0f, 5.0f};
@@ -74,6 +83,9 @@ struct Camera {
   float near = 0.1f;
   float far = 1000.0f;
   glm::mat4 projection_matrix{1.0f};  // ProjectionKind::matrix
+  // Set: the camera is still to be fitted (api/ does it once the geometry is loaded, and clears
+  // it); position, near, far and height are then computed.
+  std::optional<CameraFit> fit;
 };
 
 struct Region {
