@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/camera.h"
 #include "core/cancellation.h"
 #include "core/error.h"
 #include "core/primitives.h"
@@ -130,6 +131,16 @@ Camera fitted_camera(const Camera& camera, const BoundingSphere& sphere, float a
   out.near = float((depth - r) * 0.5);
   out.far = float(depth + 1.5 * r);
   if (!(out.near > 0.0f)) out.near = float(depth * 1e-4);
+  // Bounds near the float range's ends (a radius of 1e38, or 1e-40 a million units out) give a
+  // camera that floats cannot hold.
+  const bool finite = glm::all(glm::isfinite(out.position)) && std::isfinite(out.height) &&
+                      std::isfinite(out.near) && std::isfinite(out.far);
+  if (!finite || check_camera(out)) {
+    throw SceneError("camera.fit: the scene's bounding sphere (radius " + std::to_string(r) +
+                         ") is too large or too small for its distance from the origin to place "
+                         "a camera in float precision",
+                     "/camera/fit");
+  }
   return out;
 }
 

@@ -27,7 +27,8 @@ std::optional<BoundingSphere> scene_bounds(const Scene& scene);
 // `sphere` for an image of the given aspect (width / height): position, target, up, near, far
 // and (orthographic) height set; fit cleared. The conventions are docs/API.md's ("camera.fit").
 // Throws SceneError at /camera/target when a given target lies so far beyond the sphere that
-// the camera would have to stand behind it.
+// the camera would have to stand behind it, at /camera/fit when the camera would not be finite
+// or usable (check_camera) in float precision.
 Camera fitted_camera(const Camera& camera, const BoundingSphere& sphere, float aspect);
 
 }  // namespace lightcast

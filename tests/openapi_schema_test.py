@@ -314,6 +314,7 @@ CONTEXT_RULES = [
     (r"/objects/\d+/mesh/indices/\d+", "is out of range: the mesh has"),  # index 4294967295
     (r"/image/region", "must satisfy 0 <= x0 < x1 <= width"),  # width 1 with a region
     (r"/objects/\d+/ref", "no stored geometry has the id"),  # a well-formed id nobody stored
+    (r"/camera/(fit|target)", "camera.fit: "),  # bounds near the float range's ends, with fit
 ]
 
 
@@ -505,6 +506,10 @@ CROSS_FIELD = [  # the schema states these; both must reject, the parser with th
     ({"camera": {"near": 0}, "objects": []}, "/camera/near"),
     ({"camera": {"near": -1}, "objects": []}, "/camera/near"),
     ({"camera": {"up": [0, 0, 0]}, "objects": []}, "/camera/up"),
+    ({"camera": {"fit": {}, "position": [0, 0, 5]}, "objects": []}, "/camera/position"),
+    ({"camera": {"fit": {}, "view_matrix": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}, "objects": []}, "/camera/view_matrix"),
+    ({"camera": {"fit": {}, "near": 1}, "objects": []}, "/camera/near"),
+    ({"camera": {"fit": {}, "projection": "orthographic", "height": 3}, "objects": []}, "/camera/height"),
     (light(type="point", direction=[0, 0, -1]), "/lights/0/direction"),
     (light(direction=[0, 0, -1]), "/lights/0/direction"),
     (light(type="spot", spot_cutoff=20, direction=[0, 0, -1]), "/lights/0/direction"),
@@ -588,6 +593,8 @@ PARSER_ONLY = [  # rules JSON Schema cannot state: the schema accepts, the parse
     ({"camera": {"projection": "orthographic", "near": 1, "far": 1}, "objects": []}, 422, "/camera/far"),
     ({"camera": {"view_matrix": [0] * 16}, "objects": []}, 422, "/camera/view_matrix"),
     ({"camera": {"projection_matrix": [0] * 16}, "objects": []}, 422, "/camera/projection_matrix"),
+    ({"camera": {"fit": {}}, "objects": []}, 422, "/camera/fit"),
+    ({"camera": {"fit": {}, "target": [0, 0, -100]}, "objects": [{"primitive": {"type": "sphere"}}]}, 422, "/camera/target"),
     ({"image": {"width": 10, "height": 10, "region": [0, 0, 11, 10]}, "objects": []}, 422, "/image/region"),
     ({"image": {"region": [5, 0, 5, 10]}, "objects": []}, 422, "/image/region"),
     (obj(material="nope"), 422, "/objects/0/material"),
