@@ -133,8 +133,8 @@ Camera fitted_camera(const Camera& camera, const BoundingSphere& sphere, float a
   if (!(out.near > 0.0f)) out.near = float(depth * 1e-4);
   // Bounds near the float range's ends (a radius of 1e38, or 1e-40 a million units out) give a
   // camera that floats cannot hold.
-  const bool finite = glm::all(glm::isfinite(out.position)) && std::isfinite(out.height) &&
-                      std::isfinite(out.near) && std::isfinite(out.far);
+  bool finite = std::isfinite(out.height) && std::isfinite(out.near) && std::isfinite(out.far);
+  for (int i = 0; i < 3; ++i) finite = finite && std::isfinite(out.position[i]);
   if (!finite || check_camera(out)) {
     throw SceneError("camera.fit: the scene's bounding sphere (radius " + std::to_string(r) +
                          ") is too large or too small for its distance from the origin to place "

@@ -12,6 +12,7 @@
 #include "api/requests.h"
 #include "api/scene_hash.h"
 #include "core/camera.h"
+#include "core/error.h"
 #include "core/render.h"
 
 namespace lightcast {
