@@ -10,7 +10,9 @@
 #include <string>
 
 #include "api/requests.h"
+#include "api/scene_dump.h"
 #include "api/scene_hash.h"
+#include "api/scene_parser.h"
 #include "core/camera.h"
 #include "core/error.h"
 #include "core/render.h"
@@ -259,6 +261,28 @@ TEST(CameraFitRequest, ValidateShowsTheChosenCameraAndItRendersTheSame) {
   std::string other = body;
   other.replace(other.find("\"margin\":0"), 10, "\"margin\":0.5");
   EXPECT_NE(api::scene_hash(prepared(body), "t"), api::scene_hash(prepared(other), "t"));
+}
+
+// A scene dumped before its fit (requests fit first) keeps the fit and what it does not
+// compute, and reads back as the same.
+TEST(CameraFitRequest, UnfittedSceneDumpsTheFitAndReadsBack) {
+  const std::string body =
+      R"({"camera":{"target":[1,2,3],"up":[0,0,1],"fov_y":30,"fit":{"azimuth":10,"margin":0.5}},)"
+      R"("objects":[]})";
+  auto parsed = api::parse_scene(body, api::Limits{});
+  ASSERT_TRUE(std::holds_alternative<Scene>(parsed));
+  const json cam = json::parse(api::scene_json(std::get<Scene>(parsed)))["camera"];
+  EXPECT_EQ(cam, json::parse(R"({"fit":{"azimuth":10,"elevation":0,"margin":0.5},)"
+                             R"("target":[1,2,3],"up":[0,0,1],"projection":"perspective",)"
+                             R"("fov_y":30})"));
+  auto again =
+      api::parse_scene(json{{"camera", cam}, {"objects", json::array()}}.dump(), api::Limits{});
+  ASSERT_TRUE(std::holds_alternative<Scene>(again));
+  const Camera& c = std::get<Scene>(again).camera;
+  ASSERT_TRUE(c.fit);
+  EXPECT_EQ(c.fit->azimuth, 10.0f);
+  EXPECT_EQ(c.fit->margin, 0.5f);
+  EXPECT_TRUE(c.fit->target_given);
 }
 
 void expect_422(const std::string& camera, const std::string& path,

@@ -14,6 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "api/requests.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -304,6 +306,28 @@ TEST_F(Cli, StatsNameEveryStageOfTheProcess) {
   EXPECT_NE(r.err.find(" 307200 rays"), std::string::npos) << r.err;
   // Without --stats: nothing on stderr.
   EXPECT_EQ(run(cases[0].command).err, "");
+}
+
+// camera.fit goes through the same api functions: the CLI's image of a fit is that of the
+// camera /v1/validate says it chose, and not that of the default camera.
+TEST_F(Cli, RenderHonoursCameraFit) {
+  const std::string objects =
+      R"("image":{"width":32,"height":24},"lights":[{}],"objects":[{"primitive":{"type":"torus"},)"
+      R"("transform":{"translate":[10,-4,2],"scale":[3,3,3]}}]})";
+  const std::string fit = R"({"camera":{"fit":{"azimuth":45,"elevation":30}},)" + objects;
+  const lightcast::api::Answer v = lightcast::api::validate_request(fit, lightcast::api::Limits{});
+  ASSERT_EQ(v.status, 200) << v.body;
+  const std::string chosen = nlohmann::json::parse(v.body)["scene"].dump();
+  std::vector<std::string> images;
+  for (const auto& [name, text] : {std::pair{"fit.json", fit}, std::pair{"chosen.json", chosen},
+                                   std::pair{"default.json", "{" + objects}}) {
+    const fs::path out = dir_ / (std::string(name) + ".png");
+    const CliRun r = run("render " + write(name, text).string() + " -o " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
+    images.push_back(slurp(out));
+  }
+  EXPECT_EQ(images[0], images[1]);
+  EXPECT_NE(images[0], images[2]);
 }
 
 }  // namespace
