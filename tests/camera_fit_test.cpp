@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "api/geometry_store.h"
 #include "api/requests.h"
 #include "api/scene_dump.h"
 #include "api/scene_hash.h"
@@ -261,6 +262,43 @@ TEST(CameraFitRequest, ValidateShowsTheChosenCameraAndItRendersTheSame) {
   std::string other = body;
   other.replace(other.find("\"margin\":0"), 10, "\"margin\":0.5");
   EXPECT_NE(api::scene_hash(prepared(body), "t"), api::scene_hash(prepared(other), "t"));
+}
+
+// Stored geometry (a mesh and an OBJ file): the fit sees it as a render does, validate too
+// (which keeps the refs).
+TEST(CameraFitRequest, StoredGeometryIsFramed) {
+  api::GeometryStore store(size_t{64} << 20);
+  auto stored = [&](const std::string& body) {
+    auto r = api::upload_geometry(body, false, {}, api::Limits{}, store);
+    if (auto* e = std::get_if<api::ApiError>(&r)) {
+      ADD_FAILURE() << e->path << ": " << e->message;
+      return std::string();
+    }
+    return std::get<api::Upload>(r).stored->id;
+  };
+  // Box centre (0, 1, 0), farthest corners (+-2, 0, 0) at sqrt(5); the file's along z.
+  const std::string mesh = stored(R"({"mesh":{"positions":[-2,0,0, 2,0,0, 0,2,0]}})");
+  const std::string file =
+      stored(R"({"file":{"format":"obj","data":"v 0 0 -2\nv 0 0 2\nv 0 2 0\nf 1 2 3\n"}})");
+  for (const auto& [id, radius] :
+       {std::pair{mesh, std::sqrt(5.0f)}, std::pair{file, std::sqrt(5.0f)}}) {
+    const std::string body =
+        R"({"camera":{"projection":"orthographic","fit":{"margin":0}},"image":{"width":10,)"
+        R"("height":10},"objects":[{"ref":")" +
+        id + R"(","transform":{"translate":[0,0,7]}}]})";
+    api::RequestBody request{body};
+    request.store = &store;
+    auto r = api::parse_request(request, api::Limits{});
+    ASSERT_TRUE(std::holds_alternative<Scene>(r)) << std::get<api::ApiError>(r).message;
+    const Camera& c = std::get<Scene>(r).camera;
+    EXPECT_NEAR(c.height, 2 * radius, 1e-5f);
+    expect_vec(c.target, {0, 1, 7});
+    const api::Answer v = api::validate_request(request, api::Limits{});
+    ASSERT_EQ(v.status, 200) << v.body;
+    const json scene = json::parse(v.body)["scene"];
+    EXPECT_EQ(scene["objects"][0]["ref"], id);
+    EXPECT_NEAR(scene["camera"]["height"].get<double>(), 2 * radius, 1e-5);
+  }
 }
 
 // A scene dumped before its fit (requests fit first) keeps the fit and what it does not
