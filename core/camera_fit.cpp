@@ -54,6 +54,19 @@ glm::dvec3 rotate_from_y(const glm::dvec3& up, const glm::dvec3& v) {
   return v * c + glm::cross(k, v) + k * (glm::dot(k, v) / (1.0 + c));
 }
 
+// cos and sin of an angle in degrees, exact at the multiples of 90 (azimuth 90 puts the camera
+// on +x, not 8.7e-17 off it).
+glm::dvec2 cos_sin_degrees(double degrees) {
+  double d = std::fmod(degrees, 360.0);
+  if (d < 0.0) d += 360.0;
+  if (d == 0.0) return {1.0, 0.0};
+  if (d == 90.0) return {0.0, 1.0};
+  if (d == 180.0) return {-1.0, 0.0};
+  if (d == 270.0) return {0.0, -1.0};
+  const double r = glm::radians(d);
+  return {std::cos(r), std::sin(r)};
+}
+
 }  // namespace
 
 std::optional<BoundingSphere> scene_bounds(const Scene& scene) {
@@ -84,12 +97,12 @@ Camera fitted_camera(const Camera& camera, const BoundingSphere& sphere, float a
   const glm::dvec3 up = glm::normalize(glm::dvec3(camera.up));
   const glm::dvec3 front = rotate_from_y(up, glm::dvec3(0.0, 0.0, 1.0));  // azimuth 0
   const glm::dvec3 side = glm::cross(up, front);                          // azimuth 90
-  const double az = glm::radians(double(fit.azimuth));
-  const double el = glm::radians(double(fit.elevation));
-  const glm::dvec3 horizontal = std::cos(az) * front + std::sin(az) * side;
+  const glm::dvec2 az = cos_sin_degrees(fit.azimuth);
+  const glm::dvec2 el = cos_sin_degrees(fit.elevation);
+  const glm::dvec3 horizontal = az.x * front + az.y * side;
   // From the orbit centre toward the camera, and the camera's own up (both unit, orthogonal).
-  const glm::dvec3 back = std::cos(el) * horizontal + std::sin(el) * up;
-  const glm::dvec3 cam_up = -std::sin(el) * horizontal + std::cos(el) * up;
+  const glm::dvec3 back = el.x * horizontal + el.y * up;
+  const glm::dvec3 cam_up = -el.y * horizontal + el.x * up;
   const glm::dvec3 right = glm::cross(cam_up, back);
 
   const glm::dvec3 centre(sphere.center);
@@ -126,7 +139,7 @@ Camera fitted_camera(const Camera& camera, const BoundingSphere& sphere, float a
   out.target = glm::vec3(target);
   out.position = glm::vec3(target + back * distance);
   // The orbit's up, unless the view is along it (elevation +-90): then the camera's own.
-  out.up = std::abs(std::cos(el)) > 1e-3 ? glm::vec3(up) : glm::vec3(cam_up);
+  out.up = std::abs(el.x) > 1e-3 ? glm::vec3(up) : glm::vec3(cam_up);
   // Halfway between the eye and the sphere, and half a radius behind it.
   out.near = float((depth - r) * 0.5);
   out.far = float(depth + 1.5 * r);

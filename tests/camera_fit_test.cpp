@@ -109,6 +109,7 @@ TEST(CameraFit, AzimuthAndElevationPlaceTheCamera) {
     return fitted_camera(fit_camera(no_margin(az, el)), kUnit, 1.0f);
   };
   expect_vec(at(90, 0).position, {kSqrt2, 0, 0});  // counter-clockwise seen from +y
+  EXPECT_EQ(at(90, 0).position.z, 0.0f);           // exactly: the multiples of 90 are exact
   expect_vec(at(-90, 0).position, {-kSqrt2, 0, 0});
   expect_vec(at(180, 0).position, {0, 0, -kSqrt2});
   expect_vec(at(450, 0).position, {kSqrt2, 0, 0});
