@@ -3,7 +3,7 @@
 # soak, the fuzz regressions, and the conformance tests against Mesa's OpenGL); the container
 # image and its replicas behind nginx (one killed under load); the tests under ASan+UBSan and the
 # server's under TSan; and every fuzz target for a minute. ctest's summary line comes last.
-# Each part alone: README, Tests.
+# Each part alone: README, Tests (docs/TESTING.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh

@@ -7,7 +7,7 @@ and checks:
   cutting a connection);
 - its answer time (the deadline plus at most 1 s, or the configured transfer timeouts);
 - the server's peak RSS during it (VmHWM from /proc, reset with clear_refs) under the budget
-  the README documents;
+  docs/OPERATIONS.md documents;
 - that a small render sent meanwhile is answered within 3 s;
 - that the server is alive afterwards.
 
