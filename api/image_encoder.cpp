@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "api/oiio_memory_writer.h"
 #include "api/pixel_quantise.h"
 #include "api/png_writer.h"
 #include "core/cancellation.h"
@@ -88,6 +89,10 @@ class StringOutput final : public OIIO::Filesystem::IOProxy {
   std::mutex mutex_;
 };
 
+}  // namespace
+
+namespace detail {
+
 // One image written by the OIIO plugin `plugin` into memory, into a string reserved at
 // `file_bound` bytes (an upper bound of the file, which memory admission counted).
 // `rows_per_write`: rows handed over per write_scanlines call (0: a few MB worth; -1: the whole
@@ -138,6 +143,12 @@ std::string write_with_oiio(const char* plugin, const OIIO::ImageSpec& spec, OII
   if (!out->close()) fail();
   return bytes;
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::write_with_oiio;
 
 OIIO::ImageSpec rgba_spec(const Image& image, OIIO::TypeDesc type) {
   OIIO::ImageSpec spec(image.width, image.height, 4, type);

@@ -1,10 +1,13 @@
 #include "api/json_settings.h"
 
+#include <algorithm>
 #include <glm/geometric.hpp>
 #include <string>
 #include <tuple>
 
+#include "api/api_error.h"
 #include "api/json_values.h"
+#include "api/pass_encoder.h"
 #include "api/vertex_fields.h"
 #include "core/camera.h"
 
@@ -154,8 +157,33 @@ ImageSettings read_image(const JsonValue& value, const Limits& limits) {
   return im;
 }
 
+namespace {
+
+// output.passes: a list of pass names, none twice (a name given twice most likely stands where
+// another was meant).
+std::vector<Pass> read_passes(const JsonValue& value) {
+  if (!value.is_array()) value.expected("an array of pass names");
+  std::vector<Pass> passes;
+  size_t i = 0;
+  for (simdjson::dom::element e : value.array()) {
+    const JsonValue item = value.element_at(e, i++);
+    const Pass p = item.enumeration<Pass>({{"color", Pass::color},
+                                           {"depth", Pass::depth},
+                                           {"distance", Pass::distance},
+                                           {"normal", Pass::normal},
+                                           {"object_id", Pass::object_id}});
+    if (std::find(passes.begin(), passes.end(), p) != passes.end())
+      item.fail(std::string(pass_name(p)) + " is listed twice");
+    passes.push_back(p);
+  }
+  if (passes.empty()) value.fail("passes must list at least one pass");
+  return passes;
+}
+
+}  // namespace
+
 OutputSettings read_output(const JsonValue& value) {
-  JsonObject o = value.object({"format", "bit_depth"});
+  JsonObject o = value.object({"format", "bit_depth", "passes"});
   OutputSettings out;
   if (auto v = o.take("format")) {
     out.format = v->enumeration<ImageFormat>({{"png", ImageFormat::png},
@@ -187,6 +215,14 @@ OutputSettings read_output(const JsonValue& value) {
         break;
     }
     out.bit_depth = static_cast<int>(bits);
+  }
+  if (auto v = o.take("passes")) {
+    out.passes = read_passes(*v);
+    // The format known here; one taken from the CLI's file name is checked at render time.
+    if (out.format_given) {
+      if (auto problem = check_passes(out))
+        throw ApiException(invalid_scene(problem->pointer, problem->message));
+    }
   }
   o.finish();
   return out;

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <functional>
 #include <stdexcept>
 #include <vector>
 
@@ -198,21 +199,29 @@ uLong crc_of(uLong crc, const std::string& s) {
   return crc32(crc, reinterpret_cast<const Bytef*>(s.data()), static_cast<uInt>(s.size()));
 }
 
-Band encode_band(const Image& image, int bit_depth, const PngOptions& options, int y0, int y1,
-                 bool first, bool last) {
-  const size_t samples = 4 * static_cast<size_t>(image.width);
-  const size_t bpp = static_cast<size_t>(bit_depth / 2);  // 4 channels * bit_depth / 8
-  const size_t row_bytes = samples * (bit_depth / 8);
+// The image to write: `row(y, dst)` puts row y's samples as PNG stores them (big-endian) at dst.
+struct Rows {
+  int width = 0, height = 0;
+  int channels = 4;  // 1 grey, 3 RGB, 4 RGBA
+  int bit_depth = 8;
+  std::function<void(int, uint8_t*)> row;
+  size_t row_bytes() const { return size_t(width) * size_t(channels) * size_t(bit_depth / 8); }
+};
+
+Band encode_band(const Rows& rows, const PngOptions& options, int y0, int y1, bool first,
+                 bool last) {
+  const size_t bpp = size_t(rows.channels) * size_t(rows.bit_depth / 8);
+  const size_t row_bytes = rows.row_bytes();
 
   Workspace& ws = workspace;
   ws.prev.assign(row_bytes, 0);  // the row above the image is zeros
   ws.cur.resize(row_bytes);
-  if (y0 > 0) quantise_row(image.pixel(0, y0 - 1), samples, bit_depth, ws.prev.data());
+  if (y0 > 0) rows.row(y0 - 1, ws.prev.data());
 
   ws.filtered.resize(static_cast<size_t>(y1 - y0) * (row_bytes + 1));
   uint8_t* out = ws.filtered.data();
   for (int y = y0; y < y1; ++y, out += row_bytes + 1) {
-    quantise_row(image.pixel(0, y), samples, bit_depth, ws.cur.data());
+    rows.row(y, ws.cur.data());
     out[0] = filter_type(options.filter);
     filter_row(options.filter, ws.cur.data(), ws.prev.data(), row_bytes, bpp, out + 1);
     std::swap(ws.prev, ws.cur);
@@ -231,6 +240,8 @@ Band encode_band(const Image& image, int bit_depth, const PngOptions& options, i
   return band;
 }
 
+std::string write_rows(const Rows& rows, const PngOptions& options);
+
 }  // namespace
 
 std::string write_png(const Image& image, int bit_depth, const PngOptions& options) {
@@ -241,7 +252,41 @@ std::string write_png(const Image& image, int bit_depth, const PngOptions& optio
   if (image.rgba.size() != 4 * static_cast<size_t>(image.width) * image.height)
     throw std::runtime_error("png: image pixel buffer does not match its size");
 
-  const size_t row_bytes = 4 * static_cast<size_t>(image.width) * (bit_depth / 8) + 1;
+  Rows rows{image.width, image.height, 4, bit_depth, [&](int y, uint8_t* dst) {
+              quantise_row(image.pixel(0, y), 4 * size_t(image.width), bit_depth, dst);
+            }};
+  return write_rows(rows, options);
+}
+
+std::string write_png_samples(const std::vector<uint16_t>& samples, int width, int height,
+                              int channels, int bit_depth, const PngOptions& options) {
+  if (bit_depth != 8 && bit_depth != 16)
+    throw std::runtime_error("png: bit depth must be 8 or 16, got " + std::to_string(bit_depth));
+  if (channels != 1 && channels != 3 && channels != 4)
+    throw std::runtime_error("png: 1, 3 or 4 channels, got " + std::to_string(channels));
+  if (width <= 0 || height <= 0) throw std::runtime_error("png: cannot encode an empty image");
+  if (samples.size() != size_t(width) * size_t(height) * size_t(channels))
+    throw std::runtime_error("png: samples do not match the image size");
+  const size_t n = size_t(width) * size_t(channels);
+  Rows rows{width, height, channels, bit_depth, [&](int y, uint8_t* dst) {
+              const uint16_t* src = samples.data() + size_t(y) * n;
+              if (bit_depth == 8) {
+                for (size_t i = 0; i < n; ++i) dst[i] = static_cast<uint8_t>(src[i]);
+              } else {
+                for (size_t i = 0; i < n; ++i) {
+                  dst[2 * i] = static_cast<uint8_t>(src[i] >> 8);
+                  dst[2 * i + 1] = static_cast<uint8_t>(src[i]);
+                }
+              }
+            }};
+  return write_rows(rows, options);
+}
+
+namespace {
+
+std::string write_rows(const Rows& image, const PngOptions& options) {
+  const int bit_depth = image.bit_depth;
+  const size_t row_bytes = image.row_bytes() + 1;
   // zlib counts in 32 bits and a chunk holds < 2^31 bytes: a band (at least one row) must fit.
   if (row_bytes > (size_t{1} << 30)) throw std::runtime_error("png: image too wide");
   const int band_rows = static_cast<int>(std::max<size_t>(1, kBandBytes / row_bytes));
@@ -250,7 +295,7 @@ std::string write_png(const Image& image, int bit_depth, const PngOptions& optio
   std::vector<Band> parts(bands);
   tbb::parallel_for(0, bands, [&](int b) {
     const int y0 = b * band_rows, y1 = std::min(image.height, y0 + band_rows);
-    parts[b] = encode_band(image, bit_depth, options, y0, y1, b == 0, b == bands - 1);
+    parts[b] = encode_band(image, options, y0, y1, b == 0, b == bands - 1);
   });
   throw_if_cancelled();  // bands left unencoded would make a corrupt file
 
@@ -268,7 +313,9 @@ std::string write_png(const Image& image, int bit_depth, const PngOptions& optio
   put_u32(ihdr, static_cast<uint32_t>(image.width));
   put_u32(ihdr, static_cast<uint32_t>(image.height));
   ihdr += static_cast<char>(bit_depth);
-  ihdr.append("\x06\x00\x00\x00", 4);  // RGBA, deflate, adaptive filtering, not interlaced
+  // Colour type (0 grey, 2 RGB, 6 RGBA), deflate, adaptive filtering, not interlaced.
+  ihdr += static_cast<char>(image.channels == 1 ? 0 : image.channels == 3 ? 2 : 6);
+  ihdr.append("\x00\x00\x00", 3);
   // A chunk: length of the data, type + data (body), then the data's tail, CRC of all but length.
   auto put_chunk = [&png](const std::string& body, uLong body_crc, const std::string& tail) {
     put_u32(png, static_cast<uint32_t>(body.size() - 4 + tail.size()));
@@ -287,5 +334,7 @@ std::string write_png(const Image& image, int bit_depth, const PngOptions& optio
   put_chunk("IEND", crc_of(0, "IEND"), "");
   return png;
 }
+
+}  // namespace
 
 }  // namespace lightcast::api

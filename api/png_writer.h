@@ -10,7 +10,9 @@
 // history, which costs little in size: the default strategy (Z_RLE) looks back one byte only.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/image.h"
 
@@ -35,5 +37,11 @@ struct PngOptions {
 // Throws std::runtime_error on a malformed image (empty, or rgba of the wrong size), a bit depth
 // other than 8 or 16, or a zlib failure.
 std::string write_png(const Image& image, int bit_depth, const PngOptions& options = {});
+
+// Integer samples as they are (each below 2^bit_depth), `channels` per pixel: 1 grey (colour
+// type 0), 3 RGB (2) or 4 RGBA (6), rows from the top. For the image passes
+// (api/pass_encoder.h): 16-bit depth and object IDs, normals as RGB. Throws as write_png().
+std::string write_png_samples(const std::vector<uint16_t>& samples, int width, int height,
+                              int channels, int bit_depth, const PngOptions& options = {});
 
 }  // namespace lightcast::api

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "api/image_encoder.h"
+#include "api/pass_encoder.h"
 #include "api/scene_dump.h"
 #include "core/cancellation.h"
 #include "core/primitives.h"
@@ -394,7 +395,7 @@ std::pair<size_t, size_t> encoder_bytes(const ImageSettings& im, const OutputSet
   const size_t pixels = saturating_mul(w, h);
   const size_t bytes_per_sample = out.bit_depth >= 16 ? size_t(out.bit_depth / 8) : 1;
   if (w > size_t(INT32_MAX) || h > size_t(INT32_MAX)) return {kSaturated, kSaturated};
-  const size_t file = encoded_size_bound(int(w), int(h), out.format, out.bit_depth);
+  const size_t file = passes_encoded_size_bound(int(w), int(h), out);
   switch (out.format) {
     case ImageFormat::png:
       // The bands, deflated in parallel, then the file assembled from them (the freed bands'
@@ -506,7 +507,16 @@ Evaluation evaluate(const Scene& scene, const CostInputs& in, Work work,
       const auto [encoder, file] = encoder_bytes(scene.image, out, threads);
       e.encoder = encoder;
       e.answer = file;
-      phase(saturating_sum(base, shaded, render, e.image, e.tiles), Evaluation::Phase::render);
+      // output.passes: float planes alive from the render to the file, the frame's hits while
+      // they are made, the encoder's copy of their samples (api/pass_encoder.h).
+      const auto [pw, ph] = image_size(scene.image);
+      const PassBytes pass =
+          pass_bytes(int(std::min<size_t>(pw, INT32_MAX)), int(std::min<size_t>(ph, INT32_MAX)),
+                     scene.image.samples, out);
+      e.image = saturating_sum(e.image, pass.planes);
+      e.encoder = saturating_sum(e.encoder, pass.encoder);
+      phase(saturating_sum(base, shaded, render, e.image, e.tiles, pass.hits),
+            Evaluation::Phase::render);
       phase(saturating_sum(base, e.image, e.encoder), Evaluation::Phase::encode);
     } else {
       e.answer = saturating_add(e.answer, 64);

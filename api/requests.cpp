@@ -8,6 +8,7 @@
 
 #include "api/image_encoder.h"
 #include "api/load_files.h"
+#include "api/pass_encoder.h"
 #include "api/request_cost.h"
 #include "api/scene_dump.h"
 #include "api/scene_parser.h"
@@ -170,26 +171,27 @@ std::variant<Scene, ApiError> prepare_scene(std::string_view body, const FilePar
 namespace {
 
 // render(), through the store's caches when there is one.
-Image render_cached(Scene& scene, RenderStats* stats, GeometryStore* store, StageTimes* times) {
-  if (!store) return render(scene, stats);
+Image render_cached(Scene& scene, RenderStats* stats, GeometryStore* store, StageTimes* times,
+                    PassImages* passes) {
+  if (!store) return render(scene, stats, {}, nullptr, passes);
   attach_shaded_meshes(scene, store->cache(), times);
   attach_object_bvhs(scene, store->cache(), times);
   const std::string key = visibility_key(scene);
-  if (key.empty()) return render(scene, stats);
+  if (key.empty()) return render(scene, stats, {}, nullptr, passes);
   // The first request for this frame traces and keeps its hits; one arriving meanwhile waits
   // for them rather than tracing too; later ones shade them.
   std::optional<Image> traced;
   const auto visibility = store->cache().get_or_build<Visibility>(key, [&] {
     VisibilityReuse reuse;
     reuse.keep = true;
-    traced = render(scene, stats, {}, &reuse);
+    traced = render(scene, stats, {}, &reuse, passes);
     const size_t bytes = reuse.made->bytes();
     return std::pair{reuse.made, bytes};
   });
   if (traced) return std::move(*traced);
   VisibilityReuse reuse;
   reuse.cached = visibility;
-  return render(scene, stats, {}, &reuse);
+  return render(scene, stats, {}, &reuse, passes);
 }
 
 }  // namespace
@@ -200,11 +202,15 @@ Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, Ren
     scene.output = effective_output(scene.output, default_format);
     if (auto problem = check_output(scene.output))
       return error_answer({422, "invalid_scene", *problem, "/output/bit_depth"});
+    if (auto problem = check_passes(scene.output, scene.objects.size()))
+      return error_answer({problem->status, "invalid_scene", problem->message, problem->pointer});
     RenderStats local;
     if (!stats) stats = &local;
     Image image;
+    PassImages passes;
+    passes.wanted = pass_set(scene.output.passes);
     try {
-      image = render_cached(scene, stats, store, times);
+      image = render_cached(scene, stats, store, times, &passes);
     } catch (...) {
       if (times) times->add(stats->stages);  // how far it got
       throw;
@@ -213,7 +219,7 @@ Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, Ren
     Answer a;
     a.content_type = content_type(scene.output.format);
     const StageClock clock(times, Stage::encode);
-    a.body = encode_image(image, scene.output);
+    a.body = encode_passes(image, passes, scene.output);
     a.pixels = size_t(image.width) * size_t(image.height);
     a.samples = stats->rays;
     a.triangles = input_triangles(scene);

@@ -8,6 +8,7 @@
 #include <variant>
 
 #include "api/base64.h"
+#include "api/pass_encoder.h"
 #include "api/request_cost.h"
 #include "api/vertex_fields.h"
 #include "core/cancellation.h"
@@ -432,6 +433,9 @@ void write_scene(Writer& w, const Scene& s) {
                                                    {ImageFormat::tiff, "tiff"},
                                                    {ImageFormat::exr, "exr"}}));
   w.key("bit_depth").integer(s.output.bit_depth);
+  w.key("passes").open('[');
+  for (Pass p : s.output.passes) w.string(pass_name(p));
+  w.close(']');
   w.close('}');
   w.key("lighting").open('{');
   w.key("model").string(s.lighting.model == LightingModel::lecture ? "lecture" : "opengl");

@@ -557,7 +557,7 @@ bool visibility_fits(const Visibility& v, const Scene& scene,
 }  // namespace
 
 Image render(const Scene& scene, RenderStats* stats, const RenderOptions& options,
-             VisibilityReuse* reuse) {
+             VisibilityReuse* reuse, PassImages* passes) {
   const auto start = Clock::now();
   RenderStats local;
   RenderStats& st = stats ? *stats : local;
@@ -567,12 +567,14 @@ Image render(const Scene& scene, RenderStats* stats, const RenderOptions& option
   // Phong shading lights every sample: its objects need eye-space vertices, not colours. A
   // frame shaded from cached visibility traces nothing: only Phong reads eye space there.
   const bool shade_cached = reuse && reuse->cached;
+  // The passes read every object's eye-space positions and normals.
+  const bool want_passes = passes && passes->wanted.any();
   std::vector<VertexOutputs> outputs(scene.objects.size());
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const bool phong = shading_of(scene, scene.objects[i]) == Shading::phong;
     outputs[i].colors = !phong;
-    outputs[i].eye_positions = phong || !shade_cached;
-    outputs[i].eye_normals = phong;
+    outputs[i].eye_positions = phong || !shade_cached || want_passes;
+    outputs[i].eye_normals = phong || want_passes;
   }
   std::vector<ObjectVertexColors> lit = shade_vertices(scene, outputs, &st.stages);
   st.vertex_ms = ms_since(t);
@@ -600,6 +602,7 @@ Image render(const Scene& scene, RenderStats* stats, const RenderOptions& option
     Renderer renderer(scene, objects, nullptr, ctx, options.packet_width, reuse->cached.get());
     t = Clock::now();
     Image image = renderer.run(&st);
+    if (want_passes) fill_passes(scene, objects, *reuse->cached, *passes);
     st.stages.add(Stage::shade, ms_since(t));
     // No ray traced: the stage is there to say where its result came from.
     st.stages.add(Stage::trace, st.setup_ms);
@@ -653,12 +656,15 @@ Image render(const Scene& scene, RenderStats* stats, const RenderOptions& option
   st.build_ms = ms_since(t) + object_bvh_ms;
   st.stages.add(Stage::bvh, st.setup_ms + st.build_ms);
 
-  auto kept = keep ? std::make_shared<Visibility>() : nullptr;
+  // Passes are made from the frame's hits after the colour: traced into a frame-wide record as
+  // a kept trace is (the same hits, the same colours).
+  auto kept = keep || want_passes ? std::make_shared<Visibility>() : nullptr;
   Renderer renderer(scene, objects, bvh.get(), ctx, options.packet_width, nullptr, kept.get());
   t = Clock::now();
   Image image = renderer.run(&st);
+  if (want_passes) fill_passes(scene, objects, *kept, *passes);
   add_trace_and_shade(st, ms_since(t));
-  if (kept) {
+  if (keep) {
     kept->objects.resize(objects.size());
     for (size_t i = 0; i < objects.size(); ++i) {
       Visibility::PerObject& o = kept->objects[i];

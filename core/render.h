@@ -4,6 +4,7 @@
 
 #include "core/embree_device.h"
 #include "core/image.h"
+#include "core/render_passes.h"
 #include "core/scene.h"
 #include "core/stage_times.h"
 #include "core/visibility.h"
@@ -44,7 +45,9 @@ struct RenderOptions {
 // arena; the result does not depend on the number of threads. Throws SceneError for geometry
 // that cannot be built. `reuse` (core/visibility.h): shade a cached trace of this frame instead
 // of tracing (when it fits the scene's frame and meshes; else it traces), or keep the trace.
+// `passes` (core/render_passes.h): fills the planes its `wanted` asks for from the same hits
+// as the colour (the frame's hits are then kept for the length of the call).
 Image render(const Scene& scene, RenderStats* stats = nullptr, const RenderOptions& options = {},
-             VisibilityReuse* reuse = nullptr);
+             VisibilityReuse* reuse = nullptr, PassImages* passes = nullptr);
 
 }  // namespace lightcast

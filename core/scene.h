@@ -102,10 +102,14 @@ struct ImageSettings {
 
 enum class ImageFormat { png, jpeg, tiff, exr };
 
+// output.passes: what the image file carries (core/render_passes.h says what each one holds).
+enum class Pass : uint8_t { color, depth, distance, normal, object_id };
+
 struct OutputSettings {
   ImageFormat format = ImageFormat::png;
   bool format_given = false;  // false: the CLI may take the format from the file extension
   int bit_depth = 8;
+  std::vector<Pass> passes{Pass::color};  // in the order given; no pass twice
 };
 
 enum class Shading { flat, gouraud, phong };

@@ -434,6 +434,14 @@ def generated_scenes():
         s["output-%s-%d" % (fmt, depth)] = base_scene(
             [{"primitive": {"type": "box"}}], output={"format": fmt, "bit_depth": depth},
             image={"width": 8, "height": 6, "samples": 2, "background": [0.1, 0.2, 0.3, 0.5]})
+    s["output-passes-exr"] = base_scene(
+        [{"primitive": {"type": "box"}}, {"primitive": {"type": "sphere", "segments": 8, "rings": 4}}],
+        output={"format": "exr", "bit_depth": 16,
+                "passes": ["color", "depth", "distance", "normal", "object_id"]},
+        image={"width": 8, "height": 6, "samples": 3})
+    s["output-passes-png-normal"] = base_scene(
+        [{"primitive": {"type": "box"}}], output={"format": "png", "passes": ["normal"]},
+        image={"width": 8, "height": 6}, lighting={"two_side": True})
     s["camera-orthographic"] = base_scene(
         [{"primitive": {"type": "cone", "segments": 8}}],
         camera={"projection": "orthographic", "position": [0, 0, 5], "target": [0, 0, 0],
