@@ -1,6 +1,8 @@
 // output.passes over the whole request path (api/requests.h): the files decoded by OpenImageIO
 // and their values checked against what the scene makes by hand, and the errors naming
 // /output/passes/<i>.
+#include "api/pass_encoder.h"
+
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
@@ -11,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "api/request_cost.h"
 #include "api/requests.h"
 
 namespace lightcast {
@@ -118,9 +121,13 @@ TEST(PassEncoder, ExrCarriesEveryPassUnderStandardNames) {
   for (int c = 0; c < 3; ++c) {
     const std::string n = d.spec.channelnames[c];
     const float v = d.floats[c];
-    if (n == "Z") EXPECT_EQ(v, 1.0f);
-    if (n == "distance") EXPECT_EQ(v, std::numeric_limits<float>::infinity());
-    if (n == "id") EXPECT_EQ(v, 0.0f);
+    if (n == "Z") {
+      EXPECT_EQ(v, 1.0f);
+    } else if (n == "distance") {
+      EXPECT_EQ(v, std::numeric_limits<float>::infinity());
+    } else {
+      EXPECT_EQ(v, 0.0f) << n;
+    }
   }
 }
 
@@ -193,6 +200,43 @@ TEST(PassEncoder, ValidateShowsThePasses) {
   ASSERT_TRUE(std::holds_alternative<Scene>(parsed));
   EXPECT_EQ(std::get<Scene>(parsed).output.passes,
             (std::vector<Pass>{Pass::normal, Pass::object_id}));
+}
+
+// Admission counts the planes, the kept hits and the larger file; the files stay within the bound
+// that admission and the writer's reservation use.
+TEST(PassEncoder, CostCountsThePassesAndTheBoundHolds) {
+  const auto parsed = [](const nlohmann::json& output) {
+    auto p = api::prepare_scene(scene(output).dump(), {}, api::Limits{});
+    return std::get<Scene>(std::move(p));
+  };
+  api::CostInputs in;
+  in.work = api::Work::render;
+  in.threads = 2;
+  Scene colour = parsed({{"format", "exr"}});
+  Scene all = parsed(
+      {{"format", "exr"}, {"passes", {"color", "depth", "distance", "normal", "object_id"}}});
+  for (Scene* s : {&colour, &all}) s->image.width = s->image.height = 1024;
+  const size_t pixels = 1024 * 1024;
+  const size_t extra =
+      api::estimate_request(all, in).bytes - api::estimate_request(colour, in).bytes;
+  // At least the planes (24 B a pixel) and the hits (32 B a sample), whichever phase is the peak.
+  EXPECT_GE(extra, pixels * 24);
+  const api::PassBytes b = api::pass_bytes(1024, 1024, 1, all.output);
+  EXPECT_EQ(b.planes, pixels * 24);
+  EXPECT_EQ(b.hits, pixels * 32);
+  for (const nlohmann::json& output :
+       {nlohmann::json{{"format", "exr"},
+                       {"passes", {"color", "depth", "distance", "normal", "object_id"}}},
+        nlohmann::json{{"format", "exr"}, {"bit_depth", 16}, {"passes", {"normal", "object_id"}}},
+        nlohmann::json{{"format", "png"}, {"passes", {"depth"}}},
+        nlohmann::json{{"format", "png"}, {"bit_depth", 16}, {"passes", {"normal"}}},
+        nlohmann::json{{"format", "tiff"}, {"passes", {"object_id"}}}}) {
+    const api::Answer a = answer(scene(output));
+    ASSERT_EQ(a.status, 200) << a.body;
+    Scene s = parsed(output);
+    EXPECT_LE(a.body.size(), api::passes_encoded_size_bound(33, 33, s.output)) << output.dump();
+    EXPECT_GT(api::passes_encoded_size_bound(33, 33, s.output), 0u);
+  }
 }
 
 }  // namespace

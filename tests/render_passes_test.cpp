@@ -182,5 +182,29 @@ TEST(RenderPasses, RegionPassesAreTheFramesCrop) {
     }
 }
 
+// A frame shaded from a kept trace (the relighting cache) has the passes of the traced one.
+TEST(RenderPasses, CachedVisibilityGivesTheSamePasses) {
+  Scene s = square_scene();
+  s.lighting.two_side = true;
+  s.objects[0].front_face = FrontFace::cw;
+  VisibilityReuse keep;
+  keep.keep = true;
+  PassImages traced;
+  traced.wanted.depth = traced.wanted.normal = traced.wanted.object_id = true;
+  render(s, nullptr, {}, &keep, &traced);
+  ASSERT_TRUE(keep.made);
+  VisibilityReuse cached;
+  cached.cached = keep.made;
+  PassImages shaded;
+  shaded.wanted = traced.wanted;
+  RenderStats stats;
+  render(s, &stats, {}, &cached, &shaded);
+  EXPECT_EQ(stats.rays, 0u);  // nothing traced
+  EXPECT_EQ(traced.depth, shaded.depth);
+  EXPECT_EQ(traced.normal, shaded.normal);
+  EXPECT_EQ(traced.object_id, shaded.object_id);
+  EXPECT_EQ(normal_at(shaded, centre(shaded)), glm::vec3(0, 0, 1));
+}
+
 }  // namespace
 }  // namespace lightcast
