@@ -3,10 +3,15 @@
 // scenes (a seed of their own, not the colour tests'); normal and distance against the analytic
 // sphere that a finely tessellated sphere primitive approximates.
 //
-// Depth: Mesa's 24-bit depth buffer holds round(z * (2^24 - 1)) of the z llvmpipe interpolates in
-// float; read back as GL_FLOAT, that is z to within half a step, 2^-25, plus llvmpipe's float
-// plane-equation error, a few ulps of z (below 1, so a few 2^-24). Tolerance: 4 steps of the
-// buffer, 4 / (2^24 - 1) ~ 2.4e-7. Compared only where both renderers see the same triangle with
+// Depth: Mesa's 24-bit depth buffer holds round(z * (2^24 - 1)) of a z that Mesa computes in
+// float all the way: the vertex's clip coordinates (a 4-term dot product of the float ModelView-
+// projection product), the perspective divide and the viewport transform (each a few ulps of
+// terms up to 1 in size: ~8 steps of 2^-24 together), then llvmpipe's plane equation z0 +
+// dzdx dx + dzdy dy evaluated in float (~3 more), and the quantisation (half a step). Our value
+// is the exact one of our float eye-space point, in double. Tolerance: 16 steps of the 24-bit
+// buffer, 16 / (2^24 - 1) ~ 9.5e-7 (measured: at most ~11 steps, 6.6e-7, on these scenes; a
+// depth mapping wrong in any way, say the far plane off by 0.1%, misses by far more). Compared
+// only where both renderers see the same triangle with
 // certainty: pixels whose 3x3 neighbourhood in Mesa's triangle-ID buffer is one triangle (as the
 // colour tests do), and which lightcast's object_id puts on that triangle's object.
 #include <gtest/gtest.h>
@@ -29,7 +34,7 @@
 namespace lightcast::mesa {
 namespace {
 
-constexpr double kDepthTolerance = 4.0 / 16777215.0;
+constexpr double kDepthTolerance = 16.0 / 16777215.0;
 constexpr unsigned kSeed = 20261221;  // held out: no other test draws scenes from it
 constexpr int kScenes = 30;
 
@@ -128,7 +133,7 @@ TEST(MesaPasses, DepthAndObjectIdMatchMesaOnRandomScenes) {
   }
   std::printf(
       "depth: %zu object px compared of %zu, %zu background px; max |diff| %.3g "
-      "(tolerance %.3g = 4 steps of 24 bits); object_id: %zu px compared\n",
+      "(tolerance %.3g = 16 steps of 24 bits); object_id: %zu px compared\n",
       compared, object_pixels, background, max_diff, kDepthTolerance, id_compared);
   EXPECT_GT(compared, size_t(10000));
   EXPECT_GT(background, size_t(1000));
