@@ -203,7 +203,9 @@ TEST(RenderPasses, CachedVisibilityGivesTheSamePasses) {
   EXPECT_EQ(traced.depth, shaded.depth);
   EXPECT_EQ(traced.normal, shaded.normal);
   EXPECT_EQ(traced.object_id, shaded.object_id);
-  EXPECT_EQ(normal_at(shaded, centre(shaded)), glm::vec3(0, 0, 1));
+  // The generated normal is (0, 0, 1) (counter-clockwise winding); with clockwise front faces
+  // the square is a back face, lit (and shown) with -n.
+  EXPECT_EQ(normal_at(shaded, centre(shaded)), glm::vec3(0, 0, -1));
 }
 
 }  // namespace
