@@ -15,6 +15,7 @@
 
 #include "api/request_cost.h"
 #include "api/requests.h"
+#include "api/scene_hash.h"
 
 namespace lightcast {
 namespace {
@@ -192,6 +193,19 @@ TEST(PassEncoder, ErrorsNameThePass) {
                                             api::Limits{}, ImageFormat::jpeg);
   EXPECT_EQ(a.status, 422);
   EXPECT_EQ(a.error.path, "/output/passes/1");
+}
+
+// The passes change the answer: they are part of the ETag's hash, order included.
+TEST(PassEncoder, PassesAreHashed) {
+  const auto hash = [](const nlohmann::json& output) {
+    auto p = api::prepare_scene(scene(output).dump(), {}, api::Limits{});
+    return api::scene_hash(std::get<Scene>(p), "");
+  };
+  const std::string colour = hash({{"format", "exr"}});
+  EXPECT_EQ(colour, hash({{"format", "exr"}, {"passes", {"color"}}}));
+  EXPECT_NE(colour, hash({{"format", "exr"}, {"passes", {"color", "depth"}}}));
+  EXPECT_NE(hash({{"format", "exr"}, {"passes", {"depth", "color"}}}),
+            hash({{"format", "exr"}, {"passes", {"color", "depth"}}}));
 }
 
 TEST(PassEncoder, ValidateShowsThePasses) {
