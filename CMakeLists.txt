@@ -28,6 +28,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
 find_package(prometheus-cpp REQUIRED)
 # Model files: OBJ (+MTL, smoothing groups) and glTF 2.0; PLY and STL are read by io/ itself.
 find_package(tinyobjloader REQUIRED)

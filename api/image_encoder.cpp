@@ -15,6 +15,8 @@
 
 #include "api/pixel_quantise.h"
 #include "api/png_writer.h"
+#include "api/srgb.h"
+#include "api/webp_writer.h"
 #include "core/cancellation.h"
 
 namespace lightcast::api {
@@ -30,6 +32,8 @@ const char* format_name(ImageFormat format) {
       return "tiff";
     case ImageFormat::exr:
       return "exr";
+    case ImageFormat::webp:
+      return "webp";
   }
   return "unknown";
 }
@@ -41,9 +45,11 @@ void check_image(const Image& image) {
     throw std::runtime_error("image pixel buffer does not match its size");
 }
 
-// The image's first `channels` channels quantised to T (uint8_t or uint16_t), rows in parallel.
+// The image's first `channels` channels quantised to T (uint8_t or uint16_t), rows in parallel;
+// with ColorSpace::srgb, R, G and B through the sRGB transfer function first (api/srgb.h).
 template <class T>
-std::vector<T> quantised(const Image& image, int channels) {
+std::vector<T> quantised(const Image& image, int channels, ColorSpace space) {
+  const bool srgb = space == ColorSpace::srgb;
   const size_t width = static_cast<size_t>(image.width);
   std::vector<T> out(width * image.height * channels);
   tbb::parallel_for(tbb::blocked_range<int>(0, image.height),
@@ -52,8 +58,10 @@ std::vector<T> quantised(const Image& image, int channels) {
                         const float* src = image.pixel(0, y);
                         T* dst = &out[static_cast<size_t>(y) * width * channels];
                         for (size_t x = 0; x < width; ++x, src += 4, dst += channels)
-                          for (int c = 0; c < channels; ++c)
-                            dst[c] = sizeof(T) == 1 ? quantise8(src[c]) : quantise16(src[c]);
+                          for (int c = 0; c < channels; ++c) {
+                            const float v = srgb && c < 3 ? linear_to_srgb(src[c]) : src[c];
+                            dst[c] = sizeof(T) == 1 ? quantise8(v) : quantise16(v);
+                          }
                       }
                     });
   throw_if_cancelled();
@@ -146,10 +154,11 @@ OIIO::ImageSpec rgba_spec(const Image& image, OIIO::TypeDesc type) {
   return spec;
 }
 
-std::string encode_jpeg(const Image& image, int rows_per_write) {
-  const std::vector<uint8_t> rgb = quantised<uint8_t>(image, 3);  // JPEG has no alpha: dropped
+std::string encode_jpeg(const Image& image, const OutputSettings& output, int rows_per_write) {
+  // JPEG has no alpha: dropped.
+  const std::vector<uint8_t> rgb = quantised<uint8_t>(image, 3, output.color_space);
   OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
-  spec.attribute("Compression", "jpeg:95");
+  spec.attribute("Compression", "jpeg:" + std::to_string(output.quality.value_or(95)));
   // Rendered edges are sharp in colour too (a red sphere on blue); 4:2:0 would smear them.
   spec.attribute("jpeg:subsampling", "4:4:4");
   return write_with_oiio("jpeg", spec, OIIO::TypeDesc::UINT8, rgb.data(),
@@ -157,7 +166,7 @@ std::string encode_jpeg(const Image& image, int rows_per_write) {
                          rows_per_write);
 }
 
-std::string encode_tiff(const Image& image, int bits, int rows_per_write) {
+std::string encode_tiff(const Image& image, int bits, ColorSpace space, int rows_per_write) {
   const OIIO::TypeDesc type = bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
   OIIO::ImageSpec spec = rgba_spec(image, type);
   spec.attribute("compression", "zip");  // deflate, with OIIO's horizontal predictor
@@ -166,12 +175,12 @@ std::string encode_tiff(const Image& image, int bits, int rows_per_write) {
   // do not change from second to second.
   spec.attribute("DateTime", 0);
   if (bits == 8) {
-    const std::vector<uint8_t> px = quantised<uint8_t>(image, 4);
+    const std::vector<uint8_t> px = quantised<uint8_t>(image, 4, space);
     return write_with_oiio("tiff", spec, type, px.data(),
                            encoded_size_bound(image.width, image.height, ImageFormat::tiff, 8),
                            rows_per_write);
   }
-  const std::vector<uint16_t> px = quantised<uint16_t>(image, 4);
+  const std::vector<uint16_t> px = quantised<uint16_t>(image, 4, space);
   return write_with_oiio("tiff", spec, type, px.data(),
                          encoded_size_bound(image.width, image.height, ImageFormat::tiff, 16),
                          rows_per_write);
@@ -196,19 +205,42 @@ std::string encode_exr(const Image& image, int bits, int rows_per_write) {
 std::optional<std::string> check_output(const OutputSettings& output) {
   const int bits = output.bit_depth;
   const std::string got = ", got " + std::to_string(bits);
+  if (output.color_space == ColorSpace::srgb && output.format == ImageFormat::exr)
+    return "color_space srgb is not available for exr, which holds linear values";
+  if (output.quality && (*output.quality < 1 || *output.quality > 100))
+    return "quality must be 1 to 100, got " + std::to_string(*output.quality);
   switch (output.format) {
     case ImageFormat::png:
     case ImageFormat::tiff:
       if (bits == 8 || bits == 16) return std::nullopt;
       return std::string("bit_depth must be 8 or 16 for ") + format_name(output.format) + got;
     case ImageFormat::jpeg:
+    case ImageFormat::webp:
       if (bits == 8) return std::nullopt;
-      return "bit_depth must be 8 for jpeg" + got;
+      return std::string("bit_depth must be 8 for ") + format_name(output.format) + got;
     case ImageFormat::exr:
       if (bits == 16 || bits == 32) return std::nullopt;
       return "bit_depth must be 16 (half) or 32 (float) for exr" + got;
   }
   return "unknown output format";
+}
+
+std::optional<OutputProblem> output_problem(const OutputSettings& output,
+                                            const ImageSettings& image) {
+  const int width = image.region ? image.region->x1 - image.region->x0 : image.width;
+  const int height = image.region ? image.region->y1 - image.region->y0 : image.height;
+  if (auto problem = check_output(output)) {
+    const bool space = output.color_space == ColorSpace::srgb && output.format == ImageFormat::exr;
+    return OutputProblem{space ? "/output/color_space" : "/output/bit_depth", *problem};
+  }
+  if (output.format == ImageFormat::webp && (width > kWebpMaxSide || height > kWebpMaxSide)) {
+    const char* side = width > kWebpMaxSide ? "/image/width" : "/image/height";
+    return OutputProblem{image.region ? "/image/region" : side,
+                         "webp images are at most " + std::to_string(kWebpMaxSide) +
+                             " pixels a side, and this one is " + std::to_string(width) + "x" +
+                             std::to_string(height)};
+  }
+  return std::nullopt;
 }
 
 std::string encode_image(const Image& image, const OutputSettings& output) {
@@ -222,14 +254,22 @@ std::string encode_image_in_pieces(const Image& image, const OutputSettings& out
   if (auto problem = check_output(output)) throw std::runtime_error(*problem);
   check_image(image);
   switch (output.format) {
-    case ImageFormat::png:
-      return write_png(image, output.bit_depth);
+    case ImageFormat::png: {
+      PngOptions options;
+      options.srgb = output.color_space == ColorSpace::srgb;
+      return write_png(image, output.bit_depth, options);
+    }
     case ImageFormat::jpeg:
-      return encode_jpeg(image, rows_per_write);
+      return encode_jpeg(image, output, rows_per_write);
     case ImageFormat::tiff:
-      return encode_tiff(image, output.bit_depth, rows_per_write);
+      return encode_tiff(image, output.bit_depth, output.color_space, rows_per_write);
     case ImageFormat::exr:
       return encode_exr(image, output.bit_depth, rows_per_write);
+    case ImageFormat::webp: {
+      const std::vector<uint8_t> px = quantised<uint8_t>(image, 4, output.color_space);
+      return write_webp(px.data(), image.width, image.height, output.quality,
+                        encoded_size_bound(image.width, image.height, ImageFormat::webp, 8));
+    }
   }
   throw std::runtime_error("unknown output format");
 }
@@ -256,6 +296,9 @@ size_t encoded_size_bound(int width, int height, ImageFormat format, int bit_dep
       return stored(pixels * 3 + pixels * 3 / 2);
     case ImageFormat::exr:
       return stored(pixels * (bit_depth == 16 ? 8 : 16)) + h * 8;  // + the line offset table
+    case ImageFormat::webp:
+      return webp_size_bound(int(std::min<size_t>(w, INT32_MAX)),
+                             int(std::min<size_t>(h, INT32_MAX)));
   }
   return 0;
 }
@@ -270,6 +313,8 @@ std::string content_type(ImageFormat format) {
       return "image/tiff";
     case ImageFormat::exr:
       return "image/x-exr";
+    case ImageFormat::webp:
+      return "image/webp";
   }
   return "application/octet-stream";
 }
@@ -286,6 +331,7 @@ std::optional<ImageFormat> format_from_extension(std::string_view path) {
   if (ext == "jpg" || ext == "jpeg") return ImageFormat::jpeg;
   if (ext == "tif" || ext == "tiff") return ImageFormat::tiff;
   if (ext == "exr") return ImageFormat::exr;
+  if (ext == "webp") return ImageFormat::webp;
   return std::nullopt;
 }
 

@@ -10,7 +10,12 @@
 //         "unassociated alpha".
 //   exr   16 (half) or 32 (float) bit RGBA, zip compression. Note that OpenEXR's convention is
 //         associated alpha: an EXR reader that follows it will take our straight colour as
-//         premultiplied where alpha < 1.
+//         premultiplied where alpha < 1. Always linear: color_space srgb is refused.
+//   webp  8 bit RGBA (straight alpha, as WebP defines it), lossless unless `quality` is given
+//         (api/webp_writer.h, libwebp).
+// With color_space srgb, R, G and B go through the sRGB transfer function (api/srgb.h) before
+// they are quantised, as GL_FRAMEBUFFER_SRGB writes them; alpha does not. jpeg's quality is
+// output.quality, 95 by default.
 // JPEG, TIFF and EXR are written by OpenImageIO into memory through its IOVecOutput proxy (OIIO
 // 2.4's writers support "ioproxy"), PNG by our own code: no temporary files. The same image and
 // settings give the same bytes (no time stamps, thread counts do not matter). One caveat: OIIO's
@@ -32,6 +37,15 @@ namespace lightcast::api {
 // (for validation before rendering): png/tiff 8 or 16, jpeg 8, exr 16 or 32.
 std::optional<std::string> check_output(const OutputSettings& output);
 
+// check_output(), plus what depends on the answer's size (webp's 16383 pixels a side: the
+// region's, if any), with the JSON Pointer of the field to blame.
+struct OutputProblem {
+  std::string pointer;
+  std::string message;
+};
+std::optional<OutputProblem> output_problem(const OutputSettings& output,
+                                            const ImageSettings& image);
+
 // The file's bytes. Throws std::runtime_error when check_output() rejects the settings, the image
 // is empty or malformed, or an encoder fails.
 std::string encode_image(const Image& image, const OutputSettings& output);
@@ -48,10 +62,10 @@ std::string encode_image_in_pieces(const Image& image, const OutputSettings& out
                                    int rows_per_write);
 }  // namespace detail
 
-// image/png, image/jpeg, image/tiff, image/x-exr.
+// image/png, image/jpeg, image/tiff, image/x-exr, image/webp.
 std::string content_type(ImageFormat format);
 
-// By the file name's extension, case-insensitive: .png, .jpg/.jpeg, .tif/.tiff, .exr.
+// By the file name's extension, case-insensitive: .png, .jpg/.jpeg, .tif/.tiff, .exr, .webp.
 std::optional<ImageFormat> format_from_extension(std::string_view path);
 
 }  // namespace lightcast::api

@@ -154,14 +154,24 @@ ImageSettings read_image(const JsonValue& value, const Limits& limits) {
   return im;
 }
 
+namespace {
+
+ColorSpace read_color_space(const JsonValue& value) {
+  return value.enumeration<ColorSpace>(
+      {{"linear", ColorSpace::linear}, {"srgb", ColorSpace::srgb}});
+}
+
+}  // namespace
+
 OutputSettings read_output(const JsonValue& value) {
-  JsonObject o = value.object({"format", "bit_depth"});
+  JsonObject o = value.object({"format", "bit_depth", "color_space", "quality"});
   OutputSettings out;
   if (auto v = o.take("format")) {
     out.format = v->enumeration<ImageFormat>({{"png", ImageFormat::png},
                                               {"jpeg", ImageFormat::jpeg},
                                               {"tiff", ImageFormat::tiff},
-                                              {"exr", ImageFormat::exr}});
+                                              {"exr", ImageFormat::exr},
+                                              {"webp", ImageFormat::webp}});
     out.format_given = true;
   }
   // exr is float: 16 = half, 32 = float (the default); the others are 8 or 16 bits an integer.
@@ -178,7 +188,12 @@ OutputSettings read_output(const JsonValue& value) {
         }
         break;
       case ImageFormat::jpeg:
-        if (bits != 8) v->fail("bit_depth must be 8 for jpeg, got " + std::to_string(bits));
+      case ImageFormat::webp:
+        if (bits != 8) {
+          v->fail(std::string("bit_depth must be 8 for ") +
+                  (out.format == ImageFormat::jpeg ? "jpeg" : "webp") + ", got " +
+                  std::to_string(bits));
+        }
         break;
       case ImageFormat::exr:
         if (bits != 16 && bits != 32) {
@@ -187,6 +202,21 @@ OutputSettings read_output(const JsonValue& value) {
         break;
     }
     out.bit_depth = static_cast<int>(bits);
+    out.bit_depth_given = true;
+  }
+  if (auto v = o.take("color_space")) {
+    out.color_space = read_color_space(*v);
+    // EXR holds linear values by convention (its readers and compositors take them so).
+    if (out.format_given && out.format == ImageFormat::exr && out.color_space == ColorSpace::srgb)
+      v->fail(
+          "color_space srgb is not available for exr, which holds linear values; use png, "
+          "webp, jpeg or tiff, or color_space linear");
+  }
+  // null is the default, as the canonical scene writes it (jpeg's 95, webp lossless).
+  if (auto v = o.take("quality"); v && !v->is_null()) {
+    out.quality = static_cast<int>(v->integer(1, 100));
+    if (out.format_given && out.format != ImageFormat::jpeg && out.format != ImageFormat::webp)
+      v->fail("quality applies to the lossy formats jpeg and webp only");
   }
   o.finish();
   return out;
@@ -239,7 +269,7 @@ VertexFields read_vertex_fields(const JsonValue& value) {
 }  // namespace
 
 VertexOutput read_vertex_output(const JsonValue& value) {
-  JsonObject o = value.object({"encoding", "fields"});
+  JsonObject o = value.object({"encoding", "fields", "color_space"});
   VertexOutput out;
   if (auto v = o.take("encoding")) {
     out.encoding =
@@ -248,6 +278,7 @@ VertexOutput read_vertex_output(const JsonValue& value) {
                                         {"base64-unorm8", VertexEncoding::base64_unorm8}});
   }
   if (auto v = o.take("fields")) out.fields = read_vertex_fields(*v);
+  if (auto v = o.take("color_space")) out.color_space = read_color_space(*v);
   o.finish();
   return out;
 }

@@ -22,6 +22,7 @@ LightModel read_lighting(const JsonValue& value);
 struct VertexOutput {
   VertexEncoding encoding = VertexEncoding::json;
   VertexFields fields = VertexFields::all();
+  ColorSpace color_space = ColorSpace::linear;
 };
 VertexOutput read_vertex_output(const JsonValue& value);
 std::vector<Light> read_lights(const JsonValue& value, const Limits& limits);

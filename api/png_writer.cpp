@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "api/pixel_quantise.h"
+#include "api/srgb.h"
 
 namespace lightcast::api {
 namespace {
@@ -136,6 +137,7 @@ uint8_t filter_type(PngFilter f) {
 class Workspace {
  public:
   std::vector<uint8_t> prev, cur, filtered, compressed;
+  std::vector<float> encoded;  // a row through the sRGB transfer function (PngOptions::srgb)
 
   Workspace() = default;
   Workspace(const Workspace&) = delete;
@@ -207,12 +209,19 @@ Band encode_band(const Image& image, int bit_depth, const PngOptions& options, i
   Workspace& ws = workspace;
   ws.prev.assign(row_bytes, 0);  // the row above the image is zeros
   ws.cur.resize(row_bytes);
-  if (y0 > 0) quantise_row(image.pixel(0, y0 - 1), samples, bit_depth, ws.prev.data());
+  if (options.srgb) ws.encoded.resize(samples);
+  // Row y's samples as they are quantised: the image's, or their sRGB encoding.
+  const auto row = [&](int y) -> const float* {
+    if (!options.srgb) return image.pixel(0, y);
+    linear_to_srgb_rgba(image.pixel(0, y), size_t(image.width), ws.encoded.data());
+    return ws.encoded.data();
+  };
+  if (y0 > 0) quantise_row(row(y0 - 1), samples, bit_depth, ws.prev.data());
 
   ws.filtered.resize(static_cast<size_t>(y1 - y0) * (row_bytes + 1));
   uint8_t* out = ws.filtered.data();
   for (int y = y0; y < y1; ++y, out += row_bytes + 1) {
-    quantise_row(image.pixel(0, y), samples, bit_depth, ws.cur.data());
+    quantise_row(row(y), samples, bit_depth, ws.cur.data());
     out[0] = filter_type(options.filter);
     filter_row(options.filter, ws.cur.data(), ws.prev.data(), row_bytes, bpp, out + 1);
     std::swap(ws.prev, ws.cur);
@@ -255,7 +264,7 @@ std::string write_png(const Image& image, int bit_depth, const PngOptions& optio
   throw_if_cancelled();  // bands left unencoded would make a corrupt file
 
   uLong adler = parts[0].adler;
-  size_t total = 8 + 25 + 12;
+  size_t total = 8 + 25 + 12 + 13;
   for (int b = 1; b < bands; ++b)
     adler = adler32_combine(adler, parts[b].adler, static_cast<z_off_t>(parts[b].filtered));
   for (const Band& p : parts) total += p.body.size() + 8;
@@ -277,6 +286,10 @@ std::string write_png(const Image& image, int bit_depth, const PngOptions& optio
     put_u32(png, static_cast<uint32_t>(crc_of(body_crc, tail)));
   };
   put_chunk(ihdr, crc_of(0, ihdr), "");
+  if (options.srgb) {
+    const std::string srgb("sRGB\x00", 5);  // rendering intent 0, perceptual
+    put_chunk(srgb, crc_of(0, srgb), "");
+  }
   // The zlib stream's Adler-32 trailer ends the last IDAT.
   std::string adler_tail;
   put_u32(adler_tail, static_cast<uint32_t>(adler));

@@ -27,6 +27,9 @@ struct PngOptions {
   int level = 1;  // zlib level 1..9 (Z_RLE ignores it)
   PngFilter filter = PngFilter::paeth;
   bool rle = true;  // zlib strategy Z_RLE instead of Z_DEFAULT_STRATEGY
+  // R, G, B through the sRGB transfer function (api/srgb.h) before quantising, alpha as it is;
+  // the file then has an sRGB chunk (rendering intent perceptual) saying so.
+  bool srgb = false;
 };
 
 // 8- or 16-bit RGBA (colour type 6), values quantised as round(clamp(v,0,1) * (2^bits - 1)),

@@ -57,12 +57,7 @@ Answer guarded(F&& f) {
 
 // The output an image is encoded to: the scene's, or `default_format` when it gives none.
 OutputSettings effective_output(OutputSettings output, std::optional<ImageFormat> default_format) {
-  if (!output.format_given && default_format) {
-    output.format = *default_format;
-    if (output.format == ImageFormat::exr && output.bit_depth == 8)
-      output.bit_depth = 32;  // the parser's 8 is png's default, not an EXR depth
-  }
-  return output;
+  return default_format ? with_default_format(std::move(output), *default_format) : output;
 }
 
 bool has_unloaded_files(const Scene& scene) {
@@ -101,6 +96,15 @@ size_t input_triangles(const Scene& scene) {
 }
 
 }  // namespace
+
+OutputSettings with_default_format(OutputSettings output, ImageFormat format) {
+  if (!output.format_given) {
+    output.format = format;
+    // The parser's 8 is png's default, not an EXR depth.
+    if (!output.bit_depth_given) output.bit_depth = format == ImageFormat::exr ? 32 : 8;
+  }
+  return output;
+}
 
 Answer error_answer(ApiError error) {
   Answer a;
@@ -198,8 +202,8 @@ Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, Ren
                     GeometryStore* store, StageTimes* times) {
   return guarded([&] {
     scene.output = effective_output(scene.output, default_format);
-    if (auto problem = check_output(scene.output))
-      return error_answer({422, "invalid_scene", *problem, "/output/bit_depth"});
+    if (auto problem = output_problem(scene.output, scene.image))
+      return error_answer({422, "invalid_scene", problem->message, problem->pointer});
     RenderStats local;
     if (!stats) stats = &local;
     Image image;
@@ -235,7 +239,7 @@ Answer vertex_colors_scene(Scene& scene, GeometryStore* store, StageTimes* times
     Answer a;
     const StageClock clock(times, Stage::encode);
     a.body = vertex_colors_json(shaded, scene.vertex_encoding, scene.lighting.two_side,
-                                scene.vertex_fields);
+                                scene.vertex_fields, scene.vertex_color_space);
     for (const auto& object : shaded) {
       a.vertices += object.mesh->vertex_count();
       a.triangles += object.mesh->indices.size() / 3;

@@ -52,6 +52,11 @@ struct Answer {
 // The answer for an error.
 Answer error_answer(ApiError error);
 
+// `output` as an image is encoded to when `format` is the default: `format` (with its default
+// bit depth, unless one was given) when output.format is absent, else `output` as it is. The
+// CLI's default is the output file's extension, the server's what Accept prefers.
+OutputSettings with_default_format(OutputSettings output, ImageFormat format);
+
 // Parses and validates a request body into a scene (every default filled in), attaches the
 // parts, loads the model files (load_files) and fits camera.fit to the geometry (the scene's
 // camera is then the fitted one, fit cleared; 422 at /camera/fit for a scene without a vertex):

@@ -170,6 +170,9 @@ const char* shading_name(Shading s) {
   return name_of(
       s, {{Shading::flat, "flat"}, {Shading::gouraud, "gouraud"}, {Shading::phong, "phong"}});
 }
+const char* color_space_name(ColorSpace c) {
+  return name_of(c, {{ColorSpace::linear, "linear"}, {ColorSpace::srgb, "srgb"}});
+}
 const char* interpolation_name(Interpolation i) {
   return name_of(i,
                  {{Interpolation::perspective, "perspective"}, {Interpolation::screen, "screen"}});
@@ -430,8 +433,15 @@ void write_scene(Writer& w, const Scene& s) {
   w.key("format").string(name_of(s.output.format, {{ImageFormat::png, "png"},
                                                    {ImageFormat::jpeg, "jpeg"},
                                                    {ImageFormat::tiff, "tiff"},
-                                                   {ImageFormat::exr, "exr"}}));
+                                                   {ImageFormat::exr, "exr"},
+                                                   {ImageFormat::webp, "webp"}}));
   w.key("bit_depth").integer(s.output.bit_depth);
+  w.key("color_space").string(color_space_name(s.output.color_space));
+  w.key("quality");
+  if (s.output.quality)
+    w.integer(*s.output.quality);
+  else
+    w.null();  // jpeg's 95, webp lossless
   w.close('}');
   w.key("lighting").open('{');
   w.key("model").string(s.lighting.model == LightingModel::lecture ? "lecture" : "opengl");
@@ -444,6 +454,7 @@ void write_scene(Writer& w, const Scene& s) {
   w.key("interpolation").string(interpolation_name(s.interpolation));
   w.key("vertex_output").open('{');
   w.key("encoding").string(vertex_encoding_name(s.vertex_encoding));
+  w.key("color_space").string(color_space_name(s.vertex_color_space));
   w.key("fields").open('[');
   for (unsigned f = 0; f < kVertexFieldCount; ++f) {
     if (s.vertex_fields.has(VertexField(f))) w.string(kVertexFieldNames[f]);

@@ -9,6 +9,7 @@
 #include <new>
 #include <vector>
 
+#include "api/image_encoder.h"
 #include "api/json_geometry.h"
 #include "api/json_number_fallback.h"
 #include "api/json_objects.h"
@@ -60,6 +61,12 @@ Scene read_scene(const JsonValue& root, const Limits& limits) {
   }
   if (auto v = o.take("camera")) scene.camera = read_camera(*v);
   if (auto v = o.take("output")) scene.output = read_output(*v);
+  // What the output's format cannot hold of the image (webp's 16383 pixels a side), when the
+  // format is given; one chosen later (Accept, the CLI's extension) is checked once chosen.
+  if (scene.output.format_given) {
+    if (auto problem = output_problem(scene.output, scene.image))
+      throw ApiException(invalid_scene(problem->pointer, problem->message));
+  }
   if (auto v = o.take("lighting")) scene.lighting = read_lighting(*v);
   if (auto v = o.take("shading")) scene.shading = read_shading(*v);
   if (auto v = o.take("interpolation")) scene.interpolation = read_interpolation(*v);
@@ -67,6 +74,7 @@ Scene read_scene(const JsonValue& root, const Limits& limits) {
     const VertexOutput out = read_vertex_output(*v);
     scene.vertex_encoding = out.encoding;
     scene.vertex_fields = out.fields;
+    scene.vertex_color_space = out.color_space;
   }
   if (auto v = o.take("lights")) scene.lights = read_lights(*v, limits);
   if (auto v = o.take("materials")) scene.materials = read_materials(*v);

@@ -9,6 +9,7 @@
 #include "api/base64.h"
 #include "api/pixel_quantise.h"
 #include "api/request_cost.h"
+#include "api/srgb.h"
 #include "api/vertex_fields.h"
 #include "core/cancellation.h"
 
@@ -25,7 +26,8 @@ uint8_t unorm8(float c) {
 // float text from std::to_chars, no DOM.
 class AnswerWriter {
  public:
-  AnswerWriter(std::string& out, VertexEncoding encoding) : out_(out), encoding_(encoding) {}
+  AnswerWriter(std::string& out, VertexEncoding encoding, ColorSpace space)
+      : out_(out), encoding_(encoding), srgb_(space == ColorSpace::srgb) {}
 
   void key(std::string_view name) {
     out_ += '"';
@@ -52,21 +54,27 @@ class AnswerWriter {
     out_ += ']';
   }
 
-  // RGBA colours: as the other floats, except under base64-unorm8.
+  // RGBA colours: as the other floats, except under base64-unorm8; in sRGB, R, G and B encoded
+  // (api/srgb.h) and alpha as it is.
   void colors(std::string_view name, std::span<const float> values) {
+    if (srgb_ && encoding_ != VertexEncoding::base64_unorm8) return srgb_floats(name, values);
     if (encoding_ != VertexEncoding::base64_unorm8) return floats(name, values);
     out_ += ',';
     key(name);
     out_ += '"';
     // Converted in pieces of a multiple of 3 bytes, whose base64 joins into that of the whole
     // (no padding in between): no temporary the size of the colours.
-    constexpr size_t kPiece = 3 * 4096;
+    constexpr size_t kPiece = 3 * 4096;  // a multiple of 4 too: pieces start at a pixel
     uint8_t bytes[kPiece];
     CancelPoll poll(16);
     for (size_t i = 0; i < values.size(); i += kPiece) {
       poll.tick();
       const size_t n = std::min(kPiece, values.size() - i);
-      for (size_t j = 0; j < n; ++j) bytes[j] = unorm8(values[i + j]);
+      for (size_t j = 0; j < n; ++j) {
+        // i and kPiece are multiples of 4: channel j % 4
+        const float c = values[i + j];
+        bytes[j] = unorm8(srgb_ && j % 4 != 3 ? linear_to_srgb(c) : c);
+      }
       base64_encode_append(bytes, n, out_);
     }
     out_ += '"';
@@ -92,6 +100,33 @@ class AnswerWriter {
   }
 
  private:
+  // The colours in sRGB as float32 numbers or base64: encoded a piece at a time (a multiple of
+  // 4 floats, and of 3 bytes so that the pieces' base64 joins), no copy of the whole array.
+  void srgb_floats(std::string_view name, std::span<const float> values) {
+    out_ += ',';
+    key(name);
+    constexpr size_t kPiece = 4 * 3 * 1024;
+    float piece[kPiece];
+    out_ += encoding_ == VertexEncoding::json ? '[' : '"';
+    char buf[32];
+    CancelPoll poll(16);
+    for (size_t i = 0; i < values.size(); i += kPiece) {
+      poll.tick();
+      const size_t n = std::min(kPiece, values.size() - i);
+      linear_to_srgb_rgba(values.data() + i, n / 4, piece);
+      if (encoding_ != VertexEncoding::json) {
+        base64_encode_append(piece, n * sizeof(float), out_);
+        continue;
+      }
+      for (size_t j = 0; j < n; ++j) {
+        if (i + j) out_ += ',';
+        const auto r = std::to_chars(buf, buf + sizeof buf, piece[j]);
+        out_.append(buf, r.ptr);
+      }
+    }
+    out_ += encoding_ == VertexEncoding::json ? ']' : '"';
+  }
+
   void base64(const void* data, size_t bytes) {
     out_ += '"';
     // Both are little-endian on every target lightcast builds for (x86-64, aarch64). Straight
@@ -102,6 +137,7 @@ class AnswerWriter {
 
   std::string& out_;
   VertexEncoding encoding_;
+  bool srgb_;
 };
 
 // Whether any vertex came from an input vertex, and the largest such index + 1.
@@ -119,7 +155,8 @@ std::pair<bool, size_t> source_range(const ShadedMesh& mesh) {
 }  // namespace
 
 std::string vertex_colors_json(const std::vector<ObjectVertexColors>& objects,
-                               VertexEncoding encoding, bool two_side, VertexFields fields) {
+                               VertexEncoding encoding, bool two_side, VertexFields fields,
+                               ColorSpace color_space) {
   // Reserved at the answer's upper bound (request_cost.h), which the request's memory estimate
   // counted: the string never grows by copying itself, and what is not written is never touched.
   std::vector<std::pair<bool, size_t>> sources;
@@ -141,7 +178,7 @@ std::string vertex_colors_json(const std::vector<ObjectVertexColors>& objects,
   }
   std::string out;
   out.reserve(bound);
-  AnswerWriter w(out, encoding);
+  AnswerWriter w(out, encoding, color_space);
   out += "{\"objects\":[";
   for (size_t i = 0; i < objects.size(); ++i) {
     const ObjectVertexColors& o = objects[i];

@@ -17,9 +17,12 @@ namespace lightcast::api {
 // The geometry arrays are present only where shading changed the vertex set; source_vertex only
 // where the shaded vertices came from input vertices (meshes and files, not primitives).
 // back_colors is written for every object when `two_side` is set. Of those, only the arrays in
-// `fields` are written; name and vertex_count always are.
+// `fields` are written; name and vertex_count always are. With ColorSpace::srgb the colours'
+// R, G and B are encoded by the sRGB transfer function (api/srgb.h) before they are written in
+// any encoding (before the RGBA8 rounding under base64_unorm8), alpha as it is.
 std::string vertex_colors_json(const std::vector<ObjectVertexColors>& objects,
                                VertexEncoding encoding, bool two_side,
-                               VertexFields fields = VertexFields::all());
+                               VertexFields fields = VertexFields::all(),
+                               ColorSpace color_space = ColorSpace::linear);
 
 }  // namespace lightcast::api

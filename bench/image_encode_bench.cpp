@@ -183,6 +183,16 @@ void BM_Encode(benchmark::State& state, ImageFormat format, int bits) {
   run(state, [&] { return api::encode_image(image, output).size(); });
 }
 
+// WebP lossy at `quality`, or in sRGB (what the transfer function costs on top of a format).
+void BM_EncodeWith(benchmark::State& state, ImageFormat format, int quality, bool srgb) {
+  const Image& image = frame(Frame::scene);
+  OutputSettings output;
+  output.format = format;
+  if (quality > 0) output.quality = quality;
+  if (srgb) output.color_space = ColorSpace::srgb;
+  run(state, [&] { return api::encode_image(image, output).size(); });
+}
+
 // The PNG writer with other filter/level/strategy choices, to show why the default is chosen.
 void BM_Png8Variant(benchmark::State& state, Frame f, api::PngFilter filter, int level, bool rle) {
   const Image& image = frame(f);
@@ -227,6 +237,9 @@ BENCH(BM_Encode, tiff8, ImageFormat::tiff, 8);
 BENCH(BM_Encode, tiff16, ImageFormat::tiff, 16);
 BENCH(BM_Encode, exr_half, ImageFormat::exr, 16);
 BENCH(BM_Encode, exr_float, ImageFormat::exr, 32);
+BENCH(BM_Encode, webp_lossless, ImageFormat::webp, 8);
+BENCH(BM_EncodeWith, webp_q80, ImageFormat::webp, 80, false);
+BENCH(BM_EncodeWith, png8_srgb, ImageFormat::png, 0, true);
 
 // The choice, on both frames.
 #define VARIANTS(frame)                                                                   \

@@ -32,7 +32,7 @@ constexpr const char* kUsage =
     "  vertex-colors SCENE.json [-o OUT.json]   light every vertex; the per-vertex colours answer\n"
     "                                           of API.md (stdout without -o)\n"
     "  render SCENE.json -o OUT.png             render the image; the format is output.format,\n"
-    "                                           else the extension (.png .jpg .tif .exr)\n"
+    "                                           else the extension (.png .jpg .tif .exr .webp)\n"
     "\n"
     "options:\n"
     "  -o, --output FILE                        where the answer goes\n"

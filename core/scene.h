@@ -100,12 +100,20 @@ struct ImageSettings {
   std::optional<Region> region;
 };
 
-enum class ImageFormat { png, jpeg, tiff, exr };
+enum class ImageFormat { png, jpeg, tiff, exr, webp };
+
+// How colours are written: as the framebuffer holds them (linear, the default), or encoded
+// with the sRGB transfer function as GL_FRAMEBUFFER_SRGB writes them (api/srgb.h).
+enum class ColorSpace { linear, srgb };
 
 struct OutputSettings {
   ImageFormat format = ImageFormat::png;
-  bool format_given = false;  // false: the CLI may take the format from the file extension
+  bool format_given = false;  // false: the CLI's file extension or the server's Accept chooses
   int bit_depth = 8;
+  bool bit_depth_given = false;  // false: the chosen format's default (8, or 32 for exr)
+  ColorSpace color_space = ColorSpace::linear;
+  // Lossy quality 1..100 for jpeg (default 95) and webp (default: none, i.e. lossless).
+  std::optional<int> quality;
 };
 
 enum class Shading { flat, gouraud, phong };
@@ -277,6 +285,7 @@ struct Scene {
   Shading shading = Shading::gouraud;
   Interpolation interpolation = Interpolation::perspective;
   VertexEncoding vertex_encoding = VertexEncoding::json;
+  ColorSpace vertex_color_space = ColorSpace::linear;  // vertex_output.color_space
   // Every array there is, by default: an array is sent where the answer has it and it is listed.
   VertexFields vertex_fields = VertexFields::all();
   std::vector<Light> lights;

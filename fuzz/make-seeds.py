@@ -430,10 +430,17 @@ def generated_scenes():
                   "flat_color": "provoking" if shading == "flat" else "average"}],
                 shading=shading, interpolation=interpolation)
     for fmt, depth in (("png", 8), ("png", 16), ("jpeg", 8), ("tiff", 8), ("tiff", 16),
-                       ("exr", 16), ("exr", 32)):
+                       ("exr", 16), ("exr", 32), ("webp", 8)):
         s["output-%s-%d" % (fmt, depth)] = base_scene(
             [{"primitive": {"type": "box"}}], output={"format": fmt, "bit_depth": depth},
             image={"width": 8, "height": 6, "samples": 2, "background": [0.1, 0.2, 0.3, 0.5]})
+    s["output-webp-lossy-srgb"] = base_scene(
+        [{"primitive": {"type": "box"}}],
+        output={"format": "webp", "quality": 60, "color_space": "srgb"},
+        image={"width": 8, "height": 6, "background": [0.1, 0.2, 0.3, 0.5]})
+    s["vertex-output-srgb"] = base_scene(
+        [{"primitive": {"type": "box"}}],
+        vertex_output={"encoding": "base64-unorm8", "color_space": "srgb"})
     s["camera-orthographic"] = base_scene(
         [{"primitive": {"type": "cone", "segments": 8}}],
         camera={"projection": "orthographic", "position": [0, 0, 5], "target": [0, 0, 0],

@@ -2,7 +2,7 @@
 # pkg-config) and prometheus-cpp's registry.
 # Sources are listed, not globbed (as in cli/): a new file shows up in review here.
 add_library(lightcast_server STATIC
-  admission.cpp body_buffer.cpp compression.cpp compute.cpp config.cpp connection_pool.cpp cors.cpp
+  accept.cpp admission.cpp body_buffer.cpp compression.cpp compute.cpp config.cpp connection_pool.cpp cors.cpp
   deadline_watch.cpp guarded_stream.cpp http_headers.cpp http_server.cpp info.cpp log.cpp
   metrics.cpp process_stats.cpp request_body.cpp routes.cpp server_timing.cpp service.cpp)
 target_include_directories(lightcast_server PUBLIC ${PROJECT_SOURCE_DIR})

@@ -6,6 +6,7 @@
 
 #include "api/scene_hash.h"
 #include "lightcast/version.h"
+#include "server/accept.h"
 #include "server/admission.h"
 #include "server/body_memory.h"
 #include "server/http_headers.h"
@@ -28,7 +29,7 @@ double ms_since(Clock::time_point t0) {
 
 Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
                         const api::Limits& limits, const std::string& if_none_match,
-                        api::GeometryStore* store, StageTimes* times) {
+                        api::GeometryStore* store, StageTimes* times, std::string_view accept) {
   Computed computed;
   if (kind == ComputeKind::upload) {
     if (!store || store->cache().budget() == 0) {
@@ -63,7 +64,15 @@ Computed compute_answer(ComputeKind kind, std::string_view body, const api::File
   }
   Scene& scene = std::get<Scene>(parsed);
   switch (kind) {
-    case ComputeKind::render:
+    case ComputeKind::render: {
+      // Without output.format, Accept chooses; the scene then holds the format chosen, which
+      // the ETag hashes (the same scene as PNG and as WebP are two representations).
+      auto format = choose_image_format(accept, scene.output, scene.image);
+      if (auto* error = std::get_if<api::ApiError>(&format)) {
+        computed.answer = api::error_answer(std::move(*error));
+        return computed;
+      }
+      scene.output = api::with_default_format(scene.output, std::get<ImageFormat>(format));
       computed.etag = render_etag(scene);
       if (etag_matches(if_none_match, computed.etag)) {
         computed.not_modified = true;
@@ -71,6 +80,7 @@ Computed compute_answer(ComputeKind kind, std::string_view body, const api::File
       }
       computed.answer = api::render_scene(scene, std::nullopt, nullptr, store, times);
       break;
+    }
     case ComputeKind::vertex_colors:
       computed.answer = api::vertex_colors_scene(scene, store, times);
       break;
@@ -96,6 +106,9 @@ void Service::compute(ComputeKind kind, const httplib::Request& req, httplib::Re
   const auto start = Clock::now();
   StageTimes times;
   run_pipeline(kind, req, res, reader, start, times);
+  // A render's representation depends on Accept (when output.format is absent): every answer
+  // of the route says so, 304s and refusals included, as a cache must key all of them.
+  if (kind == ComputeKind::render) add_vary(res, "Accept");
   times.add(Stage::total, ms_since(start));
   res.set_header("Server-Timing", server_timing(times));
 }
@@ -211,11 +224,15 @@ void Service::run_compute(ComputeKind kind, const httplib::Request& req, httplib
                           std::string_view body, const api::FileParts& parts,
                           Clock::time_point deadline, StageTimes& times) {
   const std::string if_none_match = req.get_header_value("If-None-Match");
+  // Several Accept fields are one list (RFC 9110, section 5.3).
+  std::string accept;
+  for (size_t i = 0, n = req.get_header_value_count("Accept"); i < n; ++i)
+    accept += (i ? ", " : "") + req.get_header_value("Accept", i);
   Computed computed;
   // `times` is written on the arena's threads and read here only after run() has returned.
   const bool finished = arena_->run(*deadlines_, deadline, [&] {
-    computed =
-        compute_answer(kind, body, parts, config_.limits, if_none_match, store_.get(), &times);
+    computed = compute_answer(kind, body, parts, config_.limits, if_none_match, store_.get(),
+                              &times, accept);
   });
 
   if (!finished) {

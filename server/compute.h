@@ -34,10 +34,13 @@ struct Computed {
 // thread. kBodyPadding readable bytes must follow `body` (a ReceivedBody's scene has them). Throws
 // Cancelled (the deadline) and what memory cannot hold (std::bad_alloc). `store`: what refs
 // name and where derived data is cached; uploads go into it. `times` (when given) gets the
-// stages it ran, as far as it got when it throws.
+// stages it ran, as far as it got when it throws. `accept`: the request's Accept value, which
+// chooses a render's format when the scene gives no output.format (server/accept.h; the ETag
+// then names the format chosen).
 Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
                         const api::Limits& limits, const std::string& if_none_match,
-                        api::GeometryStore* store = nullptr, StageTimes* times = nullptr);
+                        api::GeometryStore* store = nullptr, StageTimes* times = nullptr,
+                        std::string_view accept = {});
 
 // A render's ETag: the scene's hash, seeded with the version, since another version may render the
 // same scene differently.

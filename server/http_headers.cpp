@@ -28,6 +28,20 @@ bool is_compressed(const std::string& content_encoding) {
   return !encoding.empty() && encoding != "identity";
 }
 
+std::string vary_with(const std::string& vary, const std::string& field) {
+  const std::string want = ascii_lower(field);
+  size_t i = 0;
+  while (i <= vary.size()) {
+    size_t j = vary.find(',', i);
+    if (j == std::string::npos) j = vary.size();
+    if (media_type(vary.substr(i, j - i)) == want || media_type(vary.substr(i, j - i)) == "*")
+      return vary;
+    i = j + 1;
+  }
+  const bool empty = vary.find_first_not_of(" \t,") == std::string::npos;
+  return empty ? field : vary + ", " + field;
+}
+
 bool etag_matches(const std::string& if_none_match, const std::string& etag) {
   if (if_none_match.empty()) return false;
   size_t i = 0;

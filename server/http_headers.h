@@ -18,6 +18,10 @@ bool is_json(const std::string& content_type);
 // Whether a Content-Encoding value says the body is compressed (anything but none or identity).
 bool is_compressed(const std::string& content_encoding);
 
+// A Vary value with `field` added: `vary` (a comma-separated list, maybe empty) when it already
+// names the field (case-insensitive), else `vary, field`.
+std::string vary_with(const std::string& vary, const std::string& field);
+
 // Whether an If-None-Match value names `etag` (quoted): a list of tags, weak or strong, or *.
 bool etag_matches(const std::string& if_none_match, const std::string& etag);
 

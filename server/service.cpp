@@ -13,6 +13,7 @@
 #include "server/connection_pool.h"
 #include "server/cors.h"
 #include "server/deadline_watch.h"
+#include "server/http_headers.h"
 #include "server/http_server.h"
 #include "server/info.h"
 #include "server/log.h"
@@ -105,6 +106,24 @@ void Service::move_content(httplib::Response& res, std::string body, const std::
   res.body = std::move(body);
   res.headers.erase("Content-Type");
   res.set_header("Content-Type", type);
+}
+
+void Service::add_vary(httplib::Response& res, const std::string& field) {
+  std::string vary;
+  for (size_t i = 0, n = res.get_header_value_count("Vary"); i < n; ++i) {
+    const std::string value = res.get_header_value("Vary", i);
+    for (size_t a = 0; a <= value.size();) {
+      size_t b = value.find(',', a);
+      if (b == std::string::npos) b = value.size();
+      std::string token = value.substr(a, b - a);
+      token.erase(0, token.find_first_not_of(" \t"));
+      token.erase(token.find_last_not_of(" \t") + 1);
+      if (!token.empty()) vary = vary_with(vary, token);
+      a = b + 1;
+    }
+  }
+  res.headers.erase("Vary");
+  res.set_header("Vary", vary_with(vary, field));
 }
 
 void Service::send_body(httplib::Response& res, std::string body, const std::string& type) {

@@ -89,6 +89,8 @@ class Service {
                   const std::string& message, const std::string& path = "");
   // res.set_content() without its copy.
   static void move_content(httplib::Response& res, std::string body, const std::string& type);
+  // The answer's Vary fields (several, as set along the way) as one, with `field` added.
+  static void add_vary(httplib::Response& res, const std::string& field);
 
   ServerConfig config_;
   Log& log_;

@@ -4,7 +4,7 @@ include(GoogleTest)
 file(GLOB LIGHTCAST_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(lightcast_tests ${LIGHTCAST_TEST_SOURCES})
 target_link_libraries(lightcast_tests PRIVATE lightcast_api lightcast_io lightcast_core GTest::gtest_main
-                      nlohmann_json::nlohmann_json OpenSSL::Crypto)
+                      nlohmann_json::nlohmann_json OpenSSL::Crypto PkgConfig::WEBP)
 target_compile_definitions(lightcast_tests PRIVATE
   LIGHTCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LIGHTCAST_CLI="$<TARGET_FILE:lightcast>")

@@ -12,7 +12,7 @@ packages=(
   build-essential cmake pkg-config ninja-build
   libembree-dev libtbb-dev libopenimageio-dev libglm-dev
   nlohmann-json3-dev libsimdjson-dev libcpp-httplib-dev libmuparser-dev libhwy-dev
-  zlib1g-dev libssl-dev
+  zlib1g-dev libssl-dev libwebp-dev
   prometheus-cpp-dev libxxhash-dev
   libtinyobjloader-dev libtinygltf-dev
 )

@@ -1,3 +1,6 @@
+// glGenFramebuffers & co. (GL 3.0, for mesa_render_srgb's framebuffer): declared by glext.h
+// (included by gl.h) only with the prototypes macro; libOSMesa exports them itself.
+#define GL_GLEXT_PROTOTYPES
 #include "tests/mesa/mesa_image.h"
 
 #include <algorithm>
@@ -66,9 +69,10 @@ void draw_flat_triangles(const ShadedMesh& mesh, const std::vector<Color>& trian
 
 }  // namespace
 
-Image mesa_render(const Scene& scene, PixelOffset offset) {
-  check_scene(scene);
-  make_context_current(scene.image.width, scene.image.height);
+namespace {
+
+// The lit scene drawn into the current framebuffer (mesa_render's frame).
+void draw_lit_scene(const Scene& scene, PixelOffset offset) {
   const glm::mat4 view = begin_frame(scene, scene.image.background, offset);
 
   glEnable(GL_LIGHTING);
@@ -97,7 +101,111 @@ Image mesa_render(const Scene& scene, PixelOffset offset) {
     draw_mesh(mesh);
   }
   glDisable(GL_COLOR_MATERIAL);
+}
+
+}  // namespace
+
+Image mesa_render(const Scene& scene, PixelOffset offset) {
+  check_scene(scene);
+  make_context_current(scene.image.width, scene.image.height);
+  draw_lit_scene(scene, offset);
   return read_back(scene.image.width, scene.image.height);
+}
+
+namespace {
+
+// A framebuffer object of a GL_SRGB8_ALPHA8 colour and a 24-bit depth renderbuffer, bound for
+// drawing and reading with GL_FRAMEBUFFER_SRGB enabled while it lives.
+class SrgbTarget {
+ public:
+  SrgbTarget(int w, int h) : w_(w), h_(h) {
+    make_context_current(w, h);
+    glGenFramebuffers(1, &fbo_);
+    glGenRenderbuffers(2, rb_);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_[0]);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_SRGB8_ALPHA8, w, h);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_[1]);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_[0]);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_[1]);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      release();
+      throw std::runtime_error("mesa: the GL_SRGB8_ALPHA8 framebuffer is incomplete");
+    }
+    GLint encoding = 0;
+    glGetFramebufferAttachmentParameteriv(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0,
+                                          GL_FRAMEBUFFER_ATTACHMENT_COLOR_ENCODING, &encoding);
+    if (encoding != GL_SRGB) {
+      release();
+      throw std::runtime_error("mesa: the colour attachment is not sRGB-encoded");
+    }
+    glDrawBuffer(GL_COLOR_ATTACHMENT0);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glEnable(GL_FRAMEBUFFER_SRGB);  // the clear and every fragment encoded as they are written
+    check_gl("SrgbTarget");
+  }
+  ~SrgbTarget() { release(); }
+  SrgbTarget(const SrgbTarget&) = delete;
+  SrgbTarget& operator=(const SrgbTarget&) = delete;
+
+  // The stored bytes, rows from the top, read with GL_FRAMEBUFFER_SRGB off (no decoding).
+  std::vector<uint8_t> read() {
+    glDisable(GL_FRAMEBUFFER_SRGB);
+    std::vector<uint8_t> gl(size_t(w_) * h_ * 4), out(gl.size());
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, w_, h_, GL_RGBA, GL_UNSIGNED_BYTE, gl.data());
+    check_gl("SrgbTarget::read");
+    const size_t row = size_t(w_) * 4;
+    for (int y = 0; y < h_; ++y)
+      std::copy_n(&gl[size_t(h_ - 1 - y) * row], row, &out[size_t(y) * row]);
+    return out;
+  }
+
+ private:
+  void release() {
+    if (!fbo_) return;
+    glDisable(GL_FRAMEBUFFER_SRGB);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glDeleteFramebuffers(1, &fbo_);
+    glDeleteRenderbuffers(2, rb_);
+    fbo_ = 0;
+  }
+  int w_, h_;
+  GLuint fbo_ = 0, rb_[2] = {0, 0};
+};
+
+}  // namespace
+
+std::vector<uint8_t> mesa_render_srgb(const Scene& scene, PixelOffset offset) {
+  check_scene(scene);
+  SrgbTarget target(scene.image.width, scene.image.height);
+  draw_lit_scene(scene, offset);
+  return target.read();
+}
+
+std::vector<uint8_t> mesa_srgb_fragments(const std::vector<Color>& colors) {
+  const int n = int(colors.size());
+  SrgbTarget target(n, 1);
+  glViewport(0, 0, n, 1);
+  glDisable(GL_LIGHTING);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_BLEND);
+  glDisable(GL_DITHER);
+  glMatrixMode(GL_PROJECTION);
+  glLoadIdentity();
+  glOrtho(0, n, 0, 1, -1, 1);
+  glMatrixMode(GL_MODELVIEW);
+  glLoadIdentity();
+  glPointSize(1.0f);
+  glBegin(GL_POINTS);
+  for (int i = 0; i < n; ++i) {
+    glColor4f(colors[i].r, colors[i].g, colors[i].b, colors[i].a);
+    glVertex2f(i + 0.5f, 0.5f);
+  }
+  glEnd();
+  check_gl("mesa_srgb_fragments");
+  return target.read();
 }
 
 std::vector<uint32_t> mesa_triangle_ids(const Scene& scene, PixelOffset offset) {

@@ -31,6 +31,16 @@ namespace lightcast::mesa {
 // an 8-bit framebuffer would.
 Image mesa_render(const Scene& scene, PixelOffset offset = kPixelCentre);
 
+// mesa_render into a framebuffer object whose colour attachment is GL_SRGB8_ALPHA8, drawn with
+// GL_FRAMEBUFFER_SRGB enabled: every fragment's R, G and B (and the clear colour's) encoded by the
+// sRGB transfer function as they are written (GL 3.0 section 4.1.8). The stored bytes, RGBA, rows
+// from the TOP, read back with GL_FRAMEBUFFER_SRGB disabled (no decoding on the way out).
+std::vector<uint8_t> mesa_render_srgb(const Scene& scene, PixelOffset offset = kPixelCentre);
+
+// Each colour as one fragment (a point, lighting off) written to an sRGB framebuffer as above:
+// the bytes Mesa stores for it, RGBA, one pixel per colour in order. How llvmpipe encodes.
+std::vector<uint8_t> mesa_srgb_fragments(const std::vector<Color>& colors);
+
 // Which triangle GL drew at each pixel (rows from the top): 0 for the background, else 1 + the
 // triangle's index counted over all objects in order (object 0's triangles first), each object's
 // triangles being those of shade_geometry(object). Drawn with the same matrices, depth test and

@@ -43,6 +43,17 @@ TEST(HttpHeaders, AsciiLowerLeavesOtherBytesAlone) {
   EXPECT_EQ(ascii_lower("\xC3\x84-A"), "\xC3\x84-a");
 }
 
+TEST(HttpHeaders, VaryWithAddsAFieldOnce) {
+  EXPECT_EQ(vary_with("", "Accept"), "Accept");
+  EXPECT_EQ(vary_with(" , ", "Accept"), "Accept");
+  EXPECT_EQ(vary_with("Origin", "Accept"), "Origin, Accept");
+  EXPECT_EQ(vary_with("Origin, Accept-Encoding", "Accept"), "Origin, Accept-Encoding, Accept");
+  EXPECT_EQ(vary_with("Origin, accept", "Accept"), "Origin, accept");  // case-insensitive
+  EXPECT_EQ(vary_with("Accept ,Origin", "Accept"), "Accept ,Origin");
+  EXPECT_EQ(vary_with("*", "Accept"), "*");  // already varies on everything
+  EXPECT_EQ(vary_with("Accept-Encoding", "Accept"), "Accept-Encoding, Accept");
+}
+
 TEST(HttpHeaders, IfNoneMatchNamesTheTag) {
   const std::string etag = "\"abc\"";
   EXPECT_TRUE(etag_matches("\"abc\"", etag));

@@ -1,0 +1,96 @@
+#include "api/webp_writer.h"
+
+#include <webp/encode.h>
+
+#include <stdexcept>
+
+#include "core/cancellation.h"
+
+namespace lightcast::api {
+namespace {
+
+int append_to_string(const uint8_t* data, size_t size, const WebPPicture* picture) {
+  static_cast<std::string*>(picture->custom_ptr)->append(reinterpret_cast<const char*>(data), size);
+  return 1;
+}
+
+// Called by the encoder as it goes: 0 aborts it (the request's deadline or shutdown).
+int still_wanted(int /*percent*/, const WebPPicture* /*picture*/) {
+  return tbb::is_current_task_group_canceling() ? 0 : 1;
+}
+
+const char* error_text(WebPEncodingError e) {
+  switch (e) {
+    case VP8_ENC_ERROR_OUT_OF_MEMORY:
+    case VP8_ENC_ERROR_BITSTREAM_OUT_OF_MEMORY:
+      return "out of memory";
+    case VP8_ENC_ERROR_BAD_DIMENSION:
+      return "bad dimension";
+    case VP8_ENC_ERROR_FILE_TOO_BIG:
+      return "file too big";
+    default:
+      return "encoder error";
+  }
+}
+
+// Frees the picture's buffers on every way out.
+struct Picture {
+  WebPPicture p;
+  Picture() {
+    if (!WebPPictureInit(&p)) throw std::runtime_error("webp: libwebp version mismatch");
+  }
+  ~Picture() { WebPPictureFree(&p); }
+  Picture(const Picture&) = delete;
+  Picture& operator=(const Picture&) = delete;
+};
+
+}  // namespace
+
+std::string write_webp(const uint8_t* rgba, int width, int height, std::optional<int> quality,
+                       size_t reserve) {
+  if (width <= 0 || height <= 0 || width > kWebpMaxSide || height > kWebpMaxSide)
+    throw std::runtime_error("webp: cannot encode a " + std::to_string(width) + "x" +
+                             std::to_string(height) + " image");
+  WebPConfig config;
+  if (quality) {
+    if (!WebPConfigPreset(&config, WEBP_PRESET_DEFAULT, float(*quality)))
+      throw std::runtime_error("webp: libwebp version mismatch");
+  } else {
+    if (!WebPConfigInit(&config) || !WebPConfigLosslessPreset(&config, 1))
+      throw std::runtime_error("webp: libwebp version mismatch");
+  }
+  // The colour under transparent pixels is kept: our alpha is straight, and a client may
+  // composite or threshold it itself.
+  config.exact = 1;
+  config.thread_level = 0;
+  if (!WebPValidateConfig(&config)) throw std::runtime_error("webp: invalid configuration");
+
+  Picture picture;
+  WebPPicture& pic = picture.p;
+  pic.width = width;
+  pic.height = height;
+  pic.use_argb = quality ? 0 : 1;  // lossless encodes ARGB; lossy converts to YUVA on import
+  if (!WebPPictureImportRGBA(&pic, rgba, width * 4))
+    throw std::runtime_error("webp: out of memory importing the image");
+  std::string out;
+  out.reserve(reserve);
+  pic.writer = append_to_string;
+  pic.custom_ptr = &out;
+  pic.progress_hook = still_wanted;
+  if (!WebPEncode(&config, &pic)) {
+    if (pic.error_code == VP8_ENC_ERROR_USER_ABORT) throw Cancelled();
+    throw std::runtime_error(std::string("webp: ") + error_text(pic.error_code));
+  }
+  return out;
+}
+
+size_t webp_size_bound(int width, int height) {
+  const size_t pixels = size_t(width > 0 ? width : 0) * size_t(height > 0 ? height : 0);
+  // Lossless: VP8L codes incompressible pixels in about their 4 bytes (a literal per channel
+  // with its Huffman code, at most 8 bits a symbol, plus a little per tile); lossy: VP8 at
+  // quality 100 on noise stays under 4 B a pixel with the lossless alpha plane. Headers, chunks
+  // and Huffman tables well within 64 KB; the 1/8 is margin for the code lengths.
+  return pixels * 4 + pixels / 8 + 65536;
+}
+
+}  // namespace lightcast::api
