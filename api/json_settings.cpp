@@ -214,9 +214,9 @@ OutputSettings read_output(const JsonValue& value) {
   }
   // null is the default, as the canonical scene writes it (jpeg's 95, webp lossless).
   if (auto v = o.take("quality"); v && !v->is_null()) {
+    // Only jpeg and webp have one; the lossless formats do without (no 422: the canonical
+    // scene of a request without format says png, and must be accepted back with its quality).
     out.quality = static_cast<int>(v->integer(1, 100));
-    if (out.format_given && out.format != ImageFormat::jpeg && out.format != ImageFormat::webp)
-      v->fail("quality applies to the lossy formats jpeg and webp only");
   }
   o.finish();
   return out;

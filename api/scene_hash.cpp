@@ -168,7 +168,11 @@ std::string scene_hash(const Scene& scene, const std::string& salt) {
   if (image.region)
     h(image.region->x0), h(image.region->y0), h(image.region->x1), h(image.region->y1);
   h(scene.output.format), h(scene.output.bit_depth);
-  h(scene.output.color_space), h(scene.output.quality.value_or(0)), h(scene.vertex_color_space);
+  // quality only where it makes a difference: png, tiff and exr ignore it (the same image).
+  const bool lossy =
+      scene.output.format == ImageFormat::jpeg || scene.output.format == ImageFormat::webp;
+  h(scene.output.color_space), h(lossy ? scene.output.quality.value_or(0) : 0);
+  h(scene.vertex_color_space);
   h(scene.lighting.model), h(scene.lighting.ambient), h(scene.lighting.local_viewer);
   h(scene.lighting.two_side), h(scene.lighting.separate_specular);
   h(scene.shading), h(scene.interpolation), h(scene.vertex_encoding), h(scene.vertex_fields.bits);

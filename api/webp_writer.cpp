@@ -63,13 +63,18 @@ std::string write_webp(const uint8_t* rgba, int width, int height, std::optional
   // composite or threshold it itself.
   config.exact = 1;
   config.thread_level = 0;
+  // Lossy VP8 stores chroma at half resolution: the sharp (iterative) RGB->YUV conversion keeps
+  // rendered silhouettes (a red sphere on blue) from bleeding, for a little more time.
+  if (quality) config.use_sharp_yuv = 1;
   if (!WebPValidateConfig(&config)) throw std::runtime_error("webp: invalid configuration");
 
   Picture picture;
   WebPPicture& pic = picture.p;
   pic.width = width;
   pic.height = height;
-  pic.use_argb = quality ? 0 : 1;  // lossless encodes ARGB; lossy converts to YUVA on import
+  // Imported as ARGB: lossless encodes it; for lossy, WebPEncode converts it to YUVA itself, the
+  // sharp way (an import straight to YUVA would take the plain conversion).
+  pic.use_argb = 1;
   if (!WebPPictureImportRGBA(&pic, rgba, width * 4))
     throw std::runtime_error("webp: out of memory importing the image");
   std::string out;

@@ -105,8 +105,11 @@ std::vector<MediaRange> parse_accept(std::string_view accept) {
   return ranges;
 }
 
-int accept_weight(const std::vector<MediaRange>& ranges, std::string_view media_type) {
-  if (ranges.empty()) return 1000;
+namespace {
+
+// The weight of the most specific range matching `media_type`, and that specificity (0 */*,
+// 1 type/*, 2 type/subtype; -1 when none matches).
+std::pair<int, int> match(const std::vector<MediaRange>& ranges, std::string_view media_type) {
   const size_t slash = media_type.find('/');
   const std::string_view type = media_type.substr(0, slash);
   const std::string_view subtype =
@@ -131,16 +134,26 @@ int accept_weight(const std::vector<MediaRange>& ranges, std::string_view media_
       weight = std::max(weight, r.weight);
     }
   }
-  return weight;
+  return {weight, best_specificity};
+}
+
+}  // namespace
+
+int accept_weight(const std::vector<MediaRange>& ranges, std::string_view media_type) {
+  if (ranges.empty()) return 1000;
+  return match(ranges, media_type).first;
 }
 
 std::optional<size_t> negotiate(std::string_view accept, std::span<const std::string> offered) {
   const std::vector<MediaRange> ranges = parse_accept(accept);
+  if (ranges.empty()) return offered.empty() ? std::nullopt : std::optional<size_t>(0);
   std::optional<size_t> best;
-  int best_weight = 0;
+  std::pair<int, int> best_match{0, -1};
   for (size_t i = 0; i < offered.size(); ++i) {
-    const int w = accept_weight(ranges, offered[i]);
-    if (w > best_weight) best = i, best_weight = w;
+    const auto m = match(ranges, offered[i]);
+    // The highest weight; of equal weights, the type the client named over one a wildcard
+    // let in (a browser's "image/webp,image/*,*/*;q=0.8" asks for WebP); then our order.
+    if (m.first > 0 && m > best_match) best = i, best_match = m;
   }
   return best;
 }

@@ -32,7 +32,8 @@ std::vector<MediaRange> parse_accept(std::string_view accept);
 int accept_weight(const std::vector<MediaRange>& ranges, std::string_view media_type);
 
 // Of `offered` (media types in the server's order of preference), the index of the one the
-// client prefers: the highest weight, ties to the earlier; nullopt when every weight is 0
+// client prefers: the highest weight; of equal weights, one named by its own range over one only
+// a wildcard matches (then type/* over */*), then the earlier; nullopt when every weight is 0
 // ("not acceptable"). An Accept value without a valid range accepts anything (the first).
 std::optional<size_t> negotiate(std::string_view accept, std::span<const std::string> offered);
 

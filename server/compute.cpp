@@ -67,12 +67,15 @@ Computed compute_answer(ComputeKind kind, std::string_view body, const api::File
     case ComputeKind::render: {
       // Without output.format, Accept chooses; the scene then holds the format chosen, which
       // the ETag hashes (the same scene as PNG and as WebP are two representations).
-      auto format = choose_image_format(accept, scene.output, scene.image);
-      if (auto* error = std::get_if<api::ApiError>(&format)) {
-        computed.answer = api::error_answer(std::move(*error));
-        return computed;
+      // An explicit output.format is answered whatever Accept says.
+      if (!scene.output.format_given) {
+        auto format = choose_image_format(accept, scene.output, scene.image);
+        if (auto* error = std::get_if<api::ApiError>(&format)) {
+          computed.answer = api::error_answer(std::move(*error));
+          return computed;
+        }
+        scene.output = api::with_default_format(scene.output, std::get<ImageFormat>(format));
       }
-      scene.output = api::with_default_format(scene.output, std::get<ImageFormat>(format));
       computed.etag = render_etag(scene);
       if (etag_matches(if_none_match, computed.etag)) {
         computed.not_modified = true;

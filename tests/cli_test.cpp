@@ -155,7 +155,7 @@ TEST_F(Cli, MissingFileAndUsage) {
 
 TEST_F(Cli, RenderWritesAnImageInTheExtensionsFormat) {
   const fs::path scene = write("scene.json", kTriangle);
-  for (const char* name : {"out.png", "out.jpg", "out.tif", "out.exr"}) {
+  for (const char* name : {"out.png", "out.jpg", "out.tif", "out.exr", "out.webp"}) {
     const fs::path out = dir_ / name;
     const CliRun r = run("render " + scene.string() + " -o " + out.string());
     ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
@@ -166,6 +166,7 @@ TEST_F(Cli, RenderWritesAnImageInTheExtensionsFormat) {
     if (ext == ".jpg") EXPECT_EQ(static_cast<unsigned char>(bytes[0]), 0xFF);
     if (ext == ".tif") EXPECT_TRUE(bytes.substr(0, 2) == "II" || bytes.substr(0, 2) == "MM");
     if (ext == ".exr") EXPECT_EQ(static_cast<unsigned char>(bytes[0]), 0x76);  // OpenEXR magic
+    if (ext == ".webp") EXPECT_EQ(bytes.substr(8, 4), "WEBP");
   }
 }
 

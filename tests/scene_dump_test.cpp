@@ -133,6 +133,9 @@ void same_scene(const Scene& a, const Scene& b) {
   where = "scene";
   SAME(output.format);
   SAME(output.bit_depth);
+  SAME(output.color_space);
+  SAME(output.quality);
+  SAME(vertex_color_space);
   SAME(lighting.model);
   SAME(lighting.ambient);
   SAME(lighting.local_viewer);
@@ -233,13 +236,14 @@ TEST(SceneDump, BareLightIsGlLight0AndEmptySceneHasEveryDefault) {
       "projection":"perspective","fov_y":45,"near":0.1,"far":1000})"));
   EXPECT_EQ(s["image"], json::parse(R"({"width":640,"height":480,"background":[0,0,0,1],
       "samples":1,"region":null})"));
-  EXPECT_EQ(s["output"], json::parse(R"({"format":"png","bit_depth":8})"));
+  EXPECT_EQ(s["output"],
+            json::parse(R"({"format":"png","bit_depth":8,"color_space":"linear","quality":null})"));
   EXPECT_EQ(s["lighting"], json::parse(R"({"model":"opengl","ambient":[0.2,0.2,0.2,1],
       "local_viewer":false,"two_side":false,"separate_specular":false})"));
   EXPECT_EQ(s["shading"], "gouraud");
   EXPECT_EQ(s["interpolation"], "perspective");
-  EXPECT_EQ(s["vertex_output"], json::parse(R"({"encoding":"json","fields":["colors",
-      "back_colors","positions","normals","indices","source_vertex"]})"));
+  EXPECT_EQ(s["vertex_output"], json::parse(R"({"encoding":"json","color_space":"linear",
+      "fields":["colors","back_colors","positions","normals","indices","source_vertex"]})"));
   EXPECT_EQ(s["materials"], json::object());
   EXPECT_EQ(s["objects"], json::array());
 }
@@ -427,6 +431,7 @@ class RandomScene {
     if (coin()) {
       json v = json::object();
       if (coin()) v["encoding"] = pick({"json", "base64-f32", "base64-unorm8"});
+      if (coin()) v["color_space"] = pick({"linear", "srgb"});
       if (coin()) {
         // Any subset, in any order.
         std::vector<std::string> fields = {"colors",  "back_colors", "positions",
@@ -572,10 +577,12 @@ class RandomScene {
   }
   json output() {
     json o = json::object();
-    const std::string f = pick({"png", "jpeg", "tiff", "exr", "none"});
+    const std::string f = pick({"png", "jpeg", "tiff", "exr", "webp", "none"});
     if (f != "none") o["format"] = f;
+    if (coin() && f != "exr") o["color_space"] = pick({"linear", "srgb"});
+    if (coin() && (f == "jpeg" || f == "webp" || f == "none")) o["quality"] = range(1, 100);
     if (coin()) {
-      if (f == "jpeg")
+      if (f == "jpeg" || f == "webp")
         o["bit_depth"] = 8;
       else if (f == "exr")
         o["bit_depth"] = coin() ? 16 : 32;

@@ -74,6 +74,9 @@ TEST(SceneHash, EveryKindOfChangeChangesIt) {
       {R"("image":)", R"("lighting":{"two_side":true},"image":)"},
       {R"("image":)", R"("lighting":{"local_viewer":true},"image":)"},
       {R"("image":)", R"("output":{"format":"jpeg"},"image":)"},
+      {R"("image":)", R"("output":{"format":"webp"},"image":)"},
+      {R"("image":)", R"("output":{"color_space":"srgb"},"image":)"},
+      {R"("image":)", R"("vertex_output":{"color_space":"srgb"},"image":)"},
       {R"("image":)", R"("interpolation":"screen","image":)"},
       {R"("image":)", R"("vertex_output":{"encoding":"base64-f32"},"image":)"},
       {R"("image":)", R"("vertex_output":{"encoding":"base64-unorm8"},"image":)"},
@@ -90,6 +93,20 @@ TEST(SceneHash, EveryKindOfChangeChangesIt) {
   // And the salt (the server's version and endpoint).
   auto parsed = parse_scene(kBase, Limits{});
   EXPECT_NE(scene_hash(std::get<Scene>(parsed), "a"), scene_hash(std::get<Scene>(parsed), "b"));
+}
+
+// quality changes the answer of the lossy formats only: the ETag says so.
+TEST(SceneHash, QualityCountsForJpegAndWebpOnly) {
+  const auto with = [](const std::string& output) {
+    std::string s = kBase;
+    s.replace(s.find(R"("image":)"), 8, R"("output":)" + output + R"(,"image":)");
+    return hash_of(s);
+  };
+  EXPECT_NE(with(R"({"format":"webp"})"), with(R"({"format":"webp","quality":80})"));
+  EXPECT_NE(with(R"({"format":"jpeg"})"), with(R"({"format":"jpeg","quality":80})"));
+  EXPECT_NE(with(R"({"format":"webp","quality":70})"), with(R"({"format":"webp","quality":80})"));
+  EXPECT_EQ(with(R"({"format":"png"})"), with(R"({"format":"png","quality":80})"));
+  EXPECT_EQ(with(R"({"format":"exr"})"), with(R"({"format":"exr","quality":null})"));
 }
 
 }  // namespace

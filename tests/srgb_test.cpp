@@ -103,11 +103,14 @@ std::vector<uint16_t> decode_ints(const std::string& bytes, const std::string& n
   return out;
 }
 
-// The expected integer: the formula in double, rounded (independent of the float path).
+// The expected integer, by the rules as documented, written here independently: the formula in
+// double rounded to float once (api/srgb.h), then quantised as every format quantises
+// (api/pixel_quantise.h: the product c * max rounded to float, then halves up).
 uint32_t expected_srgb(float v, int channel, double max) {
   double c = v > 0 ? std::min(double(v), 1.0) : 0.0;
   if (channel < 3) c = c < 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
-  return uint32_t(std::lround(c * max));
+  const float product = float(c) * float(max);
+  return uint32_t(std::floor(double(product) + 0.5));
 }
 
 OutputSettings srgb_output(ImageFormat format, int bits) {

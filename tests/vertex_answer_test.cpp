@@ -450,7 +450,7 @@ TEST(VertexAnswer, ValidateShowsBothAndTheyRoundTrip) {
   ASSERT_EQ(v.status, 200) << v.body;
   const json canonical = json::parse(v.body)["scene"];
   // In the answer's order, whatever the request's.
-  EXPECT_EQ(canonical["vertex_output"], json::parse(R"({"encoding":"base64-unorm8",
+  EXPECT_EQ(canonical["vertex_output"], json::parse(R"({"encoding":"base64-unorm8","color_space":"linear",
       "fields":["colors","source_vertex"]})"));
   const Answer again = validate_request(canonical.dump(), Limits{});
   EXPECT_EQ(again.body, v.body);
@@ -461,7 +461,8 @@ TEST(VertexAnswer, ValidateShowsBothAndTheyRoundTrip) {
 
   const json empty = json::parse(
       validate_request(scene({{"fields", json::array()}}).dump(), Limits{}).body)["scene"];
-  EXPECT_EQ(empty["vertex_output"], json::parse(R"({"encoding":"json","fields":[]})"));
+  EXPECT_EQ(empty["vertex_output"],
+            json::parse(R"({"encoding":"json","color_space":"linear","fields":[]})"));
 }
 
 }  // namespace

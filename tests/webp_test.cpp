@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -94,28 +95,52 @@ double psnr(const std::vector<uint8_t>& a, const Image& image, bool alpha) {
   return se == 0 ? INFINITY : 10 * std::log10(255.0 * 255.0 / (se / n));
 }
 
+// Smooth shading only (a lit surface filling the frame), alpha a smooth ramp.
+Image smooth(int width, int height) {
+  Image image{width, height, Buffer<float>(4 * size_t(width) * height, 0.0f)};
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      float* p = image.pixel(x, y);
+      const float u = float(x) / width, v = float(y) / height;
+      p[0] = 0.5f + 0.4f * std::cos(3 * u + v);
+      p[1] = 0.4f + 0.3f * std::sin(4 * v);
+      p[2] = 0.3f + 0.2f * u * v;
+      p[3] = 0.5f + 0.5f * u;
+    }
+  return image;
+}
+
 TEST(Webp, LossyIsCloseAndKeepsAlphaExactly) {
-  const Image image = rendered_like(160, 120);
-  const std::string lossless = encode_image(image, webp());
+  // Bounds measured with libwebp 1.2.4 and set a little below (sharp YUV, default preset): on
+  // smooth shading 40.7, 42.7 and 46.7 dB at quality 30, 75, 95. Across hard saturated
+  // silhouettes VP8's half-resolution chroma costs more (about 30 dB whatever the quality),
+  // which the second image only bounds from below.
+  const Image soft = smooth(160, 120), hard = rendered_like(160, 120);
   double previous = 0;
   size_t previous_size = 0;
   for (int q : {30, 75, 95}) {
-    const std::string file = encode_image(image, webp(q));
-    EXPECT_EQ(file.substr(12, 4), "VP8X") << q;  // extended: VP8 with an ALPH chunk
-    EXPECT_NE(file.find("ALPH"), std::string::npos) << q;
-    int w = 0, h = 0;
-    const auto px = decode_webp(file, w, h);
-    ASSERT_EQ(px.size(), image.rgba.size());
-    const double colour = psnr(px, image, false);
-    // Lossy VP8 of smooth shading: > 30 dB even at quality 30, and better with quality.
-    EXPECT_GT(colour, 30.0) << q;
-    EXPECT_GT(colour, previous) << q;
-    EXPECT_GT(file.size(), previous_size) << q;
-    previous = colour;
-    previous_size = file.size();
-    EXPECT_EQ(psnr(px, image, true), INFINITY) << q;  // alpha stored losslessly
+    for (const Image* image : {&soft, &hard}) {
+      const std::string file = encode_image(*image, webp(q));
+      EXPECT_EQ(file.substr(12, 4), "VP8X") << q;  // extended: VP8 with an ALPH chunk
+      EXPECT_NE(file.find("ALPH"), std::string::npos) << q;
+      int w = 0, h = 0;
+      const auto px = decode_webp(file, w, h);
+      ASSERT_EQ(px.size(), image->rgba.size());
+      const double colour = psnr(px, *image, false);
+      std::printf("webp quality %d, %s: %zu bytes, colour PSNR %.2f dB\n", q,
+                  image == &soft ? "smooth" : "silhouettes", file.size(), colour);
+      EXPECT_EQ(psnr(px, *image, true), INFINITY) << q;  // alpha stored losslessly
+      if (image == &hard) {
+        EXPECT_GT(colour, 27.0) << q;
+        continue;
+      }
+      EXPECT_GT(colour, q == 30 ? 39.0 : q == 75 ? 41.0 : 45.0) << q;
+      EXPECT_GT(colour, previous) << q;  // better with quality, and bigger
+      EXPECT_GT(file.size(), previous_size) << q;
+      previous = colour;
+      previous_size = file.size();
+    }
   }
-  EXPECT_NE(lossless, encode_image(image, webp(95)));
 }
 
 TEST(Webp, SameBytesEveryTime) {

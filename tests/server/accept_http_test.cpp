@@ -177,7 +177,9 @@ TEST_F(AcceptTest, WebpQualityAndSrgbOverHttp) {
   auto lossy = post("image/webp", scene.dump());
   ASSERT_TRUE(lossy);
   ASSERT_EQ(lossy->status, 200) << lossy->body;
-  EXPECT_EQ(lossy->body.substr(12, 4), "VP8X");  // lossy with alpha
+  // Lossy: "VP8 " (the frame is opaque, so no alpha chunk), or VP8X with one.
+  EXPECT_EQ(lossy->body.substr(12, 3), "VP8");
+  EXPECT_NE(lossy->body.substr(12, 4), "VP8L");
   scene["output"] = {{"color_space", "srgb"}};
   auto lossless = post("image/webp", scene.dump());
   ASSERT_TRUE(lossless);

@@ -75,6 +75,14 @@ TEST(Accept, OtherTypesOnly) {
   EXPECT_EQ(pick("video/*"), "");
 }
 
+TEST(Accept, EqualWeightsGoToTheTypeNamedOverAWildcard) {
+  EXPECT_EQ(pick("image/*, image/tiff"), "image/tiff");
+  EXPECT_EQ(pick("*/*, image/jpeg"), "image/jpeg");
+  EXPECT_EQ(pick("*/*, image/*"), "image/png");  // type/* over */*, png first among them
+  EXPECT_EQ(pick("image/*, image/tiff;q=0.9"), "image/png");  // the weight first
+  EXPECT_EQ(pick("image/x-exr, image/webp"), "image/webp");   // both named: our order
+}
+
 TEST(Accept, BrowserDefaults) {
   // Chromium's <img> request, Firefox's, and a page navigation.
   EXPECT_EQ(pick("image/avif,image/webp,image/apng,image/svg+xml,image/*,*/*;q=0.8"), "image/webp");
