@@ -258,8 +258,14 @@ def check_shape(schemas, compiled_text):
         if "Retry-After" not in overloaded.get("headers", {}):
             fail(path + ": 503 without Retry-After")
     render = doc["paths"]["/v1/render"]["post"]
-    if set(render["responses"]["200"]["content"]) != {"image/png", "image/jpeg", "image/tiff", "image/x-exr"}:
-        fail("/v1/render 200 must offer image/png, image/jpeg, image/tiff, image/x-exr")
+    if set(render["responses"]["200"]["content"]) != {"image/png", "image/jpeg", "image/tiff",
+                                                       "image/x-exr", "image/webp"}:
+        fail("/v1/render 200 must offer image/png, image/jpeg, image/tiff, image/x-exr, image/webp")
+    if "406" not in render["responses"]:
+        fail("/v1/render must describe 406 (Accept allows no format the request can be made in)")
+    if not any(schemas.resolve(p["$ref"]).get("name") == "Accept" if "$ref" in p else
+               p.get("name") == "Accept" for p in render.get("parameters", [])):
+        fail("/v1/render must describe the Accept header")
     if "304" not in render["responses"] or not any(p.get("$ref", "").endswith("IfNoneMatch") for p in render.get("parameters", [])):
         fail("/v1/render needs If-None-Match and a 304 answer")
     if "503" not in doc["paths"]["/v1/ready"]["get"]["responses"]:
