@@ -411,9 +411,10 @@ std::pair<size_t, size_t> encoder_bytes(const ImageSettings& im, const OutputSet
       // The writer converts the rows it is handed (4 MiB at a time) to its pixel type.
       return {saturating_sum(file, size_t{16} << 20), file};
     case ImageFormat::webp:
-      // The quantised RGBA (4 B a pixel), libwebp's picture (ARGB, 4 B; or YUVA, 2.5 B) and
-      // its encoder's working buffers (VP8L's hash chain, backward references and transform
-      // images, under 24 B a pixel at preset 1; VP8's are smaller), and the file.
+      // The quantised RGBA (4 B a pixel), libwebp's ARGB picture (4 B, plus YUVA 2.5 B when
+      // lossy) and its encoder's working buffers (VP8L's hash chain, backward references and
+      // transform images), estimated at 24 B a pixel from libwebp's structures, not measured;
+      // and the file.
       return {saturating_sum(saturating_mul(pixels, 4 + 4 + 24), file), file};
   }
   return {0, 0};

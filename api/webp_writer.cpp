@@ -91,10 +91,11 @@ std::string write_webp(const uint8_t* rgba, int width, int height, std::optional
 
 size_t webp_size_bound(int width, int height) {
   const size_t pixels = size_t(width > 0 ? width : 0) * size_t(height > 0 ? height : 0);
-  // Lossless: VP8L codes incompressible pixels in about their 4 bytes (a literal per channel
-  // with its Huffman code, at most 8 bits a symbol, plus a little per tile); lossy: VP8 at
-  // quality 100 on noise stays under 4 B a pixel with the lossless alpha plane. Headers, chunks
-  // and Huffman tables well within 64 KB; the 1/8 is margin for the code lengths.
+  // Incompressible pixels cost about their 4 bytes in VP8L (a Huffman-coded literal per channel,
+  // about 8 bits each for noise), and less in VP8 at quality 100 with its lossless alpha plane;
+  // headers, chunks and code tables well within 64 KB; the 1/8 is margin. Not a proof: checked
+  // on noise, lossless and at qualities 1 and 100 (Webp.SizeBoundHoldsForNoise). A file over it
+  // only grows the answer's string (admission counted the bound).
   return pixels * 4 + pixels / 8 + 65536;
 }
 

@@ -2,12 +2,13 @@
 // plugin; used directly for its exact settings: lossless with the RGB under transparent pixels
 // kept, and no alpha premultiplication round trip).
 //
-// Lossless (no quality): VP8L at libwebp's lossless preset 1 (of 0..9: by measurement on
-// rendered frames, most of preset 6's size for a fraction of its time), every pixel decoded
-// exactly as given, alpha and the colour under alpha 0 included. Lossy (quality 1..100): VP8 at
-// that quality with libwebp's default preset, alpha stored losslessly beside it. Alpha is
-// straight (unassociated), as WebP defines it. One thread, so the bytes do not depend on the
-// machine.
+// Lossless (no quality): VP8L at libwebp's lossless preset 1 of 0..9 (a fast one; the default 6
+// was not measured against it), every pixel decoded exactly as given, alpha and the colour under
+// alpha 0 included. Lossy (quality 1..100): VP8 at that quality with libwebp's default preset
+// and sharp RGB->YUV, alpha stored losslessly beside it. Alpha is straight (unassociated), as
+// WebP defines it. One thread, so the bytes do not depend on the machine; libwebp is serial
+// anyway. On the 1080p frame of bench/image_encode_bench: lossless 403 KB in 0.44 s of CPU,
+// quality 80 25 KB in 0.35 s (the PNG writer: 696 KB, 0.10 s of CPU over its threads).
 #pragma once
 
 #include <cstddef>
