@@ -24,6 +24,8 @@ const char* format_label(ImageFormat f) {
       return "tiff";
     case ImageFormat::exr:
       return "exr";
+    case ImageFormat::webp:
+      return "webp";
   }
   return "?";
 }
@@ -176,8 +178,9 @@ std::optional<PassProblem> check_passes(const OutputSettings& output, size_t obj
       case ImageFormat::exr:
         break;
       case ImageFormat::jpeg:
+      case ImageFormat::webp:
         if (p != Pass::color)
-          return at(i, "jpeg carries the color pass only; " + name + " needs png, tiff or exr");
+          return at(i, fmt + " carries the color pass only; " + name + " needs png, tiff or exr");
         break;
       case ImageFormat::png:
       case ImageFormat::tiff:

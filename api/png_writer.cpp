@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "api/pixel_quantise.h"
+#include "api/srgb.h"
 
 namespace lightcast::api {
 namespace {
@@ -137,6 +138,7 @@ uint8_t filter_type(PngFilter f) {
 class Workspace {
  public:
   std::vector<uint8_t> prev, cur, filtered, compressed;
+  std::vector<float> encoded;  // a row through the sRGB transfer function (PngOptions::srgb)
 
   Workspace() = default;
   Workspace(const Workspace&) = delete;
@@ -252,8 +254,18 @@ std::string write_png(const Image& image, int bit_depth, const PngOptions& optio
   if (image.rgba.size() != 4 * static_cast<size_t>(image.width) * image.height)
     throw std::runtime_error("png: image pixel buffer does not match its size");
 
+  // Row y's samples as they are quantised: the image's, or their sRGB encoding (in the band's
+  // thread's workspace).
   Rows rows{image.width, image.height, 4, bit_depth, [&](int y, uint8_t* dst) {
-              quantise_row(image.pixel(0, y), 4 * size_t(image.width), bit_depth, dst);
+              const size_t samples = 4 * size_t(image.width);
+              const float* src = image.pixel(0, y);
+              if (options.srgb) {
+                std::vector<float>& encoded = workspace.encoded;
+                encoded.resize(samples);
+                linear_to_srgb_rgba(src, size_t(image.width), encoded.data());
+                src = encoded.data();
+              }
+              quantise_row(src, samples, bit_depth, dst);
             }};
   return write_rows(rows, options);
 }
@@ -300,7 +312,7 @@ std::string write_rows(const Rows& image, const PngOptions& options) {
   throw_if_cancelled();  // bands left unencoded would make a corrupt file
 
   uLong adler = parts[0].adler;
-  size_t total = 8 + 25 + 12;
+  size_t total = 8 + 25 + 12 + 13;
   for (int b = 1; b < bands; ++b)
     adler = adler32_combine(adler, parts[b].adler, static_cast<z_off_t>(parts[b].filtered));
   for (const Band& p : parts) total += p.body.size() + 8;
@@ -324,6 +336,10 @@ std::string write_rows(const Rows& image, const PngOptions& options) {
     put_u32(png, static_cast<uint32_t>(crc_of(body_crc, tail)));
   };
   put_chunk(ihdr, crc_of(0, ihdr), "");
+  if (options.srgb) {
+    const std::string srgb("sRGB\x00", 5);  // rendering intent 0, perceptual
+    put_chunk(srgb, crc_of(0, srgb), "");
+  }
   // The zlib stream's Adler-32 trailer ends the last IDAT.
   std::string adler_tail;
   put_u32(adler_tail, static_cast<uint32_t>(adler));
