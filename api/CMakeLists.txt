@@ -4,7 +4,7 @@ set(LIGHTCAST_API_SOURCES
   api_error.cpp base64.cpp file_parts.cpp geometry_store.cpp image_encoder.cpp json_geometry.cpp
   json_number_fallback.cpp json_objects.cpp json_reader.cpp json_settings.cpp json_values.cpp
   load_files.cpp png_writer.cpp request_cost.cpp requests.cpp scene_dump.cpp scene_hash.cpp
-  scene_parser.cpp stored_refs.cpp vertex_colors_answer.cpp)
+  scene_parser.cpp stored_refs.cpp vertex_colors_answer.cpp glb_answer.cpp)
 
 # GET /openapi.json: api/openapi.json compiled in as a string (see api/openapi.cmake). The filled-in
 # copy next to it is what the schema tests read.
@@ -20,4 +20,4 @@ add_custom_command(
   VERBATIM)
 
 add_library(lightcast_api STATIC ${LIGHTCAST_API_SOURCES} ${LIGHTCAST_OPENAPI_CPP})
-target_link_libraries(lightcast_api PUBLIC lightcast_core PRIVATE lightcast_io simdjson::simdjson nlohmann_json::nlohmann_json PkgConfig::OpenImageIO ZLIB::ZLIB PkgConfig::XXHASH OpenSSL::Crypto)
+target_link_libraries(lightcast_api PUBLIC lightcast_core PRIVATE lightcast_io lightcast_version simdjson::simdjson nlohmann_json::nlohmann_json PkgConfig::OpenImageIO ZLIB::ZLIB PkgConfig::XXHASH OpenSSL::Crypto)

@@ -239,8 +239,12 @@ VertexFields read_vertex_fields(const JsonValue& value) {
 }  // namespace
 
 VertexOutput read_vertex_output(const JsonValue& value) {
-  JsonObject o = value.object({"encoding", "fields"});
+  JsonObject o = value.object({"encoding", "fields", "format"});
   VertexOutput out;
+  if (auto v = o.take("format")) {
+    out.format =
+        v->enumeration<VertexFormat>({{"json", VertexFormat::json}, {"glb", VertexFormat::glb}});
+  }
   if (auto v = o.take("encoding")) {
     out.encoding =
         v->enumeration<VertexEncoding>({{"json", VertexEncoding::json},

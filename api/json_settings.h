@@ -2,6 +2,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@ LightModel read_lighting(const JsonValue& value);
 struct VertexOutput {
   VertexEncoding encoding = VertexEncoding::json;
   VertexFields fields = VertexFields::all();
+  std::optional<VertexFormat> format;  // given
 };
 VertexOutput read_vertex_output(const JsonValue& value);
 std::vector<Light> read_lights(const JsonValue& value, const Limits& limits);

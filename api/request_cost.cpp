@@ -367,7 +367,8 @@ ObjectCost object_cost(const Context& ctx, const Object& o, size_t index, Vertex
       shape.alpha = white ? 1.0f : std::clamp(o.material.diffuse.a, 0.0f, 1.0f);
       shape.back_alpha = white ? 1.0f : std::clamp(o.back_material.diffuse.a, 0.0f, 1.0f);
     }
-    c.answer = vertex_answer_bytes(shape);
+    c.answer = ctx.scene.vertex_format == VertexFormat::glb ? glb_object_bytes(o.name.size(), vo, t)
+                                                            : vertex_answer_bytes(shape);
   }
   return c;
 }
@@ -509,7 +510,8 @@ Evaluation evaluate(const Scene& scene, const CostInputs& in, Work work,
       phase(saturating_sum(base, shaded, render, e.image, e.tiles), Evaluation::Phase::render);
       phase(saturating_sum(base, e.image, e.encoder), Evaluation::Phase::encode);
     } else {
-      e.answer = saturating_add(e.answer, 64);
+      // The document's own bytes (a GLB's header, asset, scene and camera: under 2 KiB).
+      e.answer = saturating_add(e.answer, scene.vertex_format == VertexFormat::glb ? 2048 : 64);
       phase(saturating_sum(base, shaded, e.answer), Evaluation::Phase::answer);
       // The server's gzip copy of the answer (deflateBound: a little over the input).
       phase(saturating_sum(e.parse, e.answer, e.answer, e.answer / 256), Evaluation::Phase::send);
@@ -619,6 +621,14 @@ size_t primitive_vertex_count(const Primitive& primitive) {
     size_t operator()(const FunctionSurface& f) const { return grid(f.resolution); }
   };
   return std::visit(Count{}, primitive);
+}
+
+size_t glb_object_bytes(size_t name_bytes, size_t vertices, size_t triangles) {
+  // A name's bytes escape to at most 6 each (\u001f; invalid UTF-8: 3, U+FFFD).
+  const size_t name = saturating_add(saturating_mul(6, name_bytes), 16);
+  const size_t json = saturating_add(6144, saturating_mul(4, name));
+  return saturating_sum(saturating_mul(68, vertices), saturating_mul(24, triangles),
+                        saturating_mul(3, json));
 }
 
 size_t vertex_answer_bytes(const VertexAnswerShape& s) {

@@ -35,7 +35,8 @@
 //   tiles        threads x 256 x samples x 108 (hit, colour, Phong record per sample)
 //   answer       vertex-colors: JSON numbers at most 15 B (colours; a constant alpha its own
 //                text), 16 B (positions, normals), digits + 1 (indices, source vertices), base64
-//                16/3 B a number; validate: scene_json_bound (api/scene_dump.h)
+//                16/3 B a number; as a GLB glb_object_bytes; validate: scene_json_bound
+//                (api/scene_dump.h)
 //   encoder      the file (encoded_size_bound, api/image_encoder.h: incompressible data, stored)
 //                twice for png (bands, file) + 2 MiB a thread, plus the quantised pixels for tiff
 //                and jpeg, plus 16 MiB of converted rows for exr
@@ -128,6 +129,13 @@ struct VertexAnswerShape {
   std::optional<float> alpha, back_alpha;
 };
 size_t vertex_answer_bytes(const VertexAnswerShape& shape);
+
+// Upper bound of the bytes one object adds to the per-vertex answer as a GLB
+// (api/glb_answer.h), with its name of `name_bytes`: BIN data of 12 B positions, 12 B normals
+// and 16 B colours a vertex, twice the normals and colours and 12 B indices a triangle twice
+// (two_side's back primitive); its JSON (node, mesh, materials, accessors, buffer views: at
+// most 6 KiB and the name 4 times, escaped) three times over, as the writer assembles it.
+size_t glb_object_bytes(size_t name_bytes, size_t vertices, size_t triangles);
 
 // Bytes of `s` as a JSON string (quotes included) written with nlohmann's escaping and invalid
 // UTF-8 replaced by U+FFFD: an upper bound computed in one pass.

@@ -6,6 +6,7 @@
 #include <variant>
 #include <vector>
 
+#include "api/glb_answer.h"
 #include "api/image_encoder.h"
 #include "api/load_files.h"
 #include "api/request_cost.h"
@@ -123,6 +124,7 @@ std::variant<Scene, ApiError> parse_for(RequestBody body, const Limits& limits,
   auto parsed = parse_scene(body.bytes, limits, body.padded, &parse_bytes);
   Scene* scene = std::get_if<Scene>(&parsed);
   if (!scene) return parsed;
+  if (!scene->vertex_format_given && body.vertex_format) scene->vertex_format = *body.vertex_format;
   if (auto error = attach_parts(*scene, body.parts ? *body.parts : kNoParts))
     return std::move(*error);
   if (auto error = resolve_refs(*scene, body.store)) return std::move(*error);
@@ -224,18 +226,25 @@ Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, Ren
 Answer vertex_colors_scene(Scene& scene, GeometryStore* store, StageTimes* times) {
   return guarded([&] {
     if (store) attach_shaded_meshes(scene, store->cache(), times);
-    // The answer's normals are the eye-space ones; its positions are the mesh's own.
+    // The answer's normals are the eye-space ones; its positions are the mesh's own. The GLB
+    // has every colour and the object-space normals; encoding and fields shape JSON only.
+    const bool glb = scene.vertex_format == VertexFormat::glb;
     VertexOutputs outputs;
-    outputs.colors = scene.vertex_fields.has(VertexField::colors) ||
+    outputs.colors = glb || scene.vertex_fields.has(VertexField::colors) ||
                      scene.vertex_fields.has(VertexField::back_colors);
     outputs.eye_positions = false;
-    outputs.eye_normals = scene.vertex_fields.has(VertexField::normals);
+    outputs.eye_normals = !glb && scene.vertex_fields.has(VertexField::normals);
     const auto shaded =
         shade_vertices(scene, std::vector<VertexOutputs>(scene.objects.size(), outputs), times);
     Answer a;
     const StageClock clock(times, Stage::encode);
-    a.body = vertex_colors_json(shaded, scene.vertex_encoding, scene.lighting.two_side,
-                                scene.vertex_fields);
+    if (glb) {
+      a.content_type = kGlbContentType;
+      a.body = vertex_colors_glb(scene, shaded);
+    } else {
+      a.body = vertex_colors_json(shaded, scene.vertex_encoding, scene.lighting.two_side,
+                                  scene.vertex_fields);
+    }
     for (const auto& object : shaded) {
       a.vertices += object.mesh->vertex_count();
       a.triangles += object.mesh->indices.size() / 3;

@@ -34,6 +34,9 @@ struct RequestBody {
   // The geometry store that objects' refs name and that caches what is derived from them
   // (api/geometry_store.h); null: no store (the CLI), a ref is then 422 unknown_ref.
   GeometryStore* store = nullptr;
+  // The per-vertex answer's format when the scene's vertex_output gives none (the server's
+  // Accept, the CLI's output extension); applied before admission, which counts the answer.
+  std::optional<VertexFormat> vertex_format = std::nullopt;
 };
 
 struct Answer {
@@ -83,8 +86,9 @@ Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format = st
                     RenderStats* stats = nullptr, GeometryStore* store = nullptr,
                     StageTimes* times = nullptr);
 
-// Lights every vertex of a parsed scene: the per-vertex colours answer. Never throws. With
-// `store`, objects of stored geometry take their shaded meshes from its caches.
+// Lights every vertex of a parsed scene: the per-vertex colours answer, as JSON or (with
+// vertex_output.format glb) a GLB (api/glb_answer.h). Never throws. With `store`, objects of
+// stored geometry take their shaded meshes from its caches.
 Answer vertex_colors_scene(Scene& scene, GeometryStore* store = nullptr,
                            StageTimes* times = nullptr);
 

@@ -449,6 +449,7 @@ void write_scene(Writer& w, const Scene& s) {
     if (s.vertex_fields.has(VertexField(f))) w.string(kVertexFieldNames[f]);
   }
   w.close(']');
+  w.key("format").string(s.vertex_format == VertexFormat::glb ? "glb" : "json");
   w.close('}');
   w.key("lights").open('[');
   for (const Light& l : s.lights) write_light(w, l);

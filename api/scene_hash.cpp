@@ -171,6 +171,7 @@ std::string scene_hash(const Scene& scene, const std::string& salt) {
   h(scene.lighting.model), h(scene.lighting.ambient), h(scene.lighting.local_viewer);
   h(scene.lighting.two_side), h(scene.lighting.separate_specular);
   h(scene.shading), h(scene.interpolation), h(scene.vertex_encoding), h(scene.vertex_fields.bits);
+  h(scene.vertex_format);
   h(uint64_t{scene.lights.size()});
   for (const auto& light : scene.lights) hash(h, light);
   h(uint64_t{scene.objects.size()});

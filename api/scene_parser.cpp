@@ -67,6 +67,7 @@ Scene read_scene(const JsonValue& root, const Limits& limits) {
     const VertexOutput out = read_vertex_output(*v);
     scene.vertex_encoding = out.encoding;
     scene.vertex_fields = out.fields;
+    if (out.format) scene.vertex_format = *out.format, scene.vertex_format_given = true;
   }
   if (auto v = o.take("lights")) scene.lights = read_lights(*v, limits);
   if (auto v = o.take("materials")) scene.materials = read_materials(*v);

@@ -3,6 +3,7 @@
 // Same code path as the server: api parses, core shades, api encodes.
 #include <tbb/task_arena.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -30,7 +31,9 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  vertex-colors SCENE.json [-o OUT.json]   light every vertex; the per-vertex colours answer\n"
-    "                                           of API.md (stdout without -o)\n"
+    "                                           of API.md (stdout without -o); a GLB with the\n"
+    "                                           lighting baked in for -o OUT.glb, unless\n"
+    "                                           vertex_output.format says otherwise\n"
     "  render SCENE.json -o OUT.png             render the image; the format is output.format,\n"
     "                                           else the extension (.png .jpg .tif .exr)\n"
     "\n"
@@ -169,12 +172,26 @@ int read_request(const CliOptions& o, std::string& body, lightcast::api::FilePar
   return 0;
 }
 
+// The per-vertex answer's format an output file's extension asks for: .glb a GLB, .json JSON.
+std::optional<lightcast::VertexFormat> vertex_format_from_extension(const std::string& path) {
+  const size_t dot = path.rfind('.');
+  if (dot == std::string::npos || path.find_first_of("/\\", dot) != std::string::npos)
+    return std::nullopt;
+  std::string ext = path.substr(dot + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == "glb") return lightcast::VertexFormat::glb;
+  if (ext == "json") return lightcast::VertexFormat::json;
+  return std::nullopt;
+}
+
 // The command, on its own arena of --threads threads.
 lightcast::api::Answer compute(const CliOptions& o, const std::string& body,
                                const lightcast::api::FileParts& parts,
                                lightcast::RenderStats& stats, lightcast::StageTimes& times) {
   std::optional<lightcast::ImageFormat> extension_format;
   if (o.command == "render") extension_format = lightcast::api::format_from_extension(o.output);
+  lightcast::api::RequestBody vertex_body{body, false, &parts};
+  vertex_body.vertex_format = vertex_format_from_extension(o.output);
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
   lightcast::api::Answer result;
   arena.execute([&] {
@@ -182,7 +199,7 @@ lightcast::api::Answer compute(const CliOptions& o, const std::string& body,
     result = o.command == "render"
                  ? lightcast::api::render_request(body, parts, o.limits, extension_format, &stats,
                                                   &times)
-                 : lightcast::api::vertex_colors_request(body, parts, o.limits, &times);
+                 : lightcast::api::vertex_colors_request(vertex_body, o.limits, &times);
   });
   return result;
 }
@@ -208,7 +225,9 @@ int run_stages(const CliOptions& o, lightcast::StageTimes& times, size_t& rays) 
   }
   const StageClock clock(&times, Stage::write);
   if (o.output.empty()) {
-    std::cout << result.body << "\n";
+    std::cout << result.body;
+    // A line end after JSON; a GLB goes out as it is.
+    if (result.content_type == "application/json") std::cout << "\n";
     std::cout.flush();  // within the write stage
     return std::cout.good() ? 0 : 1;
   }

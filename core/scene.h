@@ -113,6 +113,8 @@ enum class Interpolation { perspective, screen };
 // How the per-vertex answer writes its arrays: JSON numbers; base64 of little-endian float32
 // (uint32 for indices); or that with the colours as RGBA8 unsigned normalized bytes.
 enum class VertexEncoding { json, base64_f32, base64_unorm8 };
+// What the per-vertex answer is: the JSON document, or a glTF 2.0 binary (api/glb_answer.h).
+enum class VertexFormat { json, glb };
 
 // The arrays of the per-vertex answer (api/vertex_colors_answer.h), in the answer's order.
 enum class VertexField : uint8_t {
@@ -279,6 +281,8 @@ struct Scene {
   VertexEncoding vertex_encoding = VertexEncoding::json;
   // Every array there is, by default: an array is sent where the answer has it and it is listed.
   VertexFields vertex_fields = VertexFields::all();
+  VertexFormat vertex_format = VertexFormat::json;
+  bool vertex_format_given = false;  // false: Accept (server) or the extension (CLI) may choose
   std::vector<Light> lights;
   std::map<std::string, Material> materials;  // named materials, already resolved into objects
   std::vector<Object> objects;

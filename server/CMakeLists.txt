@@ -4,7 +4,8 @@
 add_library(lightcast_server STATIC
   admission.cpp body_buffer.cpp compression.cpp compute.cpp config.cpp connection_pool.cpp cors.cpp
   deadline_watch.cpp guarded_stream.cpp http_headers.cpp http_server.cpp info.cpp log.cpp
-  metrics.cpp process_stats.cpp request_body.cpp routes.cpp server_timing.cpp service.cpp)
+  metrics.cpp process_stats.cpp request_body.cpp routes.cpp server_timing.cpp service.cpp
+  vertex_accept.cpp)
 target_include_directories(lightcast_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lightcast_server
   PUBLIC lightcast_api lightcast_core lightcast_server_support PkgConfig::HTTPLIB TBB::tbb

@@ -14,6 +14,7 @@
 #include "server/request_body.h"
 #include "server/server_timing.h"
 #include "server/service.h"
+#include "server/vertex_accept.h"
 
 namespace lightcast::server {
 namespace {
@@ -28,7 +29,7 @@ double ms_since(Clock::time_point t0) {
 
 Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
                         const api::Limits& limits, const std::string& if_none_match,
-                        api::GeometryStore* store, StageTimes* times) {
+                        api::GeometryStore* store, StageTimes* times, const std::string& accept) {
   Computed computed;
   if (kind == ComputeKind::upload) {
     if (!store || store->cache().budget() == 0) {
@@ -52,6 +53,8 @@ Computed compute_answer(ComputeKind kind, std::string_view body, const api::File
                                                               : api::Work::validate;
   api::RequestBody request{body, true, &parts, work};
   request.store = store;
+  const VertexAccept accepted = vertex_accept(accept);
+  if (kind == ComputeKind::vertex_colors) request.vertex_format = accepted.format;
   if (kind == ComputeKind::validate) {
     computed.answer = api::validate_request(request, limits, times);
     return computed;
@@ -72,6 +75,14 @@ Computed compute_answer(ComputeKind kind, std::string_view body, const api::File
       computed.answer = api::render_scene(scene, std::nullopt, nullptr, store, times);
       break;
     case ComputeKind::vertex_colors:
+      if (!accepted.acceptable && !scene.vertex_format_given) {
+        computed.answer = api::error_answer(
+            {406, "not_acceptable",
+             "Accept allows neither application/json nor model/gltf-binary, the per-vertex "
+             "answer's formats (or give vertex_output.format)",
+             ""});
+        break;
+      }
       computed.answer = api::vertex_colors_scene(scene, store, times);
       break;
     case ComputeKind::validate:
@@ -214,9 +225,11 @@ void Service::run_compute(ComputeKind kind, const httplib::Request& req, httplib
   Computed computed;
   // `times` is written on the arena's threads and read here only after run() has returned.
   const bool finished = arena_->run(*deadlines_, deadline, [&] {
-    computed =
-        compute_answer(kind, body, parts, config_.limits, if_none_match, store_.get(), &times);
+    computed = compute_answer(kind, body, parts, config_.limits, if_none_match, store_.get(),
+                              &times, req.get_header_value("Accept"));
   });
+  // The per-vertex answer's format may come from Accept: caches must key on it.
+  if (kind == ComputeKind::vertex_colors) res.set_header("Vary", "Accept");
 
   if (!finished) {
     metrics_->rejected("deadline");

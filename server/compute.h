@@ -34,10 +34,13 @@ struct Computed {
 // thread. kBodyPadding readable bytes must follow `body` (a ReceivedBody's scene has them). Throws
 // Cancelled (the deadline) and what memory cannot hold (std::bad_alloc). `store`: what refs
 // name and where derived data is cached; uploads go into it. `times` (when given) gets the
-// stages it ran, as far as it got when it throws.
+// stages it ran, as far as it got when it throws. `accept` (the Accept header) chooses a
+// vertex-colors answer's format when its scene gives none (server/vertex_accept.h): 406 when it
+// refuses both.
 Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
                         const api::Limits& limits, const std::string& if_none_match,
-                        api::GeometryStore* store = nullptr, StageTimes* times = nullptr);
+                        api::GeometryStore* store = nullptr, StageTimes* times = nullptr,
+                        const std::string& accept = {});
 
 // A render's ETag: the scene's hash, seeded with the version, since another version may render the
 // same scene differently.

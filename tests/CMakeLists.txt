@@ -4,7 +4,7 @@ include(GoogleTest)
 file(GLOB LIGHTCAST_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(lightcast_tests ${LIGHTCAST_TEST_SOURCES})
 target_link_libraries(lightcast_tests PRIVATE lightcast_api lightcast_io lightcast_core GTest::gtest_main
-                      nlohmann_json::nlohmann_json OpenSSL::Crypto)
+                      nlohmann_json::nlohmann_json OpenSSL::Crypto TinyGLTF::TinyGLTF)
 target_compile_definitions(lightcast_tests PRIVATE
   LIGHTCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LIGHTCAST_CLI="$<TARGET_FILE:lightcast>")
@@ -12,6 +12,8 @@ add_dependencies(lightcast_tests lightcast)
 gtest_discover_tests(lightcast_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(server)
+# Issue 14: the GLB answer in the glTF Validator and three.js (node, headless Chromium).
+add_subdirectory(browser)
 # Issue 5, containers and scale-out: the cgroup CPU limit, the manifests, tiled renders.
 add_subdirectory(containers)
 

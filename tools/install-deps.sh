@@ -22,7 +22,10 @@ test_packages=(
   python3-yaml python3-kubernetes python3-jsonschema python3-brotli
   curl wrk glmark2-data assimp-utils
   clang-16 libclang-rt-16-dev libfuzzer-16-dev llvm-16
+  chromium
 )
+# tests/browser (the glTF Validator, three.js) run in node; Debian's unless one is installed.
+command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || test_packages+=(nodejs npm)
 
 case "${1:-}" in
   "") packages+=("${test_packages[@]}") ;;
