@@ -336,23 +336,26 @@ class GlbWriter {
     s += "\"}";
     if (!materials_.empty()) s += ",\"extensionsUsed\":[\"KHR_materials_unlit\"]";
 
+    // Objects without triangles have nothing to show: no node (the Validator calls an empty
+    // node out), so node k is the k-th object that has a mesh.
     std::string nodes, scene_nodes;
     std::vector<std::string> names(objects_.size());
+    size_t node_count = 0;
     for (size_t i = 0; i < objects_.size(); ++i) {
       names[i] = json_string(objects_[i].name);
       const ObjectPlan& op = plans_[i];
-      if (i) nodes += ',', scene_nodes += ',';
-      nodes += "{\"name\":" + names[i];
-      if (op.mesh >= 0) nodes += ",\"mesh\":" + std::to_string(op.mesh);
+      if (op.mesh < 0) continue;
+      if (node_count) nodes += ',', scene_nodes += ',';
+      nodes += "{\"name\":" + names[i] + ",\"mesh\":" + std::to_string(op.mesh);
       if (!op.baked && !is_identity(op.model)) matrix(nodes, op.model);
       nodes += '}';
-      number(scene_nodes, i);
+      number(scene_nodes, node_count++);
     }
     std::string cameras, camera_node;
     if (camera_json(cameras, camera_node)) {
-      if (!nodes.empty()) nodes += ',', scene_nodes += ',';
+      if (node_count) nodes += ',', scene_nodes += ',';
       nodes += camera_node;
-      number(scene_nodes, objects_.size());
+      number(scene_nodes, node_count);
     }
     s += ",\"scene\":0,\"scenes\":[{";
     if (!scene_nodes.empty()) s += "\"nodes\":[" + scene_nodes + "]";

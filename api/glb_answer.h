@@ -16,7 +16,8 @@ inline constexpr const char* kGlbContentType = "model/gltf-binary";
 // `objects` are shade_vertices(scene)'s, one per scene object and in its order, with colours
 // (and back colours under two_side) and the shaded meshes' object-space normals. Per object one
 // node (its model matrix, or the identity with the transform baked into the vertices when the
-// matrix is not translation x rotation x scale) and one mesh; a glTF camera for a perspective
+// matrix is not translation x rotation x scale) and one mesh, for each object with triangles
+// (the others have nothing to show and are left out); a glTF camera for a perspective
 // or orthographic camera whose view is rigid. Never writes NaN: colours are clamped to [0,1]
 // (NaN is 0), undefined (zero) normals become (0,0,1).
 std::string vertex_colors_glb(const Scene& scene, const std::vector<ObjectVertexColors>& objects);

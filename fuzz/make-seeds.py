@@ -464,6 +464,10 @@ def generated_scenes():
         {"primitive": {"type": "box"}}],
         lighting={"two_side": True},
         vertex_output={"encoding": "base64-unorm8", "fields": ["source_vertex", "colors"]})
+    s["vertex-output-glb"] = base_scene([
+        {"mesh": dict(TRIANGLE), "front_face": "cw", "cull": "front"},
+        {"primitive": {"type": "box"}, "transform": [1, 0, 0, 0, 0.5, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}],
+        lighting={"two_side": True}, vertex_output={"format": "glb"})
     s["normals-modes"] = base_scene([
         {"primitive": {"type": "sphere", "segments": 6, "rings": 4},
          "normals": {"mode": "analytic"}},

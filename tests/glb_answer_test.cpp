@@ -21,6 +21,7 @@
 #include "api/base64.h"
 #include "api/request_cost.h"
 #include "api/requests.h"
+#include "api/scene_hash.h"
 #include "api/scene_parser.h"
 
 namespace lightcast::api {
@@ -143,7 +144,7 @@ TEST(GlbAnswer, HeaderAndChunksAreAsGlbStatesThem) {
   EXPECT_EQ(b.substr(16, 4), "JSON");
   EXPECT_EQ(json_length % 4, 0u);
   const std::string text = b.substr(20, json_length);
-  EXPECT_NO_THROW((void)json::parse(text));  // padded with spaces, which JSON allows
+  EXPECT_TRUE(json::accept(text));  // padded with spaces, which JSON allows
   const size_t bin = 20 + json_length;
   ASSERT_LE(bin + 8, b.size());
   EXPECT_EQ(b.substr(bin + 4, 4), std::string("BIN\0", 4));
@@ -370,6 +371,26 @@ TEST(GlbAnswer, FilePiecesAreNodesOfTheirOwn) {
   EXPECT_EQ(m.nodes[1].name, "model/blue");
 }
 
+TEST(GlbAnswer, ObjectsWithoutTrianglesHaveNoNode) {
+  json scene =
+      json::parse(R"({"camera": {"projection_matrix": [1,0,0,0, 0,1,0,0, 0,0,-1,-1, 0,0,-0.2,0]},
+    "objects": [{"name": "a", "primitive": {"type": "box"}}, {"name": "empty", "mesh": {"positions": []}},
+                {"name": "b", "primitive": {"type": "box"}}]})");
+  const tinygltf::Model m = parse_glb(glb_answer(scene).body);
+  ASSERT_EQ(m.nodes.size(), 2u);  // a projection matrix is no glTF camera: none
+  EXPECT_EQ(m.nodes[0].name, "a");
+  EXPECT_EQ(m.nodes[1].name, "b");
+  EXPECT_EQ(m.nodes[1].mesh, 1);
+  EXPECT_EQ(m.scenes.at(0).nodes, (std::vector<int>{0, 1}));
+  EXPECT_TRUE(m.cameras.empty());
+  // Nothing at all to show: a valid glTF of one empty scene, no buffer.
+  const tinygltf::Model none = parse_glb(glb_answer(json::parse(R"({"objects": []})")).body);
+  EXPECT_EQ(none.meshes.size(), 0u);
+  EXPECT_EQ(none.buffers.size(), 0u);
+  EXPECT_EQ(none.nodes.size(), 1u);  // the camera
+  EXPECT_TRUE(none.extensionsUsed.empty());
+}
+
 TEST(GlbAnswer, ColoursAreClampedAndDefaultNamesKept) {
   // A huge emission saturates every channel: the JSON answer's colours are clamped already,
   // and the GLB's are the same numbers. An object without a name has its default one.
@@ -400,6 +421,13 @@ TEST(GlbAnswer, VertexOutputFormatIsParsedDumpedAndHashed) {
       R"({"vertex_output": {"format": "glb"}, "objects": [{"primitive": {"type": "box"}}]})",
       Limits{});
   EXPECT_EQ(json::parse(g.body)["scene"]["vertex_output"]["format"], "glb");
+  // The format changes the answer: the scene's hash (ETags, caches) tells them apart.
+  const auto hash_of = [](const char* text) {
+    auto parsed = parse_request(RequestBody{text}, Limits{});
+    return scene_hash(std::get<Scene>(parsed), "test");
+  };
+  EXPECT_NE(hash_of(R"({"vertex_output": {"format": "glb"}, "objects": []})"),
+            hash_of(R"({"vertex_output": {"format": "json"}, "objects": []})"));
   // JSON remains the answer without a format, whatever the encoding.
   const Answer j = vertex_colors_request(
       R"({"vertex_output": {"encoding": "base64-f32"}, "objects": [{"primitive": {"type": "box"}}]})",
@@ -462,7 +490,7 @@ TEST(GlbAnswer, CliWritesAGlbForTheExtension) {
       std::string(LIGHTCAST_CLI) + " vertex-colors " + scene.string() + " -o " + json_out.string();
   ASSERT_EQ(std::system(cmd2.c_str()), 0);
   std::ifstream jin(json_out);
-  EXPECT_NO_THROW((void)json::parse(jin));
+  EXPECT_TRUE(json::accept(jin));
 }
 
 }  // namespace

@@ -239,7 +239,7 @@ TEST(SceneDump, BareLightIsGlLight0AndEmptySceneHasEveryDefault) {
   EXPECT_EQ(s["shading"], "gouraud");
   EXPECT_EQ(s["interpolation"], "perspective");
   EXPECT_EQ(s["vertex_output"], json::parse(R"({"encoding":"json","fields":["colors",
-      "back_colors","positions","normals","indices","source_vertex"]})"));
+      "back_colors","positions","normals","indices","source_vertex"],"format":"json"})"));
   EXPECT_EQ(s["materials"], json::object());
   EXPECT_EQ(s["objects"], json::array());
 }

@@ -461,7 +461,7 @@ TEST(VertexAnswer, ValidateShowsBothAndTheyRoundTrip) {
 
   const json empty = json::parse(
       validate_request(scene({{"fields", json::array()}}).dump(), Limits{}).body)["scene"];
-  EXPECT_EQ(empty["vertex_output"], json::parse(R"({"encoding":"json","fields":[]})"));
+  EXPECT_EQ(empty["vertex_output"], json::parse(R"({"encoding":"json","fields":[],"format":"json"})"));
 }
 
 }  // namespace

@@ -78,11 +78,14 @@ for (const scenePath of scenes) {
                                         objects[k].name.startsWith(`${s.name}/`));
     return o?.cull ?? 'none';
   };
+  // Objects without vertices have no node: node j is the j-th object with vertices.
+  let j = 0;
   for (let k = 0; k < objects.length; ++k) {
+    if (objects[k].vertex_count === 0) continue;
     const cull = pieceCull(k);
-    const n = objects[k].vertex_count === 0 ? 0 : twoSide && cull === 'none' ? 2 : 1;
+    const n = twoSide && cull === 'none' ? 2 : 1;
     expectedMeshes += n;
-    const node = report.nodes[k];
+    const node = report.nodes[j++];
     check(node && node.name === objects[k].name, `${name}: node ${k} is named ${node?.name}, not ${objects[k].name}`);
     if (!node) continue;
     check(node.meshes.length === n, `${name}/${node.name}: ${node.meshes.length} meshes, expected ${n}`);
@@ -102,6 +105,8 @@ for (const scenePath of scenes) {
             `${what}: ${mismatches} of ${want.length} COLOR_0 values differ from the JSON answer's ${back ? 'back_colors' : 'colors'}`);
     });
   }
+  check(report.nodes.length === j + 1 && report.nodes[j].isCamera,
+        `${name}: ${report.nodes.length} nodes, expected ${j} objects and the camera`);
   check(report.meshes === expectedMeshes, `${name}: three.js made ${report.meshes} meshes, expected ${expectedMeshes}`);
   check(report.cameras === 1, `${name}: ${report.cameras} cameras`);
   console.log(`${name}: three.js r${report.threeVersion}: ${report.meshes} meshes, ` +
