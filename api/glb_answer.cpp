@@ -4,10 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <glm/gtc/matrix_inverse.hpp>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <span>
 #include <stdexcept>
 
 #include "core/camera.h"

@@ -65,6 +65,7 @@ std::string info_json(const ServerConfig& config) {
         {"primitives", {"sphere", "torus", "cylinder", "cone", "plane", "box", "function"}},
         {"file_formats", {"obj", "ply", "stl", "gltf", "glb"}},
         {"vertex_encodings", {"json", "base64-f32", "base64-unorm8"}},
+        {"vertex_formats", {"json", "glb"}},
         {"vertex_fields",
          std::vector<std::string>(api::kVertexFieldNames.begin(), api::kVertexFieldNames.end())},
         {"compression", {"gzip", "br"}},

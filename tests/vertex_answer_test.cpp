@@ -451,7 +451,7 @@ TEST(VertexAnswer, ValidateShowsBothAndTheyRoundTrip) {
   const json canonical = json::parse(v.body)["scene"];
   // In the answer's order, whatever the request's.
   EXPECT_EQ(canonical["vertex_output"], json::parse(R"({"encoding":"base64-unorm8",
-      "fields":["colors","source_vertex"]})"));
+      "fields":["colors","source_vertex"],"format":"json"})"));
   const Answer again = validate_request(canonical.dump(), Limits{});
   EXPECT_EQ(again.body, v.body);
   // The canonical scene answers as the request did.

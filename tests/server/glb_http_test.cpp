@@ -56,6 +56,12 @@ TEST_F(GlbHttpTest, AcceptChoosesTheGlbWithTheClisBytes) {
   EXPECT_EQ(r->body, read_file((dir / "out.glb").string()));
 }
 
+TEST_F(GlbHttpTest, InfoListsTheFormats) {
+  auto r = client->Get("/v1/info");
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->body.find(R"("vertex_formats":["json","glb"])"), std::string::npos) << r->body;
+}
+
 TEST_F(GlbHttpTest, JsonStaysTheDefault) {
   for (const char* accept :
        {"", "*/*", "application/json", "application/json, model/gltf-binary"}) {
