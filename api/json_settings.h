@@ -2,6 +2,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,7 @@ struct VertexOutput {
   VertexEncoding encoding = VertexEncoding::json;
   VertexFields fields = VertexFields::all();
   ColorSpace color_space = ColorSpace::linear;
+  std::optional<VertexFormat> format;  // given
 };
 VertexOutput read_vertex_output(const JsonValue& value);
 std::vector<Light> read_lights(const JsonValue& value, const Limits& limits);

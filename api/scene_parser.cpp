@@ -75,6 +75,7 @@ Scene read_scene(const JsonValue& root, const Limits& limits) {
     scene.vertex_encoding = out.encoding;
     scene.vertex_fields = out.fields;
     scene.vertex_color_space = out.color_space;
+    if (out.format) scene.vertex_format = *out.format, scene.vertex_format_given = true;
   }
   if (auto v = o.take("lights")) scene.lights = read_lights(*v, limits);
   if (auto v = o.take("materials")) scene.materials = read_materials(*v);

@@ -15,6 +15,7 @@
 #include "server/request_body.h"
 #include "server/server_timing.h"
 #include "server/service.h"
+#include "server/vertex_accept.h"
 
 namespace lightcast::server {
 namespace {
@@ -53,6 +54,8 @@ Computed compute_answer(ComputeKind kind, std::string_view body, const api::File
                                                               : api::Work::validate;
   api::RequestBody request{body, true, &parts, work};
   request.store = store;
+  const VertexAccept accepted = vertex_accept(accept);
+  if (kind == ComputeKind::vertex_colors) request.vertex_format = accepted.format;
   if (kind == ComputeKind::validate) {
     computed.answer = api::validate_request(request, limits, times);
     return computed;
@@ -85,6 +88,14 @@ Computed compute_answer(ComputeKind kind, std::string_view body, const api::File
       break;
     }
     case ComputeKind::vertex_colors:
+      if (!accepted.acceptable && !scene.vertex_format_given) {
+        computed.answer = api::error_answer(
+            {406, "not_acceptable",
+             "Accept allows neither application/json nor model/gltf-binary, the per-vertex "
+             "answer's formats (or give vertex_output.format)",
+             ""});
+        break;
+      }
       computed.answer = api::vertex_colors_scene(scene, store, times);
       break;
     case ComputeKind::validate:
@@ -109,9 +120,10 @@ void Service::compute(ComputeKind kind, const httplib::Request& req, httplib::Re
   const auto start = Clock::now();
   StageTimes times;
   run_pipeline(kind, req, res, reader, start, times);
-  // A render's representation depends on Accept (when output.format is absent): every answer
-  // of the route says so, 304s and refusals included, as a cache must key all of them.
-  if (kind == ComputeKind::render) add_vary(res, "Accept");
+  // A render's and a per-vertex answer's representation depend on Accept (when the scene does
+  // not name the format): every answer of these routes says so, 304s and refusals included, as
+  // a cache must key all of them.
+  if (kind == ComputeKind::render || kind == ComputeKind::vertex_colors) add_vary(res, "Accept");
   times.add(Stage::total, ms_since(start));
   res.set_header("Server-Timing", server_timing(times));
 }

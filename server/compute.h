@@ -36,7 +36,8 @@ struct Computed {
 // name and where derived data is cached; uploads go into it. `times` (when given) gets the
 // stages it ran, as far as it got when it throws. `accept`: the request's Accept value, which
 // chooses a render's format when the scene gives no output.format (server/accept.h; the ETag
-// then names the format chosen).
+// then names the format chosen), and a vertex-colors answer's when its scene gives none
+// (server/vertex_accept.h: 406 when it refuses both).
 Computed compute_answer(ComputeKind kind, std::string_view body, const api::FileParts& parts,
                         const api::Limits& limits, const std::string& if_none_match,
                         api::GeometryStore* store = nullptr, StageTimes* times = nullptr,

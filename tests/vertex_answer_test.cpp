@@ -450,8 +450,8 @@ TEST(VertexAnswer, ValidateShowsBothAndTheyRoundTrip) {
   ASSERT_EQ(v.status, 200) << v.body;
   const json canonical = json::parse(v.body)["scene"];
   // In the answer's order, whatever the request's.
-  EXPECT_EQ(canonical["vertex_output"], json::parse(R"({"encoding":"base64-unorm8","color_space":"linear",
-      "fields":["colors","source_vertex"]})"));
+  EXPECT_EQ(canonical["vertex_output"], json::parse(R"({"encoding":"base64-unorm8",
+      "color_space":"linear","fields":["colors","source_vertex"],"format":"json"})"));
   const Answer again = validate_request(canonical.dump(), Limits{});
   EXPECT_EQ(again.body, v.body);
   // The canonical scene answers as the request did.
@@ -462,7 +462,7 @@ TEST(VertexAnswer, ValidateShowsBothAndTheyRoundTrip) {
   const json empty = json::parse(
       validate_request(scene({{"fields", json::array()}}).dump(), Limits{}).body)["scene"];
   EXPECT_EQ(empty["vertex_output"],
-            json::parse(R"({"encoding":"json","color_space":"linear","fields":[]})"));
+            json::parse(R"({"encoding":"json","color_space":"linear","fields":[],"format":"json"})"));
 }
 
 }  // namespace
