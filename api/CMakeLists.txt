@@ -3,6 +3,7 @@
 set(LIGHTCAST_API_SOURCES
   api_error.cpp base64.cpp file_parts.cpp geometry_store.cpp image_encoder.cpp json_geometry.cpp
   json_number_fallback.cpp json_objects.cpp json_reader.cpp json_settings.cpp json_values.cpp
+  json_views.cpp apng_writer.cpp multipart_mixed.cpp
   load_files.cpp png_writer.cpp request_cost.cpp requests.cpp scene_dump.cpp scene_hash.cpp
   scene_parser.cpp stored_refs.cpp vertex_colors_answer.cpp)
 

@@ -14,9 +14,9 @@ namespace {
 
 // camera.fit: the view's direction and margin; the rest is fitted once the geometry is known
 // (api/requests.cpp, core/camera_fit.h).
-CameraFit read_camera_fit(const JsonValue& value) {
+CameraFit read_camera_fit(const JsonValue& value, const CameraFit& base = {}) {
   JsonObject o = value.object({"azimuth", "elevation", "margin"});
-  CameraFit fit;
+  CameraFit fit = base;
   if (auto v = o.take("azimuth")) fit.azimuth = v->to_float();
   if (auto v = o.take("elevation")) fit.elevation = v->float_in(-90.0, 90.0);
   if (auto v = o.take("margin")) {
@@ -30,10 +30,26 @@ CameraFit read_camera_fit(const JsonValue& value) {
 
 }  // namespace
 
-Camera read_camera(const JsonValue& value) {
+Camera read_camera(const JsonValue& value, const Camera& base) {
   JsonObject o = value.object({"position", "target", "up", "view_matrix", "projection", "fov_y",
                                "near", "far", "height", "projection_matrix", "fit"});
-  Camera c;
+  Camera c = base;
+  // A view's camera over the scene's (read_views): what places the camera replaces the other way
+  // of placing it; a fit inherited is refused with what it would overwrite, as one given is.
+  if (o.has("fit")) c.view_matrix.reset();
+  if (o.has("position") || o.has("view_matrix")) c.fit.reset();
+  if (o.has("position") || o.has("target") || o.has("up")) c.view_matrix.reset();
+  if (o.has("projection") && c.projection == ProjectionKind::matrix) c.projection_matrix = {};
+  if (c.fit && !o.has("fit")) {
+    for (std::string_view key : {"projection_matrix", "height", "near", "far"}) {
+      if (o.has(key)) {
+        o.fail(std::string(key) +
+                   " cannot be given over the scene camera's fit (fit sets it); "
+                   "give position to place this view's camera instead",
+               key);
+      }
+    }
+  }
   if (auto v = o.take("fit")) {
     // Fit computes these; a value given too would be silently replaced, so it is refused.
     for (std::string_view key :
@@ -45,8 +61,9 @@ Camera read_camera(const JsonValue& value) {
                key);
       }
     }
-    c.fit = read_camera_fit(*v);
-    c.fit->target_given = o.has("target");
+    const bool target_given = o.has("target") || (base.fit && base.fit->target_given);
+    c.fit = read_camera_fit(*v, base.fit.value_or(CameraFit{}));
+    c.fit->target_given = target_given;
   }
   if (auto v = o.take("view_matrix")) {
     for (std::string_view key : {"position", "target", "up"}) {
@@ -58,7 +75,10 @@ Camera read_camera(const JsonValue& value) {
     c.view_matrix = read_mat4(*v);
   }
   if (auto v = o.take("position")) c.position = read_vec3(*v);
-  if (auto v = o.take("target")) c.target = read_vec3(*v);
+  if (auto v = o.take("target")) {
+    c.target = read_vec3(*v);
+    if (c.fit) c.fit->target_given = true;
+  }
   if (auto v = o.take("up")) c.up = read_vec3(*v);
 
   if (auto v = o.take("projection_matrix")) {
@@ -81,6 +101,15 @@ Camera read_camera(const JsonValue& value) {
   }
   if (c.projection == ProjectionKind::perspective && o.has("height")) {
     o.fail("height applies only to an orthographic projection (perspective uses fov_y)", "height");
+  }
+  if (c.projection == ProjectionKind::matrix && !o.has("projection_matrix")) {
+    for (std::string_view key : {"fov_y", "height", "near", "far"}) {
+      if (o.has(key)) {
+        o.fail(std::string(key) +
+                   " does not apply over the scene camera's projection_matrix (give projection)",
+               key);
+      }
+    }
   }
   if (auto v = o.take("fov_y")) c.fov_y = v->to_float();
   if (auto v = o.take("height")) c.height = v->to_float();
@@ -124,9 +153,11 @@ void check_image_size(const ImageSettings& im, const Limits& limits, const std::
   }
 }
 
-ImageSettings read_image(const JsonValue& value, const Limits& limits) {
+ImageSettings read_image(const JsonValue& value, const Limits& limits, const ImageSettings& base) {
   JsonObject o = value.object({"width", "height", "background", "samples", "region"});
-  ImageSettings im;
+  ImageSettings im = base;
+  // A view that resizes its image does not inherit the scene's region (it may not fit).
+  if (o.has("width") || o.has("height")) im.region.reset();
   if (auto v = o.take("width")) im.width = int(v->integer_up_to_limit(1, limits.max_width));
   if (auto v = o.take("height")) im.height = int(v->integer_up_to_limit(1, limits.max_height));
   check_image_size(im, limits, value.path());
@@ -155,7 +186,7 @@ ImageSettings read_image(const JsonValue& value, const Limits& limits) {
 }
 
 OutputSettings read_output(const JsonValue& value) {
-  JsonObject o = value.object({"format", "bit_depth"});
+  JsonObject o = value.object({"format", "bit_depth", "animated", "frame_delay_ms", "loops"});
   OutputSettings out;
   if (auto v = o.take("format")) {
     out.format = v->enumeration<ImageFormat>({{"png", ImageFormat::png},
@@ -188,6 +219,11 @@ OutputSettings read_output(const JsonValue& value) {
     }
     out.bit_depth = static_cast<int>(bits);
   }
+  // Several views as one animated PNG (api/apng_writer.h): fcTL holds the delay in 16 bits of
+  // milliseconds, acTL the plays in 31.
+  if (auto v = o.take("animated")) out.animated = v->boolean();
+  if (auto v = o.take("frame_delay_ms")) out.frame_delay_ms = int(v->integer(0, 65535));
+  if (auto v = o.take("loops")) out.loops = int(v->integer(0, (int64_t{1} << 31) - 1));
   o.finish();
   return out;
 }

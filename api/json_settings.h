@@ -11,8 +11,10 @@
 
 namespace lightcast::api {
 
-Camera read_camera(const JsonValue& value);
-ImageSettings read_image(const JsonValue& value, const Limits& limits);
+// `base`: what fields not given keep (a view's camera and image over the scene's, read_views).
+Camera read_camera(const JsonValue& value, const Camera& base = {});
+ImageSettings read_image(const JsonValue& value, const Limits& limits,
+                         const ImageSettings& base = {});
 // 413 too_large at `path` for an image over the limits (read_image calls it; the scene parser
 // for the default image of a scene that gives none).
 void check_image_size(const ImageSettings& image, const Limits& limits, const std::string& path);

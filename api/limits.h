@@ -16,6 +16,10 @@ struct Limits {
   size_t max_vertices = size_t{20} << 20;   // input vertices per request, all objects together
   size_t max_triangles = size_t{20} << 20;  // triangles per request, after tessellation
   size_t max_objects = 4096;
+  // Several views in one request (views, turntable): how many, and their pixels together (each
+  // view's image within max_pixels too; the memory of each is admitted by cost as well).
+  size_t max_views = 360;
+  size_t max_view_pixels = size_t{256} << 20;
   // What one request may make, all its buffers together (the parsed body, loaded files,
   // tessellated and faceted vertices, normals, BVH, image and samples, answer), estimated before
   // anything is allocated; over it: 413 too_large. The default lets two workers compute at once

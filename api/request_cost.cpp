@@ -387,6 +387,20 @@ std::pair<size_t, size_t> image_size(const ImageSettings& im) {
   return {size_t(std::max(0, im.width)), size_t(std::max(0, im.height))};
 }
 
+// The images a render makes: each view's, a turntable's frames (of the scene's image), or the
+// scene's one.
+std::vector<ImageSettings> view_images(const Scene& scene) {
+  if (!scene.views.empty()) {
+    std::vector<ImageSettings> images;
+    images.reserve(scene.views.size());
+    for (const View& v : scene.views) images.push_back(v.image);
+    return images;
+  }
+  if (scene.turntable && scene.turntable->frames > 0)
+    return std::vector<ImageSettings>(size_t(scene.turntable->frames), scene.image);
+  return {scene.image};
+}
+
 // Bytes the encoder uses beyond the image (its answer included), and the answer's bound.
 std::pair<size_t, size_t> encoder_bytes(const ImageSettings& im, const OutputSettings& out,
                                         size_t threads) {
@@ -482,8 +496,18 @@ Evaluation evaluate(const Scene& scene, const CostInputs& in, Work work,
     e.cost.triangles = saturating_add(e.cost.triangles, c.triangles);
     e.objects.push_back(std::move(c));
   }
-  e.cost.pixels = image_pixels(scene.image);
-  e.cost.rays = saturating_mul(e.cost.pixels, size_t(std::max(1, scene.image.samples)));
+  // Several views (views, or a turntable before it is expanded) render one after the other:
+  // one view's image, tiles and encoder at a time, the answer holding every view's file.
+  const std::vector<ImageSettings> images = view_images(scene);
+  const ImageSettings* largest = &images[0];
+  for (const ImageSettings& im : images) {
+    e.cost.pixels = saturating_add(e.cost.pixels, image_pixels(im));
+    e.cost.rays = saturating_add(e.cost.rays,
+                                 saturating_mul(image_pixels(im), size_t(std::max(1, im.samples))));
+    if (saturating_mul(image_pixels(im), size_t(std::max(1, im.samples))) >
+        saturating_mul(image_pixels(*largest), size_t(std::max(1, largest->samples))))
+      largest = &im;
+  }
 
   const size_t base = saturating_add(e.parse, e.scene);
   size_t peak = base;
@@ -499,15 +523,23 @@ Evaluation evaluate(const Scene& scene, const CostInputs& in, Work work,
     phase(saturating_sum(base, shaded, transient), Evaluation::Phase::shade);
     if (work == Work::render) {
       const OutputSettings out = in.output.value_or(scene.output);
-      e.image = saturating_mul(e.cost.pixels, 16);
-      e.tiles =
-          saturating_mul(saturating_mul(threads, 256),
-                         saturating_mul(size_t(std::max(1, scene.image.samples)), kTileSample));
-      const auto [encoder, file] = encoder_bytes(scene.image, out, threads);
+      e.image = saturating_mul(image_pixels(*largest), 16);
+      e.tiles = saturating_mul(saturating_mul(threads, 256),
+                               saturating_mul(size_t(std::max(1, largest->samples)), kTileSample));
+      const auto [encoder, file] = encoder_bytes(*largest, out, threads);
       e.encoder = encoder;
       e.answer = file;
-      phase(saturating_sum(base, shaded, render, e.image, e.tiles), Evaluation::Phase::render);
-      phase(saturating_sum(base, e.image, e.encoder), Evaluation::Phase::encode);
+      // The views' files made so far (all but the one being made, at most), and at the end
+      // their copy into the multipart or APNG answer.
+      size_t files = 0;
+      if (images.size() > 1)
+        for (const ImageSettings& im : images)
+          files = saturating_add(files, encoder_bytes(im, out, threads).second);
+      e.answer = std::max(e.answer, files);
+      phase(saturating_sum(base, shaded, render, e.image, e.tiles, files),
+            Evaluation::Phase::render);
+      phase(saturating_sum(base, e.image, e.encoder, files), Evaluation::Phase::encode);
+      phase(saturating_sum(base, shaded, render, files, files), Evaluation::Phase::encode);
     } else {
       e.answer = saturating_add(e.answer, 64);
       phase(saturating_sum(base, shaded, e.answer), Evaluation::Phase::answer);
@@ -557,6 +589,12 @@ void attribute(const Scene& scene, const CostInputs& in, Evaluation& e, size_t b
   }
   if (e.phase == Phase::render || e.phase == Phase::encode) {
     const size_t b = saturating_sum(e.image, e.phase == Phase::render ? e.tiles : e.encoder);
+    if (!scene.views.empty() || scene.turntable) {
+      shares.push_back({saturating_add(b, e.answer),
+                        scene.views.empty() ? "/turntable/frames" : "/views",
+                        "the images of " + std::to_string(e.cost.pixels) + " pixels of every view",
+                        std::nullopt});
+    }
     shares.push_back({b, image_path(scene.image),
                       "the image of " + std::to_string(e.cost.pixels) + " pixels", std::nullopt});
   }
@@ -760,6 +798,13 @@ std::optional<ApiError> check_request_cost(const Scene& scene, const CostInputs&
       }
       total = saturating_add(total, c.vertices);
     }
+  }
+  if ((inputs.work == Work::render || inputs.work == Work::unknown) &&
+      (!scene.views.empty() || scene.turntable) && e.cost.pixels > limits.max_view_pixels) {
+    return too_large(scene.views.empty() ? "/turntable/frames" : "/views",
+                     "the views make " + std::to_string(e.cost.pixels) +
+                         " pixels together, over the limit of " +
+                         std::to_string(limits.max_view_pixels));
   }
   if (e.bytes <= limits.max_request_memory) return std::nullopt;
   attribute(scene, inputs, e, limits.max_request_memory);

@@ -6,8 +6,10 @@
 #include <variant>
 #include <vector>
 
+#include "api/apng_writer.h"
 #include "api/image_encoder.h"
 #include "api/load_files.h"
+#include "api/multipart_mixed.h"
 #include "api/request_cost.h"
 #include "api/scene_dump.h"
 #include "api/scene_parser.h"
@@ -17,6 +19,8 @@
 #include "core/cancellation.h"
 #include "core/error.h"
 #include "core/render.h"
+#include "core/shared_geometry.h"
+#include "core/turntable.h"
 #include "core/vertex_colors.h"
 
 namespace lightcast::api {
@@ -77,9 +81,34 @@ bool has_unloaded_files(const Scene& scene) {
 // then holds the fitted camera, which is what is rendered, hashed (ETag, visibility key) and
 // written by /v1/validate.
 std::optional<ApiError> apply_camera_fit(Scene& scene) {
-  if (!scene.camera.fit) return std::nullopt;
+  bool views_fit = false;
+  for (const View& v : scene.views) views_fit = views_fit || v.camera.fit;
+  if (!scene.camera.fit && !views_fit && !scene.turntable) return std::nullopt;
   try {
-    const auto sphere = scene_bounds(scene);
+    std::optional<BoundingSphere> sphere;
+    if (scene.camera.fit || views_fit) sphere = scene_bounds(scene);
+    if (scene.turntable && scene.views.empty()) {
+      // Each frame fitted (or orbiting) as the scene camera is, before it is fitted itself.
+      const float aspect = float(scene.image.width) / float(scene.image.height);
+      for (Camera& c : turntable_cameras(scene.camera, *scene.turntable, sphere, aspect))
+        scene.views.push_back(View{std::move(c), scene.image});
+    }
+    for (size_t i = 0; i < scene.views.size(); ++i) {
+      View& v = scene.views[i];
+      if (!v.camera.fit) continue;
+      const std::string at = "/views/" + std::to_string(i);
+      if (!sphere) {
+        return invalid_scene(at + "/camera/fit",
+                             "camera.fit needs geometry to frame, and the scene's objects have "
+                             "no vertices");
+      }
+      try {
+        v.camera = fitted_camera(v.camera, *sphere, float(v.image.width) / float(v.image.height));
+      } catch (const SceneError& e) {
+        return invalid_scene(at + e.field(), e.what());  // e.field() is /camera/...
+      }
+    }
+    if (!scene.camera.fit) return std::nullopt;
     if (!sphere) {
       return invalid_scene("/camera/fit",
                            "camera.fit needs geometry to frame, and the scene's objects have no "
@@ -192,6 +221,59 @@ Image render_cached(Scene& scene, RenderStats* stats, GeometryStore* store, Stag
   return render(scene, stats, {}, &reuse);
 }
 
+// Every view of the scene, one after the other from the one prepared scene: the shaded meshes
+// and object-space BVHs made once (core/shared_geometry.h), each view's render then lighting its
+// vertices, building its top level, tracing and shading. The answer: multipart/mixed, one image
+// per view, or one animated PNG.
+Answer render_views(Scene& scene, RenderStats* stats, GeometryStore* store, StageTimes* times) {
+  const Camera scene_camera = scene.camera;
+  const ImageSettings scene_image = scene.image;
+  if (store) attach_shaded_meshes(scene, store->cache(), times);
+  share_shaded_meshes(scene, times);
+  Answer a;
+  std::vector<MixedPart> parts;
+  parts.reserve(scene.views.size());
+  const std::string type = content_type(scene.output.format);
+  const std::string ext = type.substr(type.find('/') + 1);
+  for (size_t i = 0; i < scene.views.size(); ++i) {
+    throw_if_cancelled();
+    scene.camera = scene.views[i].camera;
+    scene.image = scene.views[i].image;
+    if (store) attach_object_bvhs(scene, store->cache(), times);
+    share_object_bvhs(scene, {}, times);
+    Image image;
+    try {
+      image = render_cached(scene, stats, store, times);
+    } catch (...) {
+      if (times) times->add(stats->stages);
+      throw;
+    }
+    if (times) times->add(stats->stages);
+    const StageClock clock(times, Stage::encode);
+    parts.push_back(
+        {type, "view-" + std::to_string(i) + "." + ext, encode_image(image, scene.output)});
+    a.pixels += size_t(image.width) * size_t(image.height);
+    a.samples += stats->rays;
+  }
+  scene.camera = scene_camera;
+  scene.image = scene_image;
+  a.triangles = input_triangles(scene);
+  const StageClock clock(times, Stage::encode);
+  if (scene.output.animated) {
+    std::vector<std::string> frames;
+    frames.reserve(parts.size());
+    for (MixedPart& p : parts) frames.push_back(std::move(p.body));
+    parts.clear();
+    a.content_type = "image/apng";
+    a.body = write_apng(frames, scene.output.frame_delay_ms, scene.output.loops);
+    return a;
+  }
+  std::string boundary;
+  a.body = multipart_mixed(parts, boundary);
+  a.content_type = "multipart/mixed; boundary=" + boundary;
+  return a;
+}
+
 }  // namespace
 
 Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, RenderStats* stats,
@@ -200,6 +282,15 @@ Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, Ren
     scene.output = effective_output(scene.output, default_format);
     if (auto problem = check_output(scene.output))
       return error_answer({422, "invalid_scene", *problem, "/output/bit_depth"});
+    if (scene.output.animated && scene.output.format != ImageFormat::png) {
+      return error_answer({422, "invalid_scene",
+                           "an animation is an animated PNG: the output format must be png",
+                           "/output/format"});
+    }
+    if (!scene.views.empty()) {
+      RenderStats local;
+      return render_views(scene, stats ? stats : &local, store, times);
+    }
     RenderStats local;
     if (!stats) stats = &local;
     Image image;
@@ -223,6 +314,12 @@ Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, Ren
 
 Answer vertex_colors_scene(Scene& scene, GeometryStore* store, StageTimes* times) {
   return guarded([&] {
+    if (!scene.views.empty() || scene.turntable) {
+      return error_answer({422, "invalid_scene",
+                           "views and turntable are for /v1/render (per-vertex colours depend on "
+                           "one camera: send one request per camera)",
+                           scene.turntable ? "/turntable" : "/views"});
+    }
     if (store) attach_shaded_meshes(scene, store->cache(), times);
     // The answer's normals are the eye-space ones; its positions are the mesh's own.
     VertexOutputs outputs;
@@ -293,7 +390,9 @@ Answer validate_request(RequestBody body, const Limits& limits, StageTimes* time
     cost.parse_bytes = parse_bytes;
     if (auto error = check_request_cost(scene, cost, limits))
       return error_answer(std::move(*error));
-    if (scene.camera.fit) {
+    bool views_fit = false;
+    for (const View& v : scene.views) views_fit = views_fit || v.camera.fit;
+    if (scene.camera.fit || views_fit) {
       // The fit needs every object's geometry: the request is read once more as a render reads
       // it (refs expanded, files loaded, admitted as a render), and its fitted camera is the
       // one the canonical scene shows.
@@ -303,8 +402,11 @@ Answer validate_request(RequestBody body, const Limits& limits, StageTimes* time
       auto loaded = parse_for(render_body, limits, std::nullopt, times);
       if (auto* error = std::get_if<ApiError>(&loaded)) return error_answer(std::move(*error));
       scene.camera = std::get<Scene>(loaded).camera;
+      scene.views = std::get<Scene>(loaded).views;
       clock.emplace(times, Stage::encode);
     } else {
+      // A turntable without a fit needs no geometry: its frames are shown as they will render.
+      if (auto error = apply_camera_fit(scene)) return error_answer(std::move(*error));
       clock->next(Stage::encode);
     }
     return validate_scene(scene);

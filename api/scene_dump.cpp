@@ -432,6 +432,9 @@ void write_scene(Writer& w, const Scene& s) {
                                                    {ImageFormat::tiff, "tiff"},
                                                    {ImageFormat::exr, "exr"}}));
   w.key("bit_depth").integer(s.output.bit_depth);
+  w.key("animated").boolean(s.output.animated);
+  w.key("frame_delay_ms").integer(s.output.frame_delay_ms);
+  w.key("loops").integer(s.output.loops);
   w.close('}');
   w.key("lighting").open('{');
   w.key("model").string(s.lighting.model == LightingModel::lecture ? "lecture" : "opengl");
@@ -462,6 +465,27 @@ void write_scene(Writer& w, const Scene& s) {
   w.key("objects").open('[');
   for (const Object& o : s.objects) write_object(w, o);
   w.close(']');
+  // Views as rendered: a turntable once expanded is its frames' views (a scene that renders
+  // the same when sent back); before, as given with its defaults.
+  if (!s.views.empty()) {
+    w.key("views").open('[');
+    for (const View& v : s.views) {
+      w.open('{');
+      w.key("camera");
+      write_camera(w, v.camera);
+      w.key("image");
+      write_image(w, v.image);
+      w.close('}');
+    }
+    w.close(']');
+  } else if (s.turntable) {
+    w.key("turntable").open('{');
+    w.key("frames").integer(s.turntable->frames);
+    w.key("axis").vec(s.turntable->axis.value_or(s.camera.up));
+    if (s.turntable->elevation) w.key("elevation").number(*s.turntable->elevation);
+    if (s.turntable->azimuth) w.key("azimuth").number(*s.turntable->azimuth);
+    w.close('}');
+  }
   w.close('}');
 }
 
@@ -471,7 +495,8 @@ size_t scene_json_bound(const Scene& s) {
   // Upper bounds of what write_scene() writes: a number is at most 24 characters (FLT_MAX as a
   // double, 22, and a comma), an integer 20 + a comma; strings escaped (json_string_bytes).
   constexpr size_t kNumber = 24, kUint = 11;
-  size_t bytes = 4096 + 1024 * s.lights.size();
+  size_t bytes = 4096 + 1024 * s.lights.size() + 2048 * s.views.size();
+  if (s.views.empty() && s.turntable) bytes += 2048 * size_t(std::max(0, s.turntable->frames));
   for (const auto& [name, m] : s.materials) bytes += 512 + json_string_bytes(name);
   for (const Object& o : s.objects) {
     bytes += 2048 + json_string_bytes(o.name);

@@ -98,6 +98,13 @@ void hash(Hasher& h, const Camera& c) {
   if (c.fit) h(c.fit->azimuth), h(c.fit->elevation), h(c.fit->margin), h(c.fit->target_given);
 }
 
+void hash(Hasher& h, const ImageSettings& image) {
+  h(image.width), h(image.height), h(image.background), h(image.samples);
+  h(image.region.has_value());
+  if (image.region)
+    h(image.region->x0), h(image.region->y0), h(image.region->x1), h(image.region->y1);
+}
+
 void hash(Hasher& h, const Primitive& p) {
   h(uint64_t{p.index()});
   std::visit(
@@ -162,11 +169,7 @@ std::string scene_hash(const Scene& scene, const std::string& salt) {
   Hasher h;
   h(salt);
   hash(h, scene.camera);
-  const auto& image = scene.image;
-  h(image.width), h(image.height), h(image.background), h(image.samples);
-  h(image.region.has_value());
-  if (image.region)
-    h(image.region->x0), h(image.region->y0), h(image.region->x1), h(image.region->y1);
+  hash(h, scene.image);
   h(scene.output.format), h(scene.output.bit_depth);
   h(scene.lighting.model), h(scene.lighting.ambient), h(scene.lighting.local_viewer);
   h(scene.lighting.two_side), h(scene.lighting.separate_specular);
@@ -175,6 +178,20 @@ std::string scene_hash(const Scene& scene, const std::string& salt) {
   for (const auto& light : scene.lights) hash(h, light);
   h(uint64_t{scene.objects.size()});
   for (const auto& object : scene.objects) hash(h, object);
+  // Several views (after this, so that a scene of one view hashes as it always did).
+  if (!scene.views.empty() || scene.turntable || scene.output.animated) {
+    h(std::string("views"));
+    h(uint64_t{scene.views.size()});
+    for (const View& v : scene.views) {
+      hash(h, v.camera);
+      hash(h, v.image);
+    }
+    h(scene.turntable.has_value());
+    if (const auto& t = scene.turntable)
+      h(t->frames), h(t->axis.has_value()), h(t->axis.value_or(glm::vec3(0.0f))), h(t->elevation),
+          h(t->azimuth);
+    h(scene.output.animated), h(scene.output.frame_delay_ms), h(scene.output.loops);
+  }
   return h.hex();
 }
 

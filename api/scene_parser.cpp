@@ -14,6 +14,7 @@
 #include "api/json_objects.h"
 #include "api/json_reader.h"
 #include "api/json_settings.h"
+#include "api/json_views.h"
 #include "api/request_cost.h"
 #include "core/cancellation.h"
 
@@ -49,8 +50,9 @@ ApiError parse_error(simdjson::error_code error, std::string_view body) {
 
 Scene read_scene(const JsonValue& root, const Limits& limits) {
   if (!root.is_object()) root.fail("the scene must be a JSON object, got " + root.type_name());
-  JsonObject o = root.object({"camera", "image", "output", "lighting", "shading", "interpolation",
-                              "vertex_output", "lights", "materials", "objects"});
+  JsonObject o =
+      root.object({"camera", "image", "output", "lighting", "shading", "interpolation",
+                   "vertex_output", "lights", "materials", "objects", "views", "turntable"});
   Scene scene;
   // The image first: its size is the cheapest 413 to give.
   if (auto v = o.take("image")) {
@@ -71,7 +73,10 @@ Scene read_scene(const JsonValue& root, const Limits& limits) {
   if (auto v = o.take("lights")) scene.lights = read_lights(*v, limits);
   if (auto v = o.take("materials")) scene.materials = read_materials(*v);
   scene.objects = read_objects(o.require("objects"), scene.materials, limits);
+  if (auto v = o.take("views")) scene.views = read_views(*v, scene, limits);
+  if (auto v = o.take("turntable")) scene.turntable = read_turntable(*v, limits);
   o.finish();
+  check_views(scene);
   return scene;
 }
 

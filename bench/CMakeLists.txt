@@ -2,7 +2,7 @@
 file(GLOB LIGHTCAST_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 # mesa_lighting_bench, render_bench and relight_bench link OSMesa: built below, only with
 # LIGHTCAST_MESA_TESTS.
-list(FILTER LIGHTCAST_BENCH_SOURCES EXCLUDE REGEX "/(mesa_lighting|render|relight|http)_bench\\.cpp$")
+list(FILTER LIGHTCAST_BENCH_SOURCES EXCLUDE REGEX "/(mesa_lighting|render|relight|http|views)_bench\\.cpp$")
 foreach(src ${LIGHTCAST_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -28,4 +28,8 @@ if(LIGHTCAST_MESA_TESTS)
   add_executable(relight_bench relight_bench.cpp)
   target_link_libraries(relight_bench PRIVATE lightcast_bench_mesa lightcast_server lightcast_api
                         PkgConfig::OpenImageIO TBB::tbb)
+  # Several views in one request against one request per view, over HTTP in-process.
+  add_executable(views_bench views_bench.cpp)
+  target_link_libraries(views_bench PRIVATE lightcast_bench_mesa lightcast_server lightcast_api
+                        nlohmann_json::nlohmann_json TBB::tbb)
 endif()

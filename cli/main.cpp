@@ -20,6 +20,7 @@
 #include "api/requests.h"
 #include "cli/output_file.h"
 #include "cli/stage_report.h"
+#include "cli/view_files.h"
 #include "core/stage_times.h"
 #include "lightcast/version.h"
 
@@ -32,7 +33,10 @@ constexpr const char* kUsage =
     "  vertex-colors SCENE.json [-o OUT.json]   light every vertex; the per-vertex colours answer\n"
     "                                           of API.md (stdout without -o)\n"
     "  render SCENE.json -o OUT.png             render the image; the format is output.format,\n"
-    "                                           else the extension (.png .jpg .tif .exr)\n"
+    "                                           else the extension (.png .jpg .tif .exr);\n"
+    "                                           with views or a turntable one file per view,\n"
+    "                                           OUT-0.png, OUT-1.png, ... (output.animated: one\n"
+    "                                           animated PNG, OUT)\n"
     "\n"
     "options:\n"
     "  -o, --output FILE                        where the answer goes\n"
@@ -213,6 +217,15 @@ int run_stages(const CliOptions& o, lightcast::StageTimes& times, size_t& rays) 
     return std::cout.good() ? 0 : 1;
   }
   std::string error;
+  const auto views = lightcast::cli::mixed_part_bodies(result.content_type, result.body);
+  for (size_t i = 0; i < views.size(); ++i) {
+    if (!lightcast::cli::write_file_atomically(lightcast::cli::view_file_name(o.output, i),
+                                               views[i], error)) {
+      std::cerr << "lightcast: " << error << "\n";
+      return 1;
+    }
+  }
+  if (!views.empty()) return 0;
   if (!lightcast::cli::write_file_atomically(o.output, result.body, error)) {
     std::cerr << "lightcast: " << error << "\n";
     return 1;

@@ -3,7 +3,7 @@
 set(LIGHTCAST_CORE_SOURCES
   byte_budget_cache.cpp camera.cpp camera_fit.cpp embree_device.cpp function_surface.cpp lighting.cpp lighting_batch.cpp memory.cpp
   mesh_indices.cpp normal_matrix.cpp normals.cpp primitives.cpp object_bvh.cpp render.cpp render_objects.cpp
-  render_phong.cpp shade_geometry.cpp vertex_colors.cpp)
+  render_phong.cpp shade_geometry.cpp shared_geometry.cpp turntable.cpp vertex_colors.cpp)
 add_library(lightcast_core STATIC ${LIGHTCAST_CORE_SOURCES})
 target_include_directories(lightcast_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lightcast_core PUBLIC glm::glm TBB::tbb embree PRIVATE muparser::muparser)

@@ -69,6 +69,26 @@ glm::dvec2 cos_sin_degrees(double degrees) {
 
 }  // namespace
 
+OrbitFrame orbit_frame(const glm::vec3& orbit_up, double azimuth, double elevation) {
+  const glm::dvec3 up = glm::normalize(glm::dvec3(orbit_up));
+  const glm::dvec3 front = rotate_from_y(up, glm::dvec3(0.0, 0.0, 1.0));  // azimuth 0
+  const glm::dvec3 side = glm::cross(up, front);                          // azimuth 90
+  const glm::dvec2 az = cos_sin_degrees(azimuth);
+  const glm::dvec2 el = cos_sin_degrees(elevation);
+  const glm::dvec3 horizontal = az.x * front + az.y * side;
+  return {el.x * horizontal + el.y * up, -el.y * horizontal + el.x * up};
+}
+
+glm::dvec2 orbit_angles(const glm::vec3& orbit_up, const glm::dvec3& direction) {
+  const glm::dvec3 up = glm::normalize(glm::dvec3(orbit_up));
+  const glm::dvec3 front = rotate_from_y(up, glm::dvec3(0.0, 0.0, 1.0));
+  const glm::dvec3 side = glm::cross(up, front);
+  const glm::dvec3 d = glm::normalize(direction);
+  const double elevation = glm::degrees(std::asin(std::clamp(glm::dot(d, up), -1.0, 1.0)));
+  const double azimuth = glm::degrees(std::atan2(glm::dot(d, side), glm::dot(d, front)));
+  return {azimuth, elevation};
+}
+
 std::optional<BoundingSphere> scene_bounds(const Scene& scene) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   glm::dvec3 lo(inf), hi(-inf);
@@ -95,14 +115,9 @@ Camera fitted_camera(const Camera& camera, const BoundingSphere& sphere, float a
   out.view_matrix.reset();
 
   const glm::dvec3 up = glm::normalize(glm::dvec3(camera.up));
-  const glm::dvec3 front = rotate_from_y(up, glm::dvec3(0.0, 0.0, 1.0));  // azimuth 0
-  const glm::dvec3 side = glm::cross(up, front);                          // azimuth 90
-  const glm::dvec2 az = cos_sin_degrees(fit.azimuth);
+  const OrbitFrame frame = orbit_frame(camera.up, fit.azimuth, fit.elevation);
   const glm::dvec2 el = cos_sin_degrees(fit.elevation);
-  const glm::dvec3 horizontal = az.x * front + az.y * side;
-  // From the orbit centre toward the camera, and the camera's own up (both unit, orthogonal).
-  const glm::dvec3 back = el.x * horizontal + el.y * up;
-  const glm::dvec3 cam_up = -el.y * horizontal + el.x * up;
+  const glm::dvec3 back = frame.back, cam_up = frame.up;
   const glm::dvec3 right = glm::cross(cam_up, back);
 
   const glm::dvec3 centre(sphere.center);

@@ -29,6 +29,15 @@ std::optional<BoundingSphere> scene_bounds(const Scene& scene);
 // Throws SceneError at /camera/target when a given target lies so far beyond the sphere that
 // the camera would have to stand behind it, at /camera/fit when the camera would not be finite
 // or usable (check_camera) in float precision.
+// camera.fit's orbit (docs/API.md): seen from (azimuth, elevation) degrees about `up`, the unit
+// direction from the orbit centre toward the camera and the camera's own up (orthogonal to it).
+struct OrbitFrame {
+  glm::dvec3 back, up;
+};
+OrbitFrame orbit_frame(const glm::vec3& up, double azimuth, double elevation);
+// Its inverse: the (azimuth, elevation) in degrees of `direction` (nonzero) about `up`.
+glm::dvec2 orbit_angles(const glm::vec3& up, const glm::dvec3& direction);
+
 Camera fitted_camera(const Camera& camera, const BoundingSphere& sphere, float aspect);
 
 }  // namespace lightcast

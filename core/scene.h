@@ -106,6 +106,11 @@ struct OutputSettings {
   ImageFormat format = ImageFormat::png;
   bool format_given = false;  // false: the CLI may take the format from the file extension
   int bit_depth = 8;
+  // Several views (Scene::views): one animated PNG of them (api/apng_writer.h) instead of a
+  // multipart/mixed answer of one image each.
+  bool animated = false;
+  int frame_delay_ms = 100;  // each frame's delay in the animation
+  int loops = 0;             // times the animation plays; 0: forever
 };
 
 enum class Shading { flat, gouraud, phong };
@@ -269,6 +274,24 @@ inline const Mesh* mesh_of(const Object& o) {
   return o.stored_mesh ? o.stored_mesh.get() : std::get_if<Mesh>(&o.geometry);
 }
 
+// One view of a request with several (docs/API.md "views"): the scene's camera and image with
+// the view's fields merged over them. Rendered from the one prepared scene
+// (core/shared_geometry.h).
+struct View {
+  Camera camera;
+  ImageSettings image;
+};
+
+// The turntable shorthand (core/turntable.h): `frames` views orbiting the scene's target (or,
+// with camera.fit, the bounding sphere's centre) about `axis`. Unset angles and axis: the scene
+// camera's own.
+struct Turntable {
+  int frames = 36;
+  std::optional<glm::vec3> axis;
+  std::optional<float> elevation;  // degrees, -90..90
+  std::optional<float> azimuth;    // of the first frame, degrees
+};
+
 struct Scene {
   Camera camera;
   ImageSettings image;
@@ -282,6 +305,11 @@ struct Scene {
   std::vector<Light> lights;
   std::map<std::string, Material> materials;  // named materials, already resolved into objects
   std::vector<Object> objects;
+  // Several views: the image is rendered once per view (its camera and image), the rest shared.
+  // Empty: one image, of `camera` and `image`. A turntable is expanded into views once the
+  // camera is fitted (api/requests.cpp); `turntable` stays, for /v1/validate to show.
+  std::vector<View> views;
+  std::optional<Turntable> turntable;
 };
 
 }  // namespace lightcast

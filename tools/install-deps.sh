@@ -17,7 +17,7 @@ packages=(
   libtinyobjloader-dev libtinygltf-dev
 )
 test_packages=(
-  libgtest-dev libgmock-dev libbenchmark-dev pngcheck
+  libgtest-dev libgmock-dev libbenchmark-dev pngcheck apngdis
   libosmesa6-dev
   python3-yaml python3-kubernetes python3-jsonschema python3-brotli
   curl wrk glmark2-data assimp-utils
