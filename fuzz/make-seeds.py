@@ -439,6 +439,18 @@ def generated_scenes():
         camera={"projection": "orthographic", "position": [0, 0, 5], "target": [0, 0, 0],
                 "up": [0, 1, 0], "near": 0.1, "far": 20},
         image={"width": 24, "height": 12, "region": [2, 2, 20, 10]})
+    s["views"] = base_scene(
+        [{"primitive": {"type": "torus", "segments": 8, "rings": 6}}],
+        image={"width": 8, "height": 6},
+        views=[{"camera": {"position": [3, 2, 4]}},
+               {"camera": {"projection": "orthographic", "height": 3},
+                "image": {"width": 6, "samples": 2}},
+               {"camera": {"fit": {"azimuth": 30}}}])
+    s["turntable-apng"] = base_scene(
+        [{"primitive": {"type": "box"}}], image={"width": 8, "height": 8},
+        camera={"fit": {"elevation": 20}},
+        turntable={"frames": 3, "axis": [0, 1, 0], "elevation": 10, "azimuth": 5},
+        output={"animated": True, "frame_delay_ms": 50, "loops": 2})
     s["camera-matrices"] = base_scene(
         [{"primitive": {"type": "plane"}}],
         camera={"view_matrix": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, -3, 1],
