@@ -145,6 +145,45 @@ TEST_F(ServerTest, RenderFormatsHaveTheirContentTypes) {
   }
 }
 
+TEST_F(ServerTest, ViewsAnswerMultipartMixedOrAnAnimatedPngWithAnETag) {
+  json scene = json::parse(kTiny);
+  scene["turntable"] = {{"frames", 3}};
+  auto r = client->Post("/v1/render", scene.dump(), "application/json");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const std::string type = r->get_header_value("Content-Type");
+  ASSERT_EQ(type.rfind("multipart/mixed; boundary=", 0), 0u) << type;
+  EXPECT_TRUE(r->get_header_value("Content-Encoding").empty());  // images: never gzipped
+  // Three parts, each a PNG (the byte-for-byte comparison with single requests: views_test).
+  const std::string delimiter = "--" + type.substr(type.find('=') + 1);
+  size_t parts = 0;
+  for (size_t at = r->body.find(delimiter); at != std::string::npos;
+       at = r->body.find(delimiter, at + 1)) {
+    if (r->body.compare(at + delimiter.size(), 2, "--") == 0) break;
+    EXPECT_NE(
+        r->body.find("Content-Type: image/png\r\nContent-Disposition: inline; filename=\"view-" +
+                         std::to_string(parts) + ".png\"",
+                     at),
+        std::string::npos);
+    ++parts;
+  }
+  EXPECT_EQ(parts, 3u);
+  const std::string etag = r->get_header_value("ETag");
+  EXPECT_FALSE(etag.empty());
+  auto again =
+      client->Post("/v1/render", {{"If-None-Match", etag}}, scene.dump(), "application/json");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 304);
+  scene["output"] = {{"animated", true}};
+  auto anim =
+      client->Post("/v1/render", {{"If-None-Match", etag}}, scene.dump(), "application/json");
+  ASSERT_TRUE(anim);
+  EXPECT_EQ(anim->status, 200) << "animated is another answer: another ETag";
+  EXPECT_EQ(anim->get_header_value("Content-Type"), "image/apng");
+  EXPECT_EQ(anim->body.substr(1, 3), "PNG");
+  EXPECT_NE(anim->body.find("acTL"), std::string::npos);
+}
+
 TEST_F(ServerTest, VertexColorsAnswersJsonAndGzipWhenAsked) {
   const std::string scene =
       R"({"lights":[{}],"objects":[{"mesh":{"positions":[0,0,0, 1,0,0, 0,1,0]}}]})";
