@@ -258,8 +258,10 @@ def check_shape(schemas, compiled_text):
         if "Retry-After" not in overloaded.get("headers", {}):
             fail(path + ": 503 without Retry-After")
     render = doc["paths"]["/v1/render"]["post"]
-    if set(render["responses"]["200"]["content"]) != {"image/png", "image/jpeg", "image/tiff", "image/x-exr"}:
-        fail("/v1/render 200 must offer image/png, image/jpeg, image/tiff, image/x-exr")
+    if set(render["responses"]["200"]["content"]) != {"image/png", "image/jpeg", "image/tiff", "image/x-exr",
+                                                      "multipart/mixed", "image/apng"}:
+        fail("/v1/render 200 must offer image/png, image/jpeg, image/tiff, image/x-exr, "
+             "multipart/mixed (views), image/apng (views, output.animated)")
     if "304" not in render["responses"] or not any(p.get("$ref", "").endswith("IfNoneMatch") for p in render.get("parameters", [])):
         fail("/v1/render needs If-None-Match and a 304 answer")
     if "503" not in doc["paths"]["/v1/ready"]["get"]["responses"]:
@@ -662,11 +664,12 @@ def main():
             continue
         dumps.append((name, answer))
     # The per-vertex answer of the same scenes, in both encodings, is a VertexColorsAnswer
-    # (not of those with file geometry, which core cannot load yet).
+    # (not of those with file geometry, which core cannot load yet, nor of those with several
+    # views, which only /v1/render answers).
     colors_v = schemas.validator(schemas.named("VertexColorsAnswer"))
     variants = []
     for _, scene in named_scenes:
-        if any("file" in o for o in scene.get("objects", [])):
+        if any("file" in o for o in scene.get("objects", [])) or "views" in scene or "turntable" in scene:
             continue
         for encoding in ("json", "base64-f32", "base64-unorm8"):
             variants.append(dict(scene, vertex_output={"encoding": encoding}))
