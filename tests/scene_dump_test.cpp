@@ -233,7 +233,8 @@ TEST(SceneDump, BareLightIsGlLight0AndEmptySceneHasEveryDefault) {
       "projection":"perspective","fov_y":45,"near":0.1,"far":1000})"));
   EXPECT_EQ(s["image"], json::parse(R"({"width":640,"height":480,"background":[0,0,0,1],
       "samples":1,"region":null})"));
-  EXPECT_EQ(s["output"], json::parse(R"({"format":"png","bit_depth":8})"));
+  EXPECT_EQ(s["output"], json::parse(R"({"format":"png","bit_depth":8,"animated":false,
+                                          "frame_delay_ms":100,"loops":0})"));
   EXPECT_EQ(s["lighting"], json::parse(R"({"model":"opengl","ambient":[0.2,0.2,0.2,1],
       "local_viewer":false,"two_side":false,"separate_specular":false})"));
   EXPECT_EQ(s["shading"], "gouraud");
