@@ -21,6 +21,7 @@
 #include "api/requests.h"
 #include "cli/output_file.h"
 #include "cli/stage_report.h"
+#include "cli/view_files.h"
 #include "core/stage_times.h"
 #include "lightcast/version.h"
 
@@ -35,7 +36,10 @@ constexpr const char* kUsage =
     "                                           lighting baked in for -o OUT.glb, unless\n"
     "                                           vertex_output.format says otherwise\n"
     "  render SCENE.json -o OUT.png             render the image; the format is output.format,\n"
-    "                                           else the extension (.png .jpg .tif .exr .webp)\n"
+    "                                           else the extension (.png .jpg .tif .exr .webp);\n"
+    "                                           with views or a turntable one file per view,\n"
+    "                                           OUT-0.png, OUT-1.png, ... (output.animated: one\n"
+    "                                           animated PNG, OUT)\n"
     "\n"
     "options:\n"
     "  -o, --output FILE                        where the answer goes\n"
@@ -232,6 +236,15 @@ int run_stages(const CliOptions& o, lightcast::StageTimes& times, size_t& rays) 
     return std::cout.good() ? 0 : 1;
   }
   std::string error;
+  const auto views = lightcast::cli::mixed_part_bodies(result.content_type, result.body);
+  for (size_t i = 0; i < views.size(); ++i) {
+    if (!lightcast::cli::write_file_atomically(lightcast::cli::view_file_name(o.output, i),
+                                               views[i], error)) {
+      std::cerr << "lightcast: " << error << "\n";
+      return 1;
+    }
+  }
+  if (!views.empty()) return 0;
   if (!lightcast::cli::write_file_atomically(o.output, result.body, error)) {
     std::cerr << "lightcast: " << error << "\n";
     return 1;

@@ -167,6 +167,8 @@ std::variant<ImageFormat, api::ApiError> choose_image_format(std::string_view ac
   std::vector<ImageFormat> formats;
   std::vector<std::string> types;
   for (ImageFormat f : kPreference) {
+    // An animation is an animated PNG (api/apng_writer.h).
+    if (output.animated && f != ImageFormat::png) continue;
     const OutputSettings candidate = api::with_default_format(output, f);
     if (api::output_problem(candidate, image) || api::check_passes(candidate)) continue;
     formats.push_back(f);

@@ -259,8 +259,10 @@ def check_shape(schemas, compiled_text):
             fail(path + ": 503 without Retry-After")
     render = doc["paths"]["/v1/render"]["post"]
     if set(render["responses"]["200"]["content"]) != {"image/png", "image/jpeg", "image/tiff",
-                                                       "image/x-exr", "image/webp"}:
-        fail("/v1/render 200 must offer image/png, image/jpeg, image/tiff, image/x-exr, image/webp")
+                                                       "image/x-exr", "image/webp",
+                                                       "multipart/mixed", "image/apng"}:
+        fail("/v1/render 200 must offer image/png, image/jpeg, image/tiff, image/x-exr, image/webp, "
+             "multipart/mixed (views), image/apng (views, output.animated)")
     if "406" not in render["responses"]:
         fail("/v1/render must describe 406 (Accept allows no format the request can be made in)")
     if not any(schemas.resolve(p["$ref"]).get("name") == "Accept" if "$ref" in p else
@@ -668,11 +670,12 @@ def main():
             continue
         dumps.append((name, answer))
     # The per-vertex answer of the same scenes, in both encodings, is a VertexColorsAnswer
-    # (not of those with file geometry, which core cannot load yet).
+    # (not of those with file geometry, which core cannot load yet, nor of those with several
+    # views, which only /v1/render answers).
     colors_v = schemas.validator(schemas.named("VertexColorsAnswer"))
     variants = []
     for _, scene in named_scenes:
-        if any("file" in o for o in scene.get("objects", [])):
+        if any("file" in o for o in scene.get("objects", [])) or "views" in scene or "turntable" in scene:
             continue
         for encoding in ("json", "base64-f32", "base64-unorm8"):
             variants.append(dict(scene, vertex_output={"encoding": encoding}))
