@@ -4,7 +4,8 @@
 // base64-unorm8, what a relighting client asks for (issue 13). The objects are lit once; each
 // iteration writes the answer. Counters: the answer's bytes and its gzip level 1 size (what the
 // server sends to a client that accepts gzip). The *_Request rows are the whole in-process
-// request (parse, normals, lighting, answer) for the same scene.
+// request (parse, normals, lighting, answer) for the same scene. *_Glb: the same lit object as
+// the baked-lighting glTF binary (api/glb_answer.h).
 //   build/release/bench/vertex_answer_bench --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "api/base64.h"
+#include "api/glb_answer.h"
 #include "api/requests.h"
 #include "api/vertex_colors_answer.h"
 #include "core/vertex_colors.h"
@@ -54,11 +56,16 @@ std::string scene_body(const std::string& vertex_output) {
 const char kFull[] = R"({"encoding":"base64-f32"})";
 const char kColours[] = R"({"encoding":"base64-unorm8","fields":["colors"]})";
 
-const std::vector<ObjectVertexColors>& lit() {
-  static const std::vector<ObjectVertexColors> objects = [] {
+const Scene& scene() {
+  static const Scene s = [] {
     auto parsed = api::prepare_scene(scene_body(kFull), api::FileParts{}, api::Limits{});
-    return shade_vertices(std::get<Scene>(parsed));
+    return std::get<Scene>(std::move(parsed));
   }();
+  return s;
+}
+
+const std::vector<ObjectVertexColors>& lit() {
+  static const std::vector<ObjectVertexColors> objects = shade_vertices(scene());
   return objects;
 }
 
@@ -104,6 +111,17 @@ void BM_Encode500k_Json_Full(benchmark::State& state) {
   encode(state, VertexEncoding::json, VertexFields::all());
 }
 
+void BM_Encode500k_Glb(benchmark::State& state) {
+  const auto& objects = lit();
+  std::string answer;
+  for (auto _ : state) {
+    answer = api::vertex_colors_glb(scene(), objects);
+    benchmark::DoNotOptimize(answer.data());
+  }
+  state.counters["answer_bytes"] = double(answer.size());
+  state.counters["gzip1_bytes"] = double(gzip1_bytes(answer));
+}
+
 void request(benchmark::State& state, const char* vertex_output) {
   const std::string body = scene_body(vertex_output);
   size_t bytes = 0;
@@ -125,6 +143,7 @@ BENCHMARK(BM_Encode500k_F32_Full)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Encode500k_F32_Colors)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Encode500k_Unorm8_Colors)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Encode500k_Json_Full)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Encode500k_Glb)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Request500k_F32_Full)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Request500k_Unorm8_Colors)->Unit(benchmark::kMillisecond)->UseRealTime();
 

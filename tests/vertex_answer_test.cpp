@@ -461,8 +461,9 @@ TEST(VertexAnswer, ValidateShowsBothAndTheyRoundTrip) {
 
   const json empty = json::parse(
       validate_request(scene({{"fields", json::array()}}).dump(), Limits{}).body)["scene"];
-  EXPECT_EQ(empty["vertex_output"],
-            json::parse(R"({"encoding":"json","color_space":"linear","fields":[],"format":"json"})"));
+  EXPECT_EQ(
+      empty["vertex_output"],
+      json::parse(R"({"encoding":"json","color_space":"linear","fields":[],"format":"json"})"));
 }
 
 }  // namespace

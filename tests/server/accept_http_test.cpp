@@ -157,18 +157,23 @@ TEST_F(AcceptTest, ETagNamesTheFormatAndIfNoneMatchKeepsToIt) {
   EXPECT_EQ(explicit_webp->status, 304);
 }
 
-TEST_F(AcceptTest, VaryOnEveryRenderAnswerOnly) {
+TEST_F(AcceptTest, VaryOnTheNegotiatedRoutesOnly) {
   // Errors of the route too: a cache keys them by Accept as well.
   auto r =
       post("image/webp", R"({"objects":[{"primitive":{"type":"cube"}}],"image":{"width":-1}})");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 422);
   EXPECT_TRUE(varies_on(*r, "Accept"));
-  // Other routes do not vary on Accept, and keep their Accept-Encoding.
+  // vertex-colors negotiates too (JSON or GLB), and keeps its Accept-Encoding.
   auto v = client->Post("/v1/vertex-colors", kScene, "application/json");
   ASSERT_TRUE(v);
-  EXPECT_FALSE(varies_on(*v, "Accept"));
+  EXPECT_TRUE(varies_on(*v, "Accept"));
   EXPECT_TRUE(varies_on(*v, "Accept-Encoding"));
+  // validate answers JSON whatever Accept says.
+  auto d = client->Post("/v1/validate", kScene, "application/json");
+  ASSERT_TRUE(d);
+  EXPECT_FALSE(varies_on(*d, "Accept"));
+  EXPECT_TRUE(varies_on(*d, "Accept-Encoding"));
 }
 
 TEST_F(AcceptTest, WebpQualityAndSrgbOverHttp) {
