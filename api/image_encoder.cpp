@@ -23,22 +23,6 @@
 namespace lightcast::api {
 namespace {
 
-const char* format_name(ImageFormat format) {
-  switch (format) {
-    case ImageFormat::png:
-      return "png";
-    case ImageFormat::jpeg:
-      return "jpeg";
-    case ImageFormat::tiff:
-      return "tiff";
-    case ImageFormat::exr:
-      return "exr";
-    case ImageFormat::webp:
-      return "webp";
-  }
-  return "unknown";
-}
-
 void check_image(const Image& image) {
   if (image.width <= 0 || image.height <= 0)
     throw std::runtime_error("cannot encode an empty image");
@@ -98,6 +82,22 @@ class StringOutput final : public OIIO::Filesystem::IOProxy {
 };
 
 }  // namespace
+
+const char* format_name(ImageFormat format) {
+  switch (format) {
+    case ImageFormat::png:
+      return "png";
+    case ImageFormat::jpeg:
+      return "jpeg";
+    case ImageFormat::tiff:
+      return "tiff";
+    case ImageFormat::exr:
+      return "exr";
+    case ImageFormat::webp:
+      return "webp";
+  }
+  return "unknown";
+}
 
 namespace detail {
 

@@ -62,6 +62,9 @@ std::string encode_image_in_pieces(const Image& image, const OutputSettings& out
                                    int rows_per_write);
 }  // namespace detail
 
+// The format's name as output.format spells it: png, jpeg, tiff, exr, webp.
+const char* format_name(ImageFormat format);
+
 // image/png, image/jpeg, image/tiff, image/x-exr, image/webp.
 std::string content_type(ImageFormat format);
 

@@ -14,22 +14,6 @@
 namespace lightcast::api {
 namespace {
 
-const char* format_label(ImageFormat f) {
-  switch (f) {
-    case ImageFormat::png:
-      return "png";
-    case ImageFormat::jpeg:
-      return "jpeg";
-    case ImageFormat::tiff:
-      return "tiff";
-    case ImageFormat::exr:
-      return "exr";
-    case ImageFormat::webp:
-      return "webp";
-  }
-  return "?";
-}
-
 int channels_of(Pass p) {
   switch (p) {
     case Pass::color:
@@ -170,7 +154,7 @@ std::optional<PassProblem> check_passes(const OutputSettings& output, size_t obj
     return PassProblem{422, "/output/passes/" + std::to_string(i), std::move(message)};
   };
   if (output.passes.empty()) return PassProblem{422, "/output/passes", "passes must list a pass"};
-  const std::string fmt = format_label(output.format);
+  const std::string fmt = format_name(output.format);
   for (size_t i = 0; i < output.passes.size(); ++i) {
     const Pass p = output.passes[i];
     const std::string name(pass_name(p));
