@@ -169,11 +169,11 @@ TEST(GlbAnswer, MeshesHoldTheJsonAnswersColoursGeometryAndNames) {
   for (size_t i = 0; i < 3; ++i) {
     SCOPED_TRACE(objects[i]["name"].get<std::string>());
     const tinygltf::Node& node = m.nodes[i];
-    EXPECT_EQ(node.name, objects[i]["name"]);
+    EXPECT_EQ(node.name, objects[i]["name"].get<std::string>());
     EXPECT_EQ(m.scenes[0].nodes[i], int(i));
     ASSERT_EQ(node.mesh, int(i));
     const tinygltf::Mesh& mesh = m.meshes[i];
-    EXPECT_EQ(mesh.name, objects[i]["name"]);
+    EXPECT_EQ(mesh.name, objects[i]["name"].get<std::string>());
     ASSERT_EQ(mesh.primitives.size(), 1u);
     const tinygltf::Primitive& p = mesh.primitives[0];
     EXPECT_EQ(p.mode, TINYGLTF_MODE_TRIANGLES);
@@ -222,7 +222,7 @@ TEST(GlbAnswer, MeshesHoldTheJsonAnswersColoursGeometryAndNames) {
     const tinygltf::Material& mat = m.materials[size_t(p.material)];
     EXPECT_TRUE(has_unlit(mat));
     EXPECT_TRUE(mat.doubleSided);
-    EXPECT_EQ(mat.name, objects[i]["name"]);
+    EXPECT_EQ(mat.name, objects[i]["name"].get<std::string>());
     EXPECT_EQ(mat.alphaMode, "OPAQUE");
   }
 }
@@ -361,7 +361,7 @@ TEST(GlbAnswer, FilePiecesAreNodesOfTheirOwn) {
   ASSERT_EQ(expected["objects"].size(), 2u);
   ASSERT_EQ(m.meshes.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(m.nodes[i].name, expected["objects"][i]["name"]);
+    EXPECT_EQ(m.nodes[i].name, expected["objects"][i]["name"].get<std::string>());
     EXPECT_EQ(node_matrix(m.nodes[i]), glm::translate(glm::mat4(1.0f), glm::vec3(0, 0, -1)));
     const auto& p = m.meshes[i].primitives.at(0);
     EXPECT_EQ(floats(m, p.attributes.at("COLOR_0"), 4),
