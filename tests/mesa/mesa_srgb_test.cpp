@@ -80,19 +80,25 @@ TEST(MesaSrgb, RandomScenesMatchGl) {
   constexpr unsigned kSeed = 20261221;
   Rand r(kSeed);
   ImageAgreement total;
+  // As the other random-scene tests: coverage over all the scenes (one random scene may show
+  // its objects mostly as edges; which one depends on the compiler's float contraction).
+  CompareOptions options;
+  options.check_coverage = false;
   for (int i = 0; i < kScenes; ++i) {
     std::string description;
     const Scene s = random_scene(r, description);
     const std::string name = "srgb random " + std::to_string(i);
     std::printf("%s: %s\n", name.c_str(), description.c_str());
     const Image gl = as_floats(mesa_render_srgb(s), s.image.width, s.image.height);
-    const ImageAgreement a =
-        compare_images(s, gl, mesa_triangle_ids(s), srgb_encoded(lightcast_image(s)), name);
+    const ImageAgreement a = compare_images(s, gl, mesa_triangle_ids(s),
+                                            srgb_encoded(lightcast_image(s)), name, options);
     EXPECT_LE(a.max_diff, kTolerance) << name << " (" << description << ")";
     total.add(a);
   }
   total.print("all srgb random scenes");
   EXPECT_EQ(total.failures, 0u);
+  EXPECT_GE(total.mask_share(), kMinInteriorShare);
+  EXPECT_GE(total.interior, kMinCompared);
 }
 
 TEST(MesaSrgb, TheBackgroundIsEncodedToo) {
