@@ -229,6 +229,28 @@ Image render_cached(Scene& scene, RenderStats* stats, GeometryStore* store, Stag
   return render(scene, stats, {}, &reuse, passes);
 }
 
+// One frame's file: rendered (through the store's caches when there is one) with the passes
+// the output asks for, its stages added to `times` (also when it fails: how far it got), then
+// encoded.
+struct Frame {
+  std::string file;
+  size_t pixels = 0;
+};
+Frame render_frame(Scene& scene, RenderStats& stats, GeometryStore* store, StageTimes* times) {
+  PassImages passes;
+  passes.wanted = pass_set(scene.output.passes);
+  Image image;
+  try {
+    image = render_cached(scene, &stats, store, times, &passes);
+  } catch (...) {
+    if (times) times->add(stats.stages);
+    throw;
+  }
+  if (times) times->add(stats.stages);
+  const StageClock clock(times, Stage::encode);
+  return {encode_passes(image, passes, scene.output), size_t(image.width) * size_t(image.height)};
+}
+
 // Every view of the scene, one after the other from the one prepared scene: the shaded meshes
 // and object-space BVHs made once (core/shared_geometry.h), each view's render then lighting its
 // vertices, building its top level, tracing and shading. The answer: multipart/mixed, one image
@@ -249,20 +271,9 @@ Answer render_views(Scene& scene, RenderStats* stats, GeometryStore* store, Stag
     scene.image = scene.views[i].image;
     if (store) attach_object_bvhs(scene, store->cache(), times);
     share_object_bvhs(scene, {}, times);
-    Image image;
-    PassImages passes;
-    passes.wanted = pass_set(scene.output.passes);
-    try {
-      image = render_cached(scene, stats, store, times, &passes);
-    } catch (...) {
-      if (times) times->add(stats->stages);
-      throw;
-    }
-    if (times) times->add(stats->stages);
-    const StageClock clock(times, Stage::encode);
-    parts.push_back({type, "view-" + std::to_string(i) + "." + ext,
-                     encode_passes(image, passes, scene.output)});
-    a.pixels += size_t(image.width) * size_t(image.height);
+    Frame frame = render_frame(scene, *stats, store, times);
+    parts.push_back({type, "view-" + std::to_string(i) + "." + ext, std::move(frame.file)});
+    a.pixels += frame.pixels;
     a.samples += stats->rays;
   }
   scene.camera = scene_camera;
@@ -310,27 +321,14 @@ Answer render_scene(Scene& scene, std::optional<ImageFormat> default_format, Ren
                            "views, without animated, or one pass as png)",
                            "/output/passes"});
     }
-    if (!scene.views.empty()) {
-      RenderStats local;
-      return render_views(scene, stats ? stats : &local, store, times);
-    }
     RenderStats local;
     if (!stats) stats = &local;
-    Image image;
-    PassImages passes;
-    passes.wanted = pass_set(scene.output.passes);
-    try {
-      image = render_cached(scene, stats, store, times, &passes);
-    } catch (...) {
-      if (times) times->add(stats->stages);  // how far it got
-      throw;
-    }
-    if (times) times->add(stats->stages);
+    if (!scene.views.empty()) return render_views(scene, stats, store, times);
+    Frame frame = render_frame(scene, *stats, store, times);
     Answer a;
     a.content_type = content_type(scene.output.format);
-    const StageClock clock(times, Stage::encode);
-    a.body = encode_passes(image, passes, scene.output);
-    a.pixels = size_t(image.width) * size_t(image.height);
+    a.body = std::move(frame.file);
+    a.pixels = frame.pixels;
     a.samples = stats->rays;
     a.triangles = input_triangles(scene);
     return a;

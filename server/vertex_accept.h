@@ -17,8 +17,9 @@ struct VertexAccept {
   bool acceptable = true;  // false: the header refuses both (q=0 or not listed): 406
 };
 
-// Each format's quality is that of the most specific range matching it (type/subtype, then
-// type/*, then */*; absent: 0); the GLB is chosen only when its quality is the higher.
+// Each format's weight is accept_weight()'s (server/accept.h: the most specific range matching
+// it; an Accept without a valid range welcomes both); the GLB is chosen only when its weight is
+// the higher.
 VertexAccept vertex_accept(std::string_view accept);
 
 }  // namespace lightcast::server

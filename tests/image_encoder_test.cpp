@@ -22,9 +22,12 @@
 #include <vector>
 
 #include "api/png_writer.h"
+#include "tests/decode_image.h"
 
 namespace lightcast::api {
 namespace {
+
+using test_images::Decoded;
 
 // The rule, written independently of the encoder: round(clamp(v, 0, 1) * (2^bits - 1)).
 uint32_t expected(float v, int bits) {
@@ -59,41 +62,6 @@ Image test_image(int width, int height) {
   return image;
 }
 
-// Decoded samples (as the file stores them: straight alpha, no conversion) and the file's spec.
-struct Decoded {
-  OIIO::ImageSpec spec;
-  std::vector<float> floats;   // for exr
-  std::vector<uint16_t> ints;  // for 8/16-bit formats (8-bit values in the low byte)
-};
-
-Decoded decode(const std::string& bytes, const std::string& name, OIIO::TypeDesc type) {
-  OIIO::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);  // do not premultiply on reading
-  // OIIO 2.4 ignores the ioproxy argument when a config is given unless the config names it too.
-  void* proxy = &reader;
-  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-  auto in = OIIO::ImageInput::open(name, &config, &reader);
-  if (!in) throw std::runtime_error("cannot decode " + name + ": " + OIIO::geterror());
-  Decoded d;
-  d.spec = in->spec();
-  const size_t n = d.spec.image_pixels() * d.spec.nchannels;
-  bool ok;
-  if (type == OIIO::TypeDesc::FLOAT) {
-    d.floats.resize(n);
-    ok = in->read_image(0, 0, 0, d.spec.nchannels, OIIO::TypeDesc::FLOAT, d.floats.data());
-  } else if (type == OIIO::TypeDesc::UINT8) {
-    std::vector<uint8_t> b(n);
-    ok = in->read_image(0, 0, 0, d.spec.nchannels, OIIO::TypeDesc::UINT8, b.data());
-    d.ints.assign(b.begin(), b.end());
-  } else {
-    d.ints.resize(n);
-    ok = in->read_image(0, 0, 0, d.spec.nchannels, OIIO::TypeDesc::UINT16, d.ints.data());
-  }
-  if (!ok) throw std::runtime_error("cannot read pixels of " + name + ": " + in->geterror());
-  return d;
-}
-
 // Today as OIIO writes dates: "YYYY:MM:DD".
 std::string today() {
   const std::time_t now = std::time(nullptr);
@@ -113,7 +81,8 @@ OutputSettings output(ImageFormat format, int bits) {
 
 // Every sample of an integer format equals the hand-quantised float.
 void expect_quantised(const Image& image, const std::string& bytes, const char* name, int bits) {
-  const Decoded d = decode(bytes, name, bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16);
+  const Decoded d = test_images::decode_image(
+      bytes, name, bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16);
   ASSERT_EQ(d.spec.width, image.width);
   ASSERT_EQ(d.spec.height, image.height);
   ASSERT_EQ(d.spec.nchannels, 4);
@@ -195,7 +164,7 @@ TEST(EncodeImage, Png8RoundTripsWithStraightAlpha) {
   const std::string png = encode_image(image, output(ImageFormat::png, 8));
   expect_quantised(image, png, "x.png", 8);
   // The pixel of the brief, spelled out: (1, 0, 0, 0.5) is not premultiplied.
-  const Decoded d = decode(png, "x.png", OIIO::TypeDesc::UINT8);
+  const Decoded d = test_images::decode_image(png, "x.png", OIIO::TypeDesc::UINT8);
   EXPECT_EQ(std::vector<uint16_t>(d.ints.begin(), d.ints.begin() + 4),
             (std::vector<uint16_t>{255, 0, 0, 128}));
   // Clamping and NaN.
@@ -257,7 +226,7 @@ TEST(EncodeImage, JpegIsRgbQuality95WithoutSubsampling) {
       p[3] = 0.3f;  // dropped
     }
   const std::string jpeg = encode_image(image, output(ImageFormat::jpeg, 8));
-  const Decoded d = decode(jpeg, "x.jpg", OIIO::TypeDesc::UINT8);
+  const Decoded d = test_images::decode_image(jpeg, "x.jpg", OIIO::TypeDesc::UINT8);
   ASSERT_EQ(d.spec.nchannels, 3);
   EXPECT_EQ(d.spec.get_string_attribute("jpeg:subsampling"), "4:4:4");
   int worst = 0;
@@ -277,7 +246,7 @@ TEST(EncodeImage, ExrFloatIsExactAndHalfIsRoundedToHalf) {
   image.rgba[4 * 1 + 2] = 0.25f;  // no NaN here: compare with ==
   for (int bits : {32, 16}) {
     const std::string exr = encode_image(image, output(ImageFormat::exr, bits));
-    const Decoded d = decode(exr, "x.exr", OIIO::TypeDesc::FLOAT);
+    const Decoded d = test_images::decode_image(exr, "x.exr", OIIO::TypeDesc::FLOAT);
     ASSERT_EQ(d.spec.nchannels, 4);
     EXPECT_EQ(d.spec.format, bits == 32 ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF);
     size_t mismatches = 0;

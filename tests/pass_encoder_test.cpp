@@ -16,9 +16,12 @@
 #include "api/request_cost.h"
 #include "api/requests.h"
 #include "api/scene_hash.h"
+#include "tests/decode_image.h"
 
 namespace lightcast {
 namespace {
+
+using test_images::Decoded;
 
 // A 2 x 2 square at z = 0 in front of the default camera (z_e = -5), 33 x 33 pixels, and a
 // second one, larger, behind it at z = -1.
@@ -33,34 +36,6 @@ nlohmann::json scene(nlohmann::json output) {
             {{"name", "back"},
              {"mesh", square},
              {"transform", {{"translate", {0, 0, -1}}, {"scale", {3, 3, 3}}}}}}}};
-}
-
-struct Decoded {
-  OIIO::ImageSpec spec;
-  std::vector<float> floats;
-  std::vector<uint16_t> ints;
-};
-
-Decoded decode(const std::string& bytes, const std::string& name, bool as_float) {
-  OIIO::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-  OIIO::ImageSpec config;
-  void* proxy = &reader;
-  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-  auto in = OIIO::ImageInput::open(name, &config, &reader);
-  if (!in) throw std::runtime_error("cannot decode " + name + ": " + OIIO::geterror());
-  Decoded d;
-  d.spec = in->spec();
-  const size_t n = d.spec.image_pixels() * d.spec.nchannels;
-  bool ok;
-  if (as_float) {
-    d.floats.resize(n);
-    ok = in->read_image(0, 0, 0, d.spec.nchannels, OIIO::TypeDesc::FLOAT, d.floats.data());
-  } else {
-    d.ints.resize(n);
-    ok = in->read_image(0, 0, 0, d.spec.nchannels, OIIO::TypeDesc::UINT16, d.ints.data());
-  }
-  if (!ok) throw std::runtime_error("cannot read " + name);
-  return d;
 }
 
 api::Answer answer(const nlohmann::json& body) {
@@ -83,7 +58,7 @@ TEST(PassEncoder, ExrCarriesEveryPassUnderStandardNames) {
                       {"passes", {"color", "depth", "distance", "normal", "object_id"}}}));
     ASSERT_EQ(a.status, 200) << a.body;
     EXPECT_EQ(a.content_type, "image/x-exr");
-    const Decoded d = decode(a.body, "x.exr", true);
+    const Decoded d = test_images::decode_image(a.body, "x.exr", OIIO::TypeDesc::FLOAT);
     const std::vector<std::string> names = {"R",        "G",   "B",   "A",   "Z",
                                             "distance", "N.X", "N.Y", "N.Z", "id"};
     ASSERT_EQ(d.spec.nchannels, int(names.size()));
@@ -117,7 +92,7 @@ TEST(PassEncoder, ExrCarriesEveryPassUnderStandardNames) {
   one["objects"].erase(1);
   const api::Answer a = answer(one);
   ASSERT_EQ(a.status, 200) << a.body;
-  const Decoded d = decode(a.body, "x.exr", true);
+  const Decoded d = test_images::decode_image(a.body, "x.exr", OIIO::TypeDesc::FLOAT);
   ASSERT_EQ(d.spec.nchannels, 3);
   for (int c = 0; c < 3; ++c) {
     const std::string n = d.spec.channelnames[c];
@@ -135,21 +110,21 @@ TEST(PassEncoder, ExrCarriesEveryPassUnderStandardNames) {
 TEST(PassEncoder, PngCarriesOnePassAs16BitGreyOrRgbNormals) {
   api::Answer a = answer(scene({{"format", "png"}, {"passes", {"depth"}}}));
   ASSERT_EQ(a.status, 200) << a.body;
-  Decoded d = decode(a.body, "x.png", false);
+  Decoded d = test_images::decode_image(a.body, "x.png", OIIO::TypeDesc::UINT16);
   EXPECT_EQ(d.spec.nchannels, 1);
   EXPECT_EQ(d.spec.format, OIIO::TypeDesc::UINT16);
   EXPECT_EQ(d.ints[kCentre], uint16_t(std::lround(expected_depth() * 65535.0)));
 
   a = answer(scene({{"format", "png"}, {"passes", {"object_id"}}}));
   ASSERT_EQ(a.status, 200) << a.body;
-  d = decode(a.body, "x.png", false);
+  d = test_images::decode_image(a.body, "x.png", OIIO::TypeDesc::UINT16);
   EXPECT_EQ(d.spec.nchannels, 1);
   EXPECT_EQ(d.ints[kCentre], 1);
   EXPECT_EQ(d.ints[0], 2);
 
   a = answer(scene({{"format", "png"}, {"passes", {"normal"}}}));
   ASSERT_EQ(a.status, 200) << a.body;
-  d = decode(a.body, "x.png", false);
+  d = test_images::decode_image(a.body, "x.png", OIIO::TypeDesc::UINT16);
   EXPECT_EQ(d.spec.nchannels, 3);
   EXPECT_EQ(d.spec.format, OIIO::TypeDesc::UINT8);
   // (0, 0, 1) * 0.5 + 0.5 = (0.5, 0.5, 1): round(127.5) = 128 (ties away from zero), 255. Read as
@@ -159,7 +134,7 @@ TEST(PassEncoder, PngCarriesOnePassAs16BitGreyOrRgbNormals) {
 
   a = answer(scene({{"format", "tiff"}, {"passes", {"depth"}}}));
   ASSERT_EQ(a.status, 200) << a.body;
-  d = decode(a.body, "x.tif", false);
+  d = test_images::decode_image(a.body, "x.tif", OIIO::TypeDesc::UINT16);
   EXPECT_EQ(d.spec.nchannels, 1);
   EXPECT_EQ(d.ints[kCentre], uint16_t(std::lround(expected_depth() * 65535.0)));
 }

@@ -18,6 +18,7 @@
 #include "api/image_encoder.h"
 #include "api/limits.h"
 #include "api/requests.h"
+#include "tests/decode_image.h"
 
 namespace lightcast::api {
 namespace {
@@ -82,25 +83,11 @@ Image gradient(int width, int height) {
   return image;
 }
 
+// The samples as the file stores them (8-bit ones in the low byte).
 std::vector<uint16_t> decode_ints(const std::string& bytes, const std::string& name, bool wide) {
-  OIIO::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  void* proxy = &reader;
-  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-  auto in = OIIO::ImageInput::open(name, &config, &reader);
-  EXPECT_TRUE(in) << OIIO::geterror();
-  if (!in) return {};
-  const size_t n = in->spec().image_pixels() * in->spec().nchannels;
-  std::vector<uint16_t> out(n);
-  if (wide) {
-    in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::UINT16, out.data());
-  } else {
-    std::vector<uint8_t> b(n);
-    in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::UINT8, b.data());
-    out.assign(b.begin(), b.end());
-  }
-  return out;
+  return test_images::decode_image(bytes, name,
+                                   wide ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8)
+      .ints;
 }
 
 // The expected integer, by the rules as documented, written here independently: the formula in

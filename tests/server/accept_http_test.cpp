@@ -6,6 +6,7 @@
 #include <string>
 
 #include "server_process.h"
+#include "vary.h"
 
 namespace lightcast::testing {
 namespace {
@@ -34,26 +35,6 @@ class AcceptTest : public ::testing::Test {
   }
 };
 ServerProcess* AcceptTest::server_ = nullptr;
-
-// The list of a Vary value, each field once.
-bool varies_on(const httplib::Response& r, const std::string& field) {
-  int found = 0;
-  for (size_t i = 0; i < r.get_header_value_count("Vary"); ++i) {
-    const std::string v = r.get_header_value("Vary", i);
-    size_t a = 0;
-    while (a <= v.size()) {
-      size_t b = v.find(',', a);
-      if (b == std::string::npos) b = v.size();
-      std::string t = v.substr(a, b - a);
-      t.erase(0, t.find_first_not_of(' '));
-      t.erase(t.find_last_not_of(' ') + 1);
-      found += t == field;
-      a = b + 1;
-    }
-  }
-  EXPECT_LE(found, 1) << field << " listed twice";
-  return found == 1;
-}
 
 TEST_F(AcceptTest, EachImageTypeIsAnsweredInIt) {
   const struct {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "server_process.h"
+#include "vary.h"
 
 namespace lightcast::testing {
 namespace {
@@ -16,13 +17,6 @@ namespace {
 const std::string kScene =
     R"({"lights": [{"type": "point", "position": [1, 2, 3]}],
         "objects": [{"name": "ball", "primitive": {"type": "sphere", "segments": 16, "rings": 8}}]})";
-
-bool has_vary(const httplib::Response& r, const std::string& what) {
-  const auto range = r.headers.equal_range("Vary");
-  for (auto it = range.first; it != range.second; ++it)
-    if (it->second.find(what) != std::string::npos) return true;
-  return false;
-}
 
 class GlbHttpTest : public ::testing::Test {
  protected:
@@ -42,7 +36,7 @@ TEST_F(GlbHttpTest, AcceptChoosesTheGlbWithTheClisBytes) {
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
   EXPECT_EQ(r->get_header_value("Content-Type"), "model/gltf-binary");
-  EXPECT_TRUE(has_vary(*r, "Accept"));
+  EXPECT_TRUE(varies_on(*r, "Accept"));
   EXPECT_EQ(r->get_header_value("Content-Encoding"), "");  // binary: sent as it is
   EXPECT_EQ(r->body.substr(0, 4), "glTF");
   // The CLI writes the same file for -o OUT.glb.
@@ -71,7 +65,7 @@ TEST_F(GlbHttpTest, JsonStaysTheDefault) {
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 200) << accept;
     EXPECT_EQ(r->get_header_value("Content-Type"), "application/json") << accept;
-    EXPECT_TRUE(has_vary(*r, "Accept")) << accept;
+    EXPECT_TRUE(varies_on(*r, "Accept")) << accept;
   }
 }
 
@@ -101,7 +95,7 @@ TEST_F(GlbHttpTest, AnAcceptAllowingNeitherIs406) {
   EXPECT_EQ(r->status, 406);
   EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
   EXPECT_NE(r->body.find("\"not_acceptable\""), std::string::npos) << r->body;
-  EXPECT_TRUE(has_vary(*r, "Accept"));
+  EXPECT_TRUE(varies_on(*r, "Accept"));
   // Validation does not look at it.
   r = client->Post("/v1/validate", {{"Accept", "text/html"}}, kScene, "application/json");
   ASSERT_TRUE(r);

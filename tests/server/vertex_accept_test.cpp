@@ -41,11 +41,21 @@ TEST(VertexAccept, TheMostSpecificRangeDecides) {
 TEST(VertexAccept, RefusingBothIsNotAcceptable) {
   for (const char* accept :
        {"text/html", "image/png", "application/json;q=0", "*/*;q=0",
-        "model/gltf-binary;q=0, application/json;q=0", "application/json;q=abc"}) {
+        "model/gltf-binary;q=0, application/json;q=0", "application/json;q=abc, text/html"}) {
     const VertexAccept a = vertex_accept(accept);
     EXPECT_FALSE(a.acceptable) << accept;
     EXPECT_EQ(a.format, std::nullopt) << accept;
   }
+}
+
+TEST(VertexAccept, AnAcceptWithoutAValidRangeIsAbsentAsForRenders) {
+  // Elements that are not media ranges, or whose q is not a qvalue, are skipped (server/accept.h);
+  // nothing left is no Accept at all: the default, JSON.
+  for (const char* accept : {"application/json;q=abc", "json", "model/gltf-binary;q=1.5"}) {
+    EXPECT_EQ(format(accept), std::nullopt) << accept;
+  }
+  // What is left still decides.
+  EXPECT_EQ(format("application/json;q=abc, model/gltf-binary"), VertexFormat::glb);
 }
 
 }  // namespace
