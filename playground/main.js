@@ -563,12 +563,14 @@ function placeGizmos() {
     const b = gizmos[i];
     if (!b) return;
     const s = toScreen(handleOf(l).world);
-    const inside = s && s[0] >= 0 && s[1] >= 0 && s[0] <= ui.canvas.clientWidth && s[1] <= ui.canvas.clientHeight;
-    b.hidden = !inside;
-    if (inside) {
-      b.style.left = `${ui.canvas.offsetLeft + s[0]}px`;
-      b.style.top = `${ui.canvas.offsetTop + s[1]}px`;
-    }
+    b.hidden = !s;   // behind the camera
+    if (!s) return;
+    // A handle outside the view is kept at its edge (dimmed), so it can still be grabbed.
+    const w = ui.canvas.clientWidth, h = ui.canvas.clientHeight;
+    const x = Math.max(9, Math.min(w - 9, s[0])), y = Math.max(9, Math.min(h - 9, s[1]));
+    b.classList.toggle('outside', x !== s[0] || y !== s[1]);
+    b.style.left = `${ui.canvas.offsetLeft + x}px`;
+    b.style.top = `${ui.canvas.offsetTop + y}px`;
   });
 }
 
@@ -823,10 +825,8 @@ async function uploadFiles(fileList) {
   const material = clone(materialOf((scene.objects || [])[0] || { material: { diffuse: [0.85, 0.82, 0.76] } }));
   const name = main.name.replace(/\.[^.]*$/, '') || 'model';
   scene.objects = [{ name, ref: stored.id, material }];
-  const old = scene.camera || {};
-  scene.camera = { fit: { azimuth: 20, elevation: 15 } };
-  if (old.fov_y) scene.camera.fov_y = old.fov_y;
-  if (old.up) scene.camera.up = old.up;
+  // Model files are y-up by convention (glTF requires it, most OBJ and PLY files follow it).
+  scene.camera = { fit: { azimuth: 20, elevation: 15 }, fov_y: scene.camera?.fov_y ?? 40 };
   glGeometry.key = null;
   sceneChanged('load');
 }
