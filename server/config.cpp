@@ -137,6 +137,16 @@ std::string set_log_level(ServerConfig& c, const std::string& text) {
   return "";
 }
 
+std::string set_playground(ServerConfig& c, const std::string& text) {
+  if (text == "on")
+    c.playground = true;
+  else if (text == "off")
+    c.playground = false;
+  else
+    return "must be on or off";
+  return "";
+}
+
 std::string join(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ",") + x;
@@ -280,6 +290,10 @@ const std::vector<Option>& options() {
       {"cors-origins", "LIGHTCAST_CORS_ORIGINS", "LIST",
        "origins browsers may call from, comma-separated, or *", set_cors,
        [](const ServerConfig& c) { return join(c.cors_origins); }},
+      {"playground", "LIGHTCAST_PLAYGROUND", "on|off",
+       "the playground page at GET / and /playground/ (the page only calls this server's API)",
+       set_playground,
+       [](const ServerConfig& c) { return std::string(c.playground ? "on" : "off"); }},
       {"log-level", "LIGHTCAST_LOG_LEVEL", "LEVEL", "debug, info, warn or error", set_log_level,
        [](const ServerConfig& c) { return std::string(log_level_name(c.log_level)); }},
   };

@@ -44,6 +44,7 @@ struct ServerConfig {
   size_t max_waiting_connections = 256;
   std::vector<std::string> cors_origins;  // exact origins, or the single entry "*"
   LogLevel log_level = LogLevel::info;
+  bool playground = true;     // GET / and /playground/*: the page of issue 15
   bool health_check = false;  // --health-check: GET /v1/health on host:port, exit 0 if it answers
 };
 

@@ -11,8 +11,10 @@
 #include "server/compute.h"
 #include "server/cors.h"
 #include "server/deadline_watch.h"
+#include "server/http_headers.h"
 #include "server/http_server.h"
 #include "server/metrics.h"
+#include "server/playground.h"
 #include "server/service.h"
 
 namespace lightcast::server {
@@ -33,36 +35,56 @@ const std::map<std::string, std::string, std::less<>>& known_routes() {
   return routes;
 }
 
+// The playground's: the page, and its files (any path under the prefix: a file that is not
+// there is a 404, a POST to one a 405).
+const std::map<std::string, std::string, std::less<>>& playground_routes() {
+  static const std::map<std::string, std::string, std::less<>> routes = {
+      {"/", "GET, HEAD, OPTIONS"},
+      {"/playground/{file}", "GET, HEAD, OPTIONS"},
+  };
+  return routes;
+}
+
+constexpr std::string_view kPlaygroundPrefix = "/playground";
+
 constexpr std::string_view kStoredPrefix = "/v1/meshes/";
 
-// /v1/meshes/<anything> is the one parametrised route: its table entry is "/v1/meshes/{id}".
+// The parametrised routes' table entries: /v1/meshes/<anything without a slash> is
+// "/v1/meshes/{id}", and /playground and anything under it "/playground/{file}".
 std::string_view route_of(std::string_view path) {
   if (path.size() > kStoredPrefix.size() && path.substr(0, kStoredPrefix.size()) == kStoredPrefix &&
       path.find('/', kStoredPrefix.size()) == std::string_view::npos)
     return "/v1/meshes/{id}";
+  if (path.substr(0, kPlaygroundPrefix.size()) == kPlaygroundPrefix &&
+      (path.size() == kPlaygroundPrefix.size() || path[kPlaygroundPrefix.size()] == '/'))
+    return "/playground/{file}";
   return path;
 }
 
 }  // namespace
 
-const std::string* allowed_methods(std::string_view path) {
-  auto route = known_routes().find(route_of(path));
-  return route == known_routes().end() ? nullptr : &route->second;
+const std::string* allowed_methods(std::string_view path, bool playground) {
+  const std::string_view route = route_of(path);
+  if (auto found = known_routes().find(route); found != known_routes().end()) return &found->second;
+  if (!playground) return nullptr;
+  auto found = playground_routes().find(route);
+  return found == playground_routes().end() ? nullptr : &found->second;
 }
 
-std::string route_label(const std::string& path) {
-  return allowed_methods(path) ? std::string(route_of(path)) : "unmatched";
+std::string route_label(const std::string& path, bool playground) {
+  return allowed_methods(path, playground) ? std::string(route_of(path)) : "unmatched";
 }
 
-bool method_not_allowed(std::string_view method, std::string_view path) {
-  const std::string* allow = allowed_methods(path);
+bool method_not_allowed(std::string_view method, std::string_view path, bool playground) {
+  const std::string* allow = allowed_methods(path, playground);
   return allow && allow->find(method) == std::string::npos;
 }
 
-NoRoute no_route(std::string_view method, std::string_view path, NotFoundNames names) {
+NoRoute no_route(std::string_view method, std::string_view path, NotFoundNames names,
+                 bool playground) {
   const std::string m(method), p(path);
-  if (method_not_allowed(method, path)) {
-    const std::string& allow = *allowed_methods(path);
+  if (method_not_allowed(method, path, playground)) {
+    const std::string& allow = *allowed_methods(path, playground);
     return {405, allow, "method_not_allowed",
             m + " is not allowed on " + p + "; allowed: " + allow};
   }
@@ -96,6 +118,11 @@ void Service::install_routes() {
     send_body(res, std::string(api::openapi_json()), "application/json");
   });
   http.Options(".*", [this](const Request& req, Response& res) { answer_options(req, res); });
+  if (config_.playground) {
+    http.Get("/", [this](const Request& req, Response& res) { answer_playground(req, res); });
+    http.Get("/playground(/.*)?",
+             [this](const Request& req, Response& res) { answer_playground(req, res); });
+  }
   http.Post("/v1/render", compute_route(ComputeKind::render));
   http.Post("/v1/vertex-colors", compute_route(ComputeKind::vertex_colors));
   http.Post("/v1/validate", compute_route(ComputeKind::validate));
@@ -120,7 +147,7 @@ void Service::install_routes() {
 
 void Service::send_no_route(const httplib::Request& req, httplib::Response& res,
                             NotFoundNames names) {
-  const NoRoute answer = no_route(req.method, req.path, names);
+  const NoRoute answer = no_route(req.method, req.path, names, config_.playground);
   if (!answer.allow.empty()) res.set_header("Allow", answer.allow);
   send_error(res, answer.status, answer.code, answer.message);
 }
@@ -163,8 +190,33 @@ void Service::answer_stored(const httplib::Request& req, httplib::Response& res)
   send_body(res, api::stored_geometry_json(*stored), "application/json");
 }
 
+void Service::answer_playground(const httplib::Request& req, httplib::Response& res) {
+  if (const std::string location = playground_redirect(req.path); !location.empty()) {
+    res.status = 308;
+    res.set_header("Location", location);
+    return;
+  }
+  const auto asset = playground_asset(req.path);
+  if (!asset) return send_error(res, 404, "not_found", "the playground has no file " + req.path);
+  // Revalidated on every load (no-cache), so that a new server version's page is seen at once;
+  // unchanged files cost a 304.
+  res.set_header("ETag", asset->etag);
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_header("Referrer-Policy", "same-origin");
+  if (asset->content_type.rfind("text/html", 0) == 0) {
+    res.set_header("Content-Security-Policy", kPlaygroundCsp);
+    res.set_header("X-Frame-Options", "SAMEORIGIN");
+  }
+  if (etag_matches(req.get_header_value("If-None-Match"), asset->etag)) {
+    res.status = 304;
+    return;
+  }
+  send_body(res, std::string(asset->bytes), asset->content_type);
+}
+
 void Service::answer_options(const httplib::Request& req, httplib::Response& res) {
-  const std::string* allow = allowed_methods(req.path);
+  const std::string* allow = allowed_methods(req.path, config_.playground);
   if (!allow) {
     res.status = 404;  // the error handler makes it a JSON 404
     return;

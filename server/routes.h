@@ -7,16 +7,19 @@
 
 namespace lightcast::server {
 
+// `playground`: whether the server serves the playground page (--playground), whose paths are
+// routes only then: GET / and /playground/<file>.
+
 // The methods `path` takes, as its Allow header says them ("POST, OPTIONS"); null when `path`
 // is no route.
-const std::string* allowed_methods(std::string_view path);
+const std::string* allowed_methods(std::string_view path, bool playground);
 
 // The metrics' route label: the route, or "unmatched", so that random paths cannot blow up the
 // label set.
-std::string route_label(const std::string& path);
+std::string route_label(const std::string& path, bool playground);
 
 // Whether `path` is a route that does not take `method`.
-bool method_not_allowed(std::string_view method, std::string_view path);
+bool method_not_allowed(std::string_view method, std::string_view path, bool playground);
 
 // What the message of a 404 names. cpp-httplib's own 404s (a method it routes nowhere, OPTIONS
 // on an unknown path) have always named the path only, the catch-all routes' the method too.
@@ -30,6 +33,7 @@ struct NoRoute {
   std::string code;
   std::string message;
 };
-NoRoute no_route(std::string_view method, std::string_view path, NotFoundNames names);
+NoRoute no_route(std::string_view method, std::string_view path, NotFoundNames names,
+                 bool playground);
 
 }  // namespace lightcast::server

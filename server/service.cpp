@@ -180,7 +180,8 @@ void Service::install_hooks() {
         if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
         // A body-less POST/PUT/PATCH to a GET route fails in cpp-httplib's body reader with a 400
         // before routing; the method is what is wrong.
-        if (res.status == 404 || (res.status == 400 && method_not_allowed(req.method, req.path))) {
+        if (res.status == 404 ||
+            (res.status == 400 && method_not_allowed(req.method, req.path, config_.playground))) {
           send_no_route(req, res, NotFoundNames::path);
         } else if (res.status == 413) {
           send_error(
@@ -229,7 +230,7 @@ void Service::install_hooks() {
     size_t bytes_out = res.body.size();
     if (res.has_header("Content-Length") && res.body.empty())
       bytes_out = size_t(res.get_header_value<uint64_t>("Content-Length"));
-    const std::string route = route_label(req.path);
+    const std::string route = route_label(req.path, config_.playground);
     metrics_->request(route, req.method, res.status, seconds, bytes_in, bytes_out);
     if (!log_.enabled(LogLevel::info)) return;
     log_.write(res.status >= 500 ? LogLevel::warn : LogLevel::info, "request",

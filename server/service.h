@@ -65,6 +65,7 @@ class Service {
   void install_routes();
   void answer_ready(httplib::Response& res);
   void answer_options(const httplib::Request& req, httplib::Response& res);
+  void answer_playground(const httplib::Request& req, httplib::Response& res);
   // GET and DELETE /v1/meshes/<id>.
   void answer_stored(const httplib::Request& req, httplib::Response& res);
   // The one 404/405 answer (routes.h: no_route).

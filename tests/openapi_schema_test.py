@@ -216,6 +216,8 @@ ENDPOINTS = {
     "/openapi.json": "get",
     "/v1/meshes": "post",
     "/v1/meshes/{id}": "get",
+    "/": "get",
+    "/playground/{file}": "get",
 }
 
 

@@ -108,6 +108,22 @@ TEST(ServerConfig, CorsOrigins) {
   EXPECT_FALSE(parse({"--cors-origins", "https://a.example/"}).config);
 }
 
+TEST(ServerConfig, PlaygroundIsOnUnlessTurnedOff) {
+  auto r = parse({});
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_TRUE(r.config->playground);
+  r = parse({"--playground", "off"});
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_FALSE(r.config->playground);
+  r = parse({}, {{"LIGHTCAST_PLAYGROUND", "off"}});
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_FALSE(r.config->playground);
+  // The flag wins over the variable.
+  r = parse({"--playground", "on"}, {{"LIGHTCAST_PLAYGROUND", "off"}});
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_TRUE(r.config->playground);
+}
+
 TEST(ServerConfig, BadValuesAreRefusedNamingTheFlagOrVariable) {
   struct Bad {
     std::vector<std::string> args;
@@ -125,6 +141,8 @@ TEST(ServerConfig, BadValuesAreRefusedNamingTheFlagOrVariable) {
       {{"--max-body-bytes", "12"}, {}, "--max-body-bytes"},
       {{"--deadline-ms", "0"}, {}, "--deadline-ms"},
       {{"--log-level", "loud"}, {}, "--log-level"},
+      {{"--playground", "yes"}, {}, "--playground"},
+      {{}, {{"LIGHTCAST_PLAYGROUND", "1"}}, "LIGHTCAST_PLAYGROUND"},
       {{"--colour", "red"}, {}, "--colour"},
       {{"stray"}, {}, "stray"},
       {{}, {{"LIGHTCAST_PORT", "tcp://10.0.0.1:8080"}}, "LIGHTCAST_PORT"},
@@ -143,7 +161,8 @@ TEST(ServerConfig, HelpNamesEveryFlagAndVariable) {
   for (const char* name :
        {"--host", "LIGHTCAST_HOST", "--port", "LIGHTCAST_PORT", "--workers", "--render-threads",
         "--queue", "--max-body-bytes", "--max-pixels", "--max-triangles", "--max-lights",
-        "--max-samples", "--deadline-ms", "--drain-timeout-ms", "--cors-origins", "--log-level"})
+        "--max-samples", "--deadline-ms", "--drain-timeout-ms", "--cors-origins", "--log-level",
+        "--playground", "LIGHTCAST_PLAYGROUND"})
     EXPECT_NE(help.find(name), std::string::npos) << name;
   EXPECT_TRUE(parse({"--help"}).help);
 }
