@@ -74,15 +74,20 @@ async function resolveFit() {
 
 function round3Camera(c) {
   const out = { ...c };
-  for (const k of ['position', 'target', 'up']) if (out[k]) out[k] = out[k].map((x) => Math.round(x * 1e4) / 1e4);
-  for (const k of ['near', 'far']) if (typeof out[k] === 'number') out[k] = Math.round(out[k] * 1e4) / 1e4;
+  for (const k of ['position', 'target', 'up']) if (out[k]) out[k] = out[k].map((x) => Number(x.toPrecision(6)));
+  for (const k of ['near', 'far', 'height']) if (typeof out[k] === 'number') out[k] = Number(out[k].toPrecision(6));
   return out;
 }
 
 // ---- errors and the JSON text ----
 
 function setJsonText(text) {
-  if (ui.json.value !== text) ui.json.value = text;
+  if (ui.json.value !== text) {
+    const { scrollTop, scrollLeft } = ui.json;
+    ui.json.value = text;
+    ui.json.scrollTop = scrollTop;
+    ui.json.scrollLeft = scrollLeft;
+  }
   updateHighlight();
 }
 
@@ -345,7 +350,9 @@ function explicitCamera() {
   return c;
 }
 
-const r4 = (a) => a.map((x) => Math.round(x * 1e4) / 1e4);
+// Camera numbers kept short in the JSON, relative to their size (a tiny model keeps its near > 0).
+const sig = (x) => Number(x.toPrecision(6));
+const r4 = (a) => a.map(sig);
 
 function orbit(dx, dy) {
   const c = explicitCamera();
@@ -377,11 +384,13 @@ function pan(dx, dy) {
 function zoom(factor) {
   const c = explicitCamera();
   if (c.projection === 'orthographic') {
-    c.height = Math.round((c.height ?? 2) * factor * 1e4) / 1e4;
+    c.height = sig((c.height ?? 2) * factor);
   } else {
     const offset = m4.mul(m4.sub(c.position, c.target), factor);
     if (m4.length(offset) < 1e-3) return;
     c.position = r4(m4.add(c.target, offset));
+    // A fitted camera's near and far bracket the model: they move with the eye.
+    for (const k of ['near', 'far']) if (typeof c[k] === 'number') c[k] = sig(c[k] * factor);
   }
   sceneChanged('camera');
 }
