@@ -781,7 +781,21 @@ async function loadExamples() {
   await loadExample(ui.example.value);
 }
 
+// The picker says the scene is now the uploaded model, not the example it was.
+function showUploadedInPicker(fileName) {
+  let option = ui.example.querySelector('option[value=""]');
+  if (!option) {
+    option = new Option('', '');
+    ui.example.prepend(option);
+  }
+  option.textContent = `Your model: ${fileName}`;
+  ui.example.value = '';
+  ui.exampleDescription.textContent = 'Your model, stored on the server once and used by its id (ref); pick an example to go back.';
+}
+
 async function loadExample(name) {
+  if (!name) return;
+  ui.example.querySelector('option[value=""]')?.remove();
   const ex = examples.find((e) => e.name === name);
   ui.exampleDescription.textContent = ex?.description || '';
   try {
@@ -828,12 +842,18 @@ async function uploadFiles(fileList) {
     showError(version, e);
     return;
   }
+  const previousObjects = scene.objects || [];
   ui.uploadStatus.textContent = `Stored as ${stored.id}: ${stored.vertices} vertices, ` +
     `${stored.triangles} triangles, ${stored.bytes} bytes`;
   say(`Uploaded ${main.name}: ${stored.vertices} vertices, ${stored.triangles} triangles`);
-  const material = clone(materialOf((scene.objects || [])[0] || { material: { diffuse: [0.85, 0.82, 0.76] } }));
   const name = main.name.replace(/\.[^.]*$/, '') || 'model';
-  scene.objects = [{ name, ref: stored.id, material }];
+  scene.objects = [{ name, ref: stored.id }];
+  // A file with its own materials (MTL, glTF) keeps them; others get the current material.
+  if (!file.mtl_part && !['gltf', 'glb'].includes(file.format)) {
+    const current = previousObjects[0];
+    scene.objects[0].material = clone(current ? materialOf(current) : { ...DEFAULT_MATERIAL, diffuse: [0.85, 0.82, 0.76, 1] });
+  }
+  showUploadedInPicker(main.name);
   // Model files are y-up by convention (glTF requires it, most OBJ and PLY files follow it).
   scene.camera = { fit: { azimuth: 20, elevation: 15 }, fov_y: scene.camera?.fov_y ?? 40 };
   glGeometry.key = null;
