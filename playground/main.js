@@ -37,7 +37,12 @@ const clone = (v) => JSON.parse(JSON.stringify(v));
 // ---- the scene changed: text, controls, views ----
 
 // source: 'text' (typed JSON), 'controls' (a form field), 'camera' (orbit), 'load' (new scene).
+let lastSceneText = null;
 function sceneChanged(source) {
+  // 'input' and 'change' of one edit, or a drag that does not move, change nothing.
+  const text = JSON.stringify(scene);
+  if (text === lastSceneText && source !== 'load') return;
+  lastSceneText = text;
   version += 1;
   if (source !== 'text') setJsonText(formatJson(scene));
   if (source === 'text' || source === 'load') buildControls();
@@ -664,7 +669,6 @@ function onLightInput(e) {
   const input = e.target;
   const root = input.closest('.light');
   if (!root || !input.name) return;
-  if (e.type === 'change' && input.type !== 'select-one' && input.type !== 'color') return;
   if (e.type === 'input' && input.tagName === 'SELECT') return;
   const i = Number(root.dataset.index);
   if (!applyLightInput(scene.lights, i, input, explicitCameraView().target)) return;
@@ -905,7 +909,10 @@ function download(url, name) {
   a.remove();
 }
 $('download-image').addEventListener('click', () => {
-  if (renderUrl) download(renderUrl, 'lightcast.png');
+  if (!renderUrl) return;
+  // The format the server answered (output.format may ask for jpeg, tiff, exr or webp).
+  const format = lastRender?.output?.format || 'png';
+  download(renderUrl, `lightcast.${format === 'jpeg' ? 'jpg' : format}`);
 });
 $('download-scene').addEventListener('click', () => {
   const url = URL.createObjectURL(new Blob([ui.json.value], { type: 'application/json' }));
