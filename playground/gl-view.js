@@ -76,7 +76,7 @@ export class GlView {
 
   get ok() { return !!this.gl; }
 
-  // objects: [{model, positions (Float32Array), indices (Uint32Array), flat, frontFace}]
+  // objects: [{model, positions (Float32Array), indices (Uint32Array), flat, frontFace, cull}]
   setGeometry(objects) {
     const gl = this.gl;
     for (const o of this.objects) {
@@ -173,12 +173,19 @@ export class GlView {
       if (!o.hasColors) continue;
       gl.uniformMatrix4fv(loc, false, m4.multiply(viewProj, o.model));
       gl.frontFace(o.frontFace === 'cw' ? gl.CW : gl.CCW);
+      if (o.cull === 'back' || o.cull === 'front') {
+        gl.enable(gl.CULL_FACE);
+        gl.cullFace(o.cull === 'back' ? gl.BACK : gl.FRONT);
+      } else {
+        gl.disable(gl.CULL_FACE);
+      }
       gl.bindVertexArray(o.vao);
       if (o.flat) gl.drawArrays(gl.TRIANGLES, 0, o.indices.length);
       else gl.drawElements(gl.TRIANGLES, o.indices.length, gl.UNSIGNED_INT, 0);
     }
     gl.bindVertexArray(null);
     gl.frontFace(gl.CCW);
+    gl.disable(gl.CULL_FACE);
     if (this.lineCount) {
       gl.disable(gl.DEPTH_TEST);
       gl.useProgram(this.lineProgram);

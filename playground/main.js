@@ -6,6 +6,8 @@ import { GlView, cameraMatrices } from './gl-view.js';
 import * as m4 from './mat4.js';
 import { lightElement, applyLightInput, syncLightInputs, lightView, toSugar, toHex, fromHex, round3 } from './lights.js';
 import { decodeBase64 } from './base64.js';
+import { showTimings } from './timings.js';
+import { geometryKey, ownersOf, modelMatrix, meshArray } from './scene-geometry.js';
 
 const $ = (id) => document.getElementById(id);
 const ui = {
@@ -198,38 +200,7 @@ const renderChannel = new Channel(ui.renderView, async (state) => {
   showError(state.version, e);
 });
 
-function showTimings(container, timings) {
-  container.textContent = '';
-  const max = Math.max(...timings.map((t) => t.ms), 0.001);
-  for (const t of timings) {
-    const row = document.createElement('div');
-    row.className = 'stage' + (t.name === 'total' ? ' total' : '');
-    row.setAttribute('data-stage', t.name);
-    row.setAttribute('data-ms', String(t.ms));
-    const name = document.createElement('span');
-    name.textContent = t.name;
-    const bar = document.createElement('span');
-    bar.className = 'bar';
-    bar.style.width = `${(100 * t.ms) / max}%`;
-    const ms = document.createElement('span');
-    ms.className = 'ms';
-    ms.textContent = `${t.ms.toFixed(2)}${t.desc ? ' ' + t.desc : ''}`;
-    row.title = `${t.name}: ${t.ms} ms${t.desc ? ' (' + t.desc + ')' : ''}`;
-    row.append(name, bar, ms);
-    container.append(row);
-  }
-}
-
 // ---- the WebGL view: per-vertex colours ----
-
-// What decides the shaded vertex set and the model matrices: everything of the objects but
-// their materials (a change of those, of lights or of the camera needs the colours only).
-function geometryKey(s) {
-  return JSON.stringify((s.objects || []).map((o) => {
-    const { material, back_material, color_material, flat_color, interpolation, ...rest } = o;
-    return rest;
-  })) + JSON.stringify(s.shading ?? null);
-}
 
 function colorsBody(s, fields) {
   const body = clone(s);
@@ -270,34 +241,6 @@ const colorsChannel = new Channel(ui.glView, async (state) => {
   showError(state.version, e);
 });
 
-// The scene object each answer object comes from (files expand to "<name>/<piece>").
-function ownersOf(s, answerObjects) {
-  const names = (s.objects || []).map((o, i) => o.name ?? `object${i}`);
-  let i = 0;
-  return answerObjects.map((a) => {
-    for (let k = i; k < names.length; ++k) {
-      if (a.name === names[k] || a.name.startsWith(names[k] + '/')) { i = k; return k; }
-    }
-    return Math.min(i, names.length - 1);
-  });
-}
-
-function modelMatrix(t) {
-  if (Array.isArray(t)) return t;
-  if (!t) return m4.identity();
-  let m = m4.identity();
-  if (t.translate) m = m4.multiply(m, m4.translate(t.translate));
-  if (t.rotate) m = m4.multiply(m, m4.rotate(t.rotate[0], t.rotate.slice(1)));
-  if (t.scale) m = m4.multiply(m, m4.scale(t.scale));
-  return m;
-}
-
-function meshArray(mesh, key, Type) {
-  if (mesh?.[key + '_b64']) return new Type(decodeBase64(mesh[key + '_b64']).buffer);
-  if (Array.isArray(mesh?.[key])) return new Type(mesh[key]);
-  return null;
-}
-
 function setGlGeometry(s, answerObjects, key) {
   const owners = ownersOf(s, answerObjects);
   const list = answerObjects.map((a, j) => {
@@ -308,7 +251,7 @@ function setGlGeometry(s, answerObjects, key) {
     if (!indices) indices = Uint32Array.from({ length: positions.length / 3 }, (_, k) => k);
     return {
       model: modelMatrix(o.transform), positions, indices,
-      flat: (o.shading ?? s.shading) === 'flat', frontFace: o.front_face || 'ccw',
+      flat: (o.shading ?? s.shading) === 'flat', frontFace: o.front_face || 'ccw', cull: o.cull || 'none',
     };
   });
   gl.setGeometry(list);
