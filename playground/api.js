@@ -108,7 +108,7 @@ export class Channel {
         const result = await this.send(state);
         if (state.version > this.shownVersion) {
           this.shownVersion = state.version;
-          this.show(state, result);
+          await this.show(state, result);   // e.g. until the image is decoded and shown
         }
       } catch (error) {
         if (state.version > this.shownVersion) this.fail(state, error);

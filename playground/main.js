@@ -182,9 +182,13 @@ const renderChannel = new Channel(ui.renderView, async (state) => {
   return { blob: await response.blob(), timings };
 }, (state, { blob, timings }) => {
   const url = URL.createObjectURL(blob);
-  ui.renderImage.onload = () => {
-    ui.renderView.setAttribute('data-renders', String(Number(ui.renderView.getAttribute('data-renders')) + 1));
-  };
+  const shown = new Promise((resolve) => {
+    ui.renderImage.onload = () => {
+      ui.renderView.setAttribute('data-renders', String(Number(ui.renderView.getAttribute('data-renders')) + 1));
+      resolve();
+    };
+    ui.renderImage.onerror = resolve;
+  });
   ui.renderImage.src = url;
   if (renderUrl) URL.revokeObjectURL(renderUrl);
   renderUrl = url;
@@ -195,6 +199,7 @@ const renderChannel = new Channel(ui.renderView, async (state) => {
   const total = timings.find((t) => t.name === 'total');
   say(`Rendered ${state.scene.image?.width ?? 640}×${state.scene.image?.height ?? 480}` +
       (total ? ` in ${total.ms.toFixed(1)} ms` : ''));
+  return shown;
 }, (state, e) => {
   if (e.timings) showTimings(ui.timings, e.timings);
   showError(state.version, e);
@@ -234,8 +239,8 @@ const colorsChannel = new Channel(ui.glView, async (state) => {
     backColors: o.back_colors ? decodeBase64(o.back_colors) : null,
   })));
   lastColors = result.body;
+  drawNow();   // drawn before data-updates counts it, so a reader sees these colours
   ui.glView.setAttribute('data-updates', String(Number(ui.glView.getAttribute('data-updates')) + 1));
-  requestDraw();
 }, (state, e) => {
   if (e.timings) showTimings(ui.glTimings, e.timings);
   showError(state.version, e);
@@ -264,10 +269,13 @@ function requestDraw() {
   drawQueued = true;
   requestAnimationFrame(() => {
     drawQueued = false;
-    if (!gl.ok) return;
-    gl.draw(camera().viewProj, scene.image?.background);
-    placeGizmos();
+    drawNow();
   });
+}
+function drawNow() {
+  if (!gl.ok) return;
+  gl.draw(camera().viewProj, scene.image?.background);
+  placeGizmos();
 }
 
 // ---- camera: orbit, pan, zoom edit the scene's camera ----
