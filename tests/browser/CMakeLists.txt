@@ -39,3 +39,13 @@ add_test(NAME browser.three_glb
                  --chromium ${LIGHTCAST_CHROMIUM} ${LIGHTCAST_GLB_SCENES})
 set_tests_properties(browser.gltf_validator browser.three_glb PROPERTIES
                      FIXTURES_REQUIRED browser_npm LABELS browser TIMEOUT 300)
+
+# The playground page (issue 15) on a real lightcast-server: the bunny from the file input, a
+# light moved, the spot-cutoff error at its pointer, "copy as curl" run by bash, downloads,
+# keyboard, a phone's viewport, no console errors. Screenshots in work/playground/.
+add_test(NAME browser.playground
+         COMMAND ${LIGHTCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/playground_test.mjs
+                 --npm ${LIGHTCAST_NPM_DIR} --server $<TARGET_FILE:lightcast-server>
+                 --work ${LIGHTCAST_BROWSER_WORK}/playground --chromium ${LIGHTCAST_CHROMIUM})
+set_tests_properties(browser.playground PROPERTIES
+                     FIXTURES_REQUIRED browser_npm LABELS browser TIMEOUT 300)
