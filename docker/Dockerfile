@@ -46,6 +46,8 @@ WORKDIR /tmp
 #   docker run -e LIGHTCAST_MAX_PIXELS=16777216 -e LIGHTCAST_LOG_LEVEL=debug ...
 # A bad or unknown value: one JSON log line naming it, exit 2, before listening. Threads follow
 # the container's CPU limit (cgroup quota) unless LIGHTCAST_WORKERS/LIGHTCAST_RENDER_THREADS say.
+# The playground page is at http://<host>:8080/ (compiled into the binary); LIGHTCAST_PLAYGROUND=off
+# turns it off.
 ENV LIGHTCAST_HOST=0.0.0.0 \
     LIGHTCAST_PORT=8080
 EXPOSE 8080

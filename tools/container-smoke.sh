@@ -6,6 +6,8 @@
 #   3. builds docker/Dockerfile as it is (podman build --pull=never) and reports the image size;
 #   4. runs the image on 127.0.0.1, waits for its HEALTHCHECK command, renders an example scene
 #      with curl, checks the PNG with pngcheck, SIGTERMs it and checks it exited 0;
+#   4b. the playground page (issue 15) from that container: tests/browser/playground_test.mjs in
+#      headless Chromium against it (the npm packages of tools/browser-deps.sh, in build/release);
 #   5. bad configuration: LIGHTCAST_PORT=70000 and an unknown LIGHTCAST_* variable must make the
 #      container exit non-zero with a log line naming the variable;
 #   6. load balancing: Debian's nginx on 127.0.0.1 with docker/nginx.conf (the compose stack's
@@ -186,7 +188,7 @@ if pm_run --rm "${run_limits[@]}" --entrypoint /usr/bin/dpkg-query "$image" -W -
 fi
 step_done
 
-step "run the image, render examples/lit-sphere.json with curl, SIGTERM"
+step "run the image, render examples/lit-sphere.json with curl"
 port=$(free_port)
 pm_run -d --name lightcast-smoke "${run_limits[@]}" -p "127.0.0.1:$port:8080" "$image" >/dev/null
 containers+=(lightcast-smoke)
@@ -197,6 +199,14 @@ curl -sS --fail-with-body -o "$work/sphere.png" -H 'Content-Type: application/js
   fail "render through the container"
 pngcheck "$work/sphere.png"
 curl -sS --fail "http://127.0.0.1:$port/v1/ready" >/dev/null || fail "/v1/ready"
+step_done
+
+step "the playground page from the container in headless Chromium, SIGTERM"
+curl -sS --fail -o "$work/index.html" "http://127.0.0.1:$port/" || fail "GET / (the playground)"
+bash tools/browser-deps.sh "$repo/build/release/npm" >/dev/null
+node tests/browser/playground_test.mjs --npm "$repo/build/release/npm" \
+  --url "http://127.0.0.1:$port" --work "$repo/build/release/container-playground" ||
+  fail "the playground page from the container"
 pm kill --signal TERM lightcast-smoke >/dev/null
 code=$(timeout 40 "${podman_cmd[@]}" wait lightcast-smoke) || fail "no exit 40 s after SIGTERM"
 [ "$code" = 0 ] || { pm logs lightcast-smoke >&2; fail "exit code $code after SIGTERM"; }
