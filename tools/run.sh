@@ -22,7 +22,9 @@ done
 [ -n "$port" ] || { cat "$log"; exit 1; }
 curl -sf -H 'Content-Type: application/json' --data-binary @examples/lit-sphere.json \
   "http://127.0.0.1:$port/v1/render" -o out/lit-sphere.server.png
+curl -sf "http://127.0.0.1:$port/" -o /dev/null  # the playground page is served
 kill -TERM "$pid"
 wait "$pid"
 cmp out/lit-sphere.png out/lit-sphere.server.png
 echo "wrote out/lit-sphere.colors.json and out/lit-sphere.png (lightcast-server on port $port gave the same bytes)"
+echo "the playground: build/release/server/lightcast-server, then open http://localhost:8080/"
