@@ -179,7 +179,10 @@ ui.json.addEventListener('scroll', syncScroll);
 
 const renderChannel = new Channel(ui.renderView, async (state) => {
   const { response, timings } = await post('v1/render', state.scene);
-  return { blob: await response.blob(), timings };
+  // arrayBuffer, not blob(): the bytes then pass through the page, where developer tools
+  // (and the browser test) can see them.
+  const type = response.headers.get('Content-Type') || 'image/png';
+  return { blob: new Blob([await response.arrayBuffer()], { type }), timings };
 }, (state, { blob, timings }) => {
   const url = URL.createObjectURL(blob);
   const shown = new Promise((resolve) => {
@@ -839,8 +842,13 @@ async function copy(text, what) {
     await navigator.clipboard.writeText(text);
     say(`Copied the ${what} request as curl`);
   } catch {
+    // No asynchronous clipboard (permission, insecure origin): the selection's copy command,
+    // which the click that got us here allows.
+    ui.curl.focus();
     ui.curl.select();
-    say(`The ${what} request as curl is in the box below (the clipboard is not available here)`);
+    const copied = document.execCommand?.('copy');
+    say(copied ? `Copied the ${what} request as curl`
+               : `The ${what} request as curl is in the box below, selected (the clipboard is not available here)`);
   }
 }
 $('copy-curl').addEventListener('click', () => {
