@@ -7,6 +7,7 @@ import * as m4 from './mat4.js';
 import { lightElement, applyLightInput, syncLightInputs, lightView, toSugar, toHex, fromHex, round3 } from './lights.js';
 import { decodeBase64 } from './base64.js';
 import { showTimings } from './timings.js';
+import { explicitCamera, cameraView, orbitCamera, panCamera, zoomCamera } from './camera-controls.js';
 import { geometryKey, ownersOf, modelMatrix, meshArray } from './scene-geometry.js';
 
 const $ = (id) => document.getElementById(id);
@@ -290,69 +291,18 @@ function camera() {
   return cameraMatrices(scene.camera || {}, aspect());
 }
 
-// position/target/up of the scene's camera, made explicit (a view_matrix becomes its look-at).
-function explicitCamera() {
-  const c = scene.camera || (scene.camera = {});
-  if (c.view_matrix) {
-    const v = c.view_matrix;
-    const inv = m4.invert(v);
-    const eye = [inv[12], inv[13], inv[14]];
-    const forward = [-v[2], -v[6], -v[10]];
-    c.position = eye;
-    c.target = m4.add(eye, forward);
-    c.up = [v[1], v[5], v[9]];
-    delete c.view_matrix;
-  }
-  c.position = c.position || [0, 0, 5];
-  c.target = c.target || [0, 0, 0];
-  c.up = c.up || [0, 1, 0];
-  return c;
-}
-
-// Camera numbers kept short in the JSON, relative to their size (a tiny model keeps its near > 0).
-const sig = (x) => Number(x.toPrecision(6));
-const r4 = (a) => a.map(sig);
-
 function orbit(dx, dy) {
-  const c = explicitCamera();
-  const up = m4.normalize(c.up);
-  let offset = m4.sub(c.position, c.target);
-  offset = m4.rotateAbout(offset, up, -dx);
-  const right = m4.normalize(m4.cross(up, offset));
-  const turned = m4.rotateAbout(offset, right, dy);
-  // Stop short of the poles, where the view direction would meet `up`.
-  if (Math.abs(m4.dot(m4.normalize(turned), up)) < 0.995) offset = turned;
-  c.position = r4(m4.add(c.target, offset));
+  orbitCamera(explicitCamera(scene), dx, dy);
   sceneChanged('camera');
 }
-
 function pan(dx, dy) {
-  const c = explicitCamera();
-  const offset = m4.sub(c.position, c.target);
-  const dist = m4.length(offset);
-  const forward = m4.normalize(m4.mul(offset, -1));
-  const right = m4.normalize(m4.cross(forward, c.up));
-  const up = m4.cross(right, forward);
-  const k = (c.projection === 'orthographic' ? (c.height ?? 2) : 2 * dist * Math.tan(((c.fov_y ?? 45) * Math.PI) / 360));
-  const move = m4.add(m4.mul(right, -dx * k), m4.mul(up, dy * k));
-  c.position = r4(m4.add(c.position, move));
-  c.target = r4(m4.add(c.target, move));
+  panCamera(explicitCamera(scene), dx, dy);
   sceneChanged('camera');
 }
-
 function zoom(factor) {
-  const c = explicitCamera();
-  if (c.projection === 'orthographic') {
-    c.height = sig((c.height ?? 2) * factor);
-  } else {
-    const offset = m4.mul(m4.sub(c.position, c.target), factor);
-    if (m4.length(offset) < 1e-3) return;
-    c.position = r4(m4.add(c.target, offset));
-    // A fitted camera's near and far bracket the model: they move with the eye.
-    for (const k of ['near', 'far']) if (typeof c[k] === 'number') c[k] = sig(c[k] * factor);
-  }
-  sceneChanged('camera');
+  if (zoomCamera(explicitCamera(scene), factor)) sceneChanged('camera');
 }
+const explicitCameraView = () => cameraView(scene.camera);
 
 let drag = null;
 ui.canvas.addEventListener('contextmenu', (e) => e.preventDefault());
@@ -410,17 +360,6 @@ function handleOf(l) {
   let world = v.position;
   if (v.space === 'eye') world = m4.transformPoint(inv, v.position, 1).slice(0, 3);
   return { type: v.type, world, v };
-}
-
-// The camera's position/target without changing the scene (for display).
-function explicitCameraView() {
-  const c = scene.camera || {};
-  if (c.view_matrix) {
-    const inv = m4.invert(c.view_matrix);
-    const eye = [inv[12], inv[13], inv[14]];
-    return { position: eye, target: m4.add(eye, [-c.view_matrix[2] * 5, -c.view_matrix[6] * 5, -c.view_matrix[10] * 5]) };
-  }
-  return { position: c.position || [0, 0, 5], target: c.target || [0, 0, 0] };
 }
 
 // Puts a light's handle at a world point (converted to the light's space).
