@@ -22,7 +22,7 @@ export function parseArgs(argv) {
 
 // require() of a package installed in the npm folder, whatever this script's location.
 export function npmRequire(npmDir) {
-  return createRequire(path.join(npmDir, 'package.json'));
+  return createRequire(path.resolve(npmDir, 'package.json'));
 }
 
 // The parts a scene names, from its sibling SCENE.parts (NAME=FILE lines, as examples/ has).
