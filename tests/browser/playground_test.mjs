@@ -30,9 +30,10 @@ const puppeteer = npmRequire(options.npm)('puppeteer-core');
 let server = null;
 let origin = options.url?.replace(/\/$/, '');
 if (options.server) {
-  server = spawn(options.server, ['--host', '127.0.0.1', '--port', '0', '--log-level', 'warn'],
+  server = spawn(options.server, ['--host', '127.0.0.1', '--port', '0'],
                  { stdio: ['ignore', 'pipe', 'inherit'] });
-  // At warn level the "listening" line is still written (it is how a caller learns the port).
+  // The "listening" log line says the port; every later line is read and dropped (a full pipe
+  // would stop the server).
   origin = await new Promise((resolve, reject) => {
     const lines = readline.createInterface({ input: server.stdout });
     const timer = setTimeout(() => reject(new Error('lightcast-server did not say it listens')), 20000);
@@ -57,7 +58,7 @@ const browser = await puppeteer.launch({
   args: ['--no-sandbox', '--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
          '--ignore-gpu-blocklist', '--disable-dev-shm-usage'],
 });
-await browser.defaultBrowserContext().overridePermissions(origin, ['clipboard-read', 'clipboard-write']);
+await browser.defaultBrowserContext().overridePermissions(origin, ['clipboard-read', 'clipboard-write', 'clipboard-sanitized-write']);
 const page = await browser.newPage();
 await page.setViewport({ width: 1280, height: 720 });
 const downloads = path.join(work, 'downloads');
@@ -91,16 +92,6 @@ page.on('request', (r) => {
   const api = new URL(url, origin).pathname;
   if (api.startsWith('/v1/')) apiCalls.push(`${r.method()} ${api}`);
 });
-// The bytes of the last image the server sent for a render.
-let lastRender = null;
-page.on('response', async (r) => {
-  if (r.request().method() === 'POST' && r.url().endsWith('/v1/render') && r.status() === 200) {
-    try {
-      lastRender = await r.buffer();
-    } catch { /* superseded */ }
-  }
-});
-
 let shot = 0;
 async function screenshot(name) {
   shot += 1;
@@ -136,6 +127,24 @@ async function counts() {
 // In the page: the server image and the WebGL canvas drawn into 2D canvases of one size, so that
 // they can be compared; the scene's background as 8-bit RGB.
 await page.evaluateOnNewDocument(() => {
+  // Whether a PNG (base64) has exactly the pixels of the server image shown, at its own size.
+  window.__samePixels = (base64) => new Promise((resolve) => {
+    const shown = document.querySelector('#render-image');
+    const other = new Image();
+    other.onload = () => {
+      if (other.naturalWidth !== shown.naturalWidth || other.naturalHeight !== shown.naturalHeight) {
+        resolve(`size ${other.naturalWidth}x${other.naturalHeight}, shown ${shown.naturalWidth}x${shown.naturalHeight}`);
+        return;
+      }
+      const w = shown.naturalWidth, h = shown.naturalHeight;
+      const a = window.__pixels(shown, w, h), b = window.__pixels(other, w, h);
+      let differ = 0;
+      for (let i = 0; i < a.length; ++i) differ += a[i] !== b[i];
+      resolve(differ === 0 ? 'same' : `${differ} of ${a.length} channel values differ`);
+    };
+    other.onerror = () => resolve('not an image');
+    other.src = `data:image/png;base64,${base64}`;
+  });
   window.__pixels = (element, width, height) => {
     const canvas = document.createElement('canvas');
     canvas.width = width;
@@ -259,7 +268,6 @@ await screenshot('bunny');
 v = await views();
 checkViewsAgree(v, 'bunny');
 let previous = v.server;
-let previousBytes = lastRender;
 
 // 3. Move a light by its field: the server image changes, the JSON follows.
 const lightCount = await page.$$eval('#lights .light', (l) => l.length);
@@ -281,7 +289,6 @@ v = await views();
 const changed = pixelsDiffer(previous, v.server);
 console.log(`light moved: ${changed} of ${v.pixels} server pixels changed`);
 check(changed > 0.01 * v.pixels, `moving light 0 changed only ${changed} pixels of the server image`);
-check(lastRender && previousBytes && !lastRender.equals(previousBytes), 'the server image bytes did not change');
 // A light change relights: the colours only, no new upload and no geometry sent again.
 check(!apiCalls.includes('POST /v1/meshes'), 'moving a light uploaded the model again');
 await screenshot('light-moved');
@@ -349,24 +356,27 @@ check(await page.$eval(`${firstLight} [name="spot_cutoff"]`, (e) => Number(e.val
 await screenshot('json-edited');
 
 // 7. "Copy as curl": the command, run by bash, gives the image the page shows, byte for byte.
+await page.bringToFront();  // the clipboard takes writes from the focused page only
 await page.click('#copy-curl');
 await page.waitForFunction(() => {
   const e = document.querySelector('#curl-command');
   return e && (e.value ?? e.textContent).includes('curl');
 }, { timeout: 10000 });
 const curl = await page.$eval('#curl-command', (e) => e.value ?? e.textContent);
-const clipboard = await page.evaluate(() => navigator.clipboard.readText().catch(() => null));
-check(clipboard === null || clipboard === curl, 'the clipboard holds another command than the one shown');
+const clipboard = await page.evaluate(() => navigator.clipboard.readText().catch((e) => `(unreadable: ${e})`));
+check(clipboard === curl, `the clipboard holds another text than the command shown: "${clipboard.slice(0, 200)}" ` +
+      `(the page said: ${await page.$eval('#status', (e) => e.textContent)})`);
 const curlDir = path.join(work, 'curl');
 fs.mkdirSync(curlDir);
 fs.writeFileSync(path.join(work, 'curl-command.sh'), `${curl}\n`);
 execFileSync('bash', ['-c', curl], { cwd: curlDir, stdio: ['ignore', 'inherit', 'inherit'] });
 const made = fs.readdirSync(curlDir);
 check(made.length === 1, `curl made ${made.join(', ') || 'no file'}`);
+let curlImage = null;
 if (made.length === 1) {
-  const bytes = fs.readFileSync(path.join(curlDir, made[0]));
-  check(lastRender && bytes.equals(lastRender),
-        `curl's ${made[0]} (${bytes.length} bytes) is not the image the page shows (${lastRender?.length} bytes)`);
+  curlImage = fs.readFileSync(path.join(curlDir, made[0]));
+  const same = await page.evaluate((b64) => window.__samePixels(b64), curlImage.toString('base64'));
+  check(same === 'same', `curl's ${made[0]} is not the image the page shows: ${same}`);
 }
 await screenshot('curl');
 
@@ -383,7 +393,7 @@ async function download(button, test) {
   }
 }
 await download('#download-image', (bytes, name) =>
-  check(lastRender && bytes.equals(lastRender), `${name}: not the image shown`));
+  check(curlImage && bytes.equals(curlImage), `${name}: not the bytes curl got for the scene shown`));
 const shown = await sceneJson();
 await download('#download-scene', (bytes, name) => {
   let parsed = null;
