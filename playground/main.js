@@ -832,6 +832,25 @@ $('download-glb').addEventListener('click', async () => {
   }
 });
 
+// camera.fit from the current direction, resolved by /v1/validate to an explicit camera.
+$('frame-scene').addEventListener('click', () => {
+  const c = explicitCamera(scene);
+  const up = m4.normalize(c.up);
+  const from = m4.normalize(m4.sub(c.position, c.target));
+  const elevation = (Math.asin(Math.max(-1, Math.min(1, m4.dot(from, up)))) * 180) / Math.PI;
+  // Azimuth in fit's orbit frame (docs/API.md, camera.fit): from +z at 0 for up +y, from -y for
+  // up +z, 90 from +x; for another up, from fit's default side.
+  let azimuth = 0;
+  if (up[1] > 0.999) azimuth = (Math.atan2(from[0], from[2]) * 180) / Math.PI;
+  else if (up[2] > 0.999) azimuth = (Math.atan2(from[0], -from[1]) * 180) / Math.PI;
+  const fit = { azimuth: Math.round(azimuth * 100) / 100, elevation: Math.round(Math.max(-89, Math.min(89, elevation)) * 100) / 100 };
+  scene.camera = { fit, up: c.up };
+  for (const k of ['projection', 'fov_y']) if (c[k] !== undefined) scene.camera[k] = c[k];
+  if (c.projection === 'orthographic') delete scene.camera.fov_y;
+  say('Framing the scene (camera.fit)…');
+  sceneChanged('controls');
+});
+
 window.addEventListener('resize', layoutViews);
 if (!gl.ok) say('WebGL2 is not available in this browser: only the server image is shown.');
 loadExamples();
