@@ -92,7 +92,10 @@ export function pointerSpan(text, pointer) {
       i += m[0].length;
     }
     if (depth === null) return null;
-    return found || [start, i];
+    if (found) return found;
+    // Nothing of the pointer is in the text (it points into another body): no span.
+    if (depth === 0 && tokens.length > 0) return null;
+    return [start, i];
   }
   try {
     return value(0);

@@ -102,7 +102,7 @@ function setJsonText(text) {
 function updateHighlight() {
   const text = ui.json.value;
   const pointer = error?.error.path;
-  const span = pointer !== undefined && error ? pointerSpan(text, pointer) : null;
+  const span = pointer !== undefined && error?.inScene ? pointerSpan(text, pointer) : null;
   ui.highlight.textContent = '';
   if (!span) {
     ui.highlight.textContent = text + '\n';
@@ -120,7 +120,8 @@ function syncScroll() {
   ui.highlight.scrollLeft = ui.json.scrollLeft;
 }
 
-function showError(v, e) {
+// inScene: false when the pointer is into another body than the scene (an upload's).
+function showError(v, e, inScene = true) {
   if (!(e instanceof ApiError)) e = new ApiError(0, 'client', String(e?.message || e));
   if (error && error.version > v) return;
   error = { version: v, error: e };
@@ -135,6 +136,7 @@ function showError(v, e) {
     at.textContent = e.path;
     ui.error.append(' at ', at);
   }
+  error.inScene = inScene;
   const span = updateHighlight();
   if (span && document.activeElement !== ui.json) {
     ui.json.setSelectionRange(span[0], span[1]);
@@ -736,7 +738,7 @@ async function uploadFiles(fileList) {
     stored = await response.json();
   } catch (e) {
     ui.uploadStatus.textContent = `Upload failed: ${e.message}`;
-    showError(version, e);
+    showError(version, e, false);
     return;
   }
   const previousObjects = scene.objects || [];
