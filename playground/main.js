@@ -490,10 +490,12 @@ function layoutViews() {
   const frame = ui.glFrame;
   const available = frame.clientWidth;
   const maxHeight = window.innerWidth > 900 ? window.innerHeight * 0.6 : window.innerHeight * 0.45;
-  const width = Math.max(60, Math.min(available, maxHeight * a));
+  // Content sizes (the 1px border outside them, style.css): the canvas keeps the scene's aspect
+  // to the pixel, since the projection is the scene's.
+  const width = Math.floor(Math.max(60, Math.min(available - 2, maxHeight * a)));
   for (const e of [ui.renderImage, ui.canvas]) {
-    e.style.width = `${Math.floor(width)}px`;
-    e.style.height = `${Math.floor(width / a)}px`;
+    e.style.width = `${width}px`;
+    e.style.height = `${Math.max(1, Math.round(width / a))}px`;
   }
   requestDraw();
 }

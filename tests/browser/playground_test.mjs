@@ -175,7 +175,20 @@ async function views() {
       disagree += sa !== sb;
       if (sb) glColours.add((b[i] << 16) | (b[i + 1] << 8) | b[i + 2]);
     }
+    // Where both have the surface: how far apart the colours are (the largest channel's
+    // difference), for scenes whose server image interpolates vertex colours as WebGL does.
+    const diffs = [];
+    for (let i = 0; i < a.length; i += 4) {
+      if (near(a, i) || near(b, i)) continue;
+      diffs.push(Math.max(Math.abs(a[i] - b[i]), Math.abs(a[i + 1] - b[i + 1]), Math.abs(a[i + 2] - b[i + 2])));
+    }
+    diffs.sort((x, y) => x - y);
+    const meanDiff = diffs.reduce((t, d) => t + d, 0) / Math.max(1, diffs.length);
+    const p90Diff = diffs.length ? diffs[Math.floor(0.9 * (diffs.length - 1))] : 0;
+    const vertexLit = (scene.shading ?? 'gouraud') !== 'phong' &&
+                      scene.objects.every((o) => (o.shading ?? scene.shading ?? 'gouraud') !== 'phong');
     return { w, h, pixels: w * h, serverLit, glLit, both, disagree, glColours: glColours.size,
+             meanDiff, p90Diff, vertexLit,
              glSize: [gl.width, gl.height], imgSize: [img.naturalWidth, img.naturalHeight],
              server: Array.from(a) };
   });
@@ -212,8 +225,14 @@ function checkViewsAgree(v, what) {
   check(Math.abs(v.glSize[0] / v.glSize[1] - v.imgSize[0] / v.imgSize[1]) < 0.02,
         `${what}: the views' aspect ratios differ (${v.glSize} vs ${v.imgSize})`);
   // Silhouette edges fall either way at this scale; the same camera puts them in the same place.
-  check(v.disagree <= 0.04 * v.pixels,
+  check(v.disagree <= 0.02 * v.pixels,
         `${what}: ${v.disagree} of ${v.pixels} pixels are surface in one view and background in the other`);
+  if (v.vertexLit) {
+    // Flat and Gouraud: the server interpolates the same vertex colours perspective-correctly, so
+    // inside the surface the two agree to rounding and resampling (both scaled to 160 wide).
+    console.log(`${what}: colours where both have the surface: mean difference ${v.meanDiff.toFixed(2)}, 90th percentile ${v.p90Diff} (of 255)`);
+    check(v.meanDiff <= 3 && v.p90Diff <= 6, `${what}: the WebGL colours are not the server's (mean ${v.meanDiff.toFixed(2)}, p90 ${v.p90Diff})`);
+  }
 }
 
 // 1. It opens with an example already lit and rendered.
@@ -293,6 +312,20 @@ check(changed > 0.01 * v.pixels, `moving light 0 changed only ${changed} pixels 
 check(!apiCalls.includes('POST /v1/meshes'), 'moving a light uploaded the model again');
 await screenshot('light-moved');
 previous = v.server;
+
+// 3b. The shading modes: Gouraud and flat interpolate or repeat vertex colours, so the WebGL
+// view has the server's colours there; the JSON says the mode picked.
+for (const mode of ['gouraud', 'flat']) {
+  await page.select('#shading', mode);
+  c = await settled(c.renders + 1, c.updates + 1, `shading ${mode}`);
+  check((await sceneJson()).shading === mode, `the JSON's shading is not ${mode}`);
+  v = await views();
+  checkViewsAgree(v, `bunny, ${mode}`);
+  check(v.vertexLit, `bunny, ${mode}: the comparison of colours did not run`);
+}
+await page.select('#shading', 'phong');
+c = await settled(c.renders + 1, c.updates + 1, 'shading phong');
+previous = (await views()).server;
 
 // 4. Orbit with the mouse, then with the keyboard: the camera moves, the server image follows.
 const box = await (await page.$('#gl-canvas')).boundingBox();
@@ -411,15 +444,19 @@ check(names.includes('total') && names.includes('parse') && names.includes('shad
       `timings shown: ${names.join(', ')}`);
 check(stages.every(([, ms]) => Number.isFinite(ms) && ms >= 0), `timings: ${JSON.stringify(stages)}`);
 
-// 10. Another example from the picker.
-const other = examples.find((e) => /spot/.test(e)) ?? examples[examples.length - 1];
-const jsonBefore = await page.$eval('#scene-json', (t) => t.value);
-await page.select('#example', other);
-c = await settled(c.renders + 1, c.updates + 1, `example ${other}`);
-check(await page.$eval('#scene-json', (t) => t.value) !== jsonBefore, `picking ${other} did not change the scene`);
-v = await views();
-checkViewsAgree(v, `example ${other}`);
-await screenshot(`example-${other}`);
+// 10. Every example from the picker: the scene changes, and the WebGL view (its transforms,
+// camera and vertex colours) covers what the server renders.
+for (const example of examples) {
+  const jsonBefore = await page.$eval('#scene-json', (t) => t.value);
+  const selected = await page.$eval('#example', (e) => e.value);
+  if (selected === example) continue;
+  await page.select('#example', example);
+  c = await settled(c.renders + 1, c.updates + 1, `example ${example}`);
+  check(await page.$eval('#scene-json', (t) => t.value) !== jsonBefore, `picking ${example} did not change the scene`);
+  v = await views();
+  checkViewsAgree(v, `example ${example}`);
+  await screenshot(`example-${example}`);
+}
 
 // 11. A phone: one column, nothing wider than the screen, both views there.
 await page.setViewport({ width: 390, height: 844, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
