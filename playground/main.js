@@ -1,6 +1,6 @@
 // The lightcast playground: one scene (the JSON in the text box), controls that edit it, and
 // two views that follow it: the server's image and a WebGL2 view of its per-vertex colours.
-import { post, apiUrl, Channel, curlCommand, ApiError } from './api.js';
+import { apiUrl, Channel, curlCommand, ApiError } from './api.js';
 import { formatJson, pointerSpan } from './json-text.js';
 import { GlView, cameraMatrices } from './gl-view.js';
 import * as m4 from './mat4.js';
@@ -9,6 +9,7 @@ import { decodeBase64 } from './base64.js';
 import { showTimings } from './timings.js';
 import { explicitCamera, cameraView, orbitCamera, panCamera, zoomCamera } from './camera-controls.js';
 import { geometryKey, ownersOf, modelMatrix, meshArray } from './scene-geometry.js';
+import { storeModel, postScene } from './stored-models.js';
 
 const $ = (id) => document.getElementById(id);
 const ui = {
@@ -67,7 +68,7 @@ async function resolveFit() {
   fitPending = true;
   const v = version;
   try {
-    const { response } = await post('v1/validate', scene);
+    const { response } = await postScene('v1/validate', scene);
     const fitted = (await response.json()).scene.camera;
     fitPending = false;
     if (scene.camera?.fit) {
@@ -181,7 +182,7 @@ ui.json.addEventListener('scroll', syncScroll);
 // ---- the server image ----
 
 const renderChannel = new Channel(ui.renderView, async (state) => {
-  const { response, timings } = await post('v1/render', state.scene);
+  const { response, timings } = await postScene('v1/render', state.scene);
   // arrayBuffer, not blob(): the bytes then pass through the page, where developer tools
   // (and the browser test) can see them.
   const type = response.headers.get('Content-Type') || 'image/png';
@@ -225,7 +226,7 @@ const colorsChannel = new Channel(ui.glView, async (state) => {
   const full = key !== glGeometry.key;
   const body = colorsBody(state.scene, full ? ['colors', 'back_colors', 'positions', 'indices']
                                             : ['colors', 'back_colors']);
-  const { response, timings } = await post('v1/vertex-colors', body);
+  const { response, timings } = await postScene('v1/vertex-colors', body);
   return { answer: await response.json(), timings, full, key, body };
 }, (state, result) => {
   showTimings(ui.glTimings, result.timings);
@@ -736,8 +737,7 @@ async function uploadFiles(fileList) {
   say(ui.uploadStatus.textContent);
   let stored;
   try {
-    const { response } = await post('v1/meshes', form);
-    stored = await response.json();
+    stored = await storeModel(form);
   } catch (e) {
     ui.uploadStatus.textContent = `Upload failed: ${e.message}`;
     showError(version, e, false);
@@ -826,7 +826,7 @@ $('download-glb').addEventListener('click', async () => {
   body.vertex_output = { ...(body.vertex_output || {}), format: 'glb' };
   say('Baking the GLB…');
   try {
-    const { response } = await post('v1/vertex-colors', body, 'model/gltf-binary');
+    const { response } = await postScene('v1/vertex-colors', body, 'model/gltf-binary');
     const url = URL.createObjectURL(await response.blob());
     download(url, 'lightcast.glb');
     setTimeout(() => URL.revokeObjectURL(url), 10000);

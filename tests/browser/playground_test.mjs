@@ -313,6 +313,21 @@ check(!apiCalls.includes('POST /v1/meshes'), 'moving a light uploaded the model 
 await screenshot('light-moved');
 previous = v.server;
 
+// 3a. The server forgets the bunny (as an eviction or a restart would): the next change is
+// answered 422 unknown_ref, and the page uploads it again and retries, showing no error.
+const deleted = await fetch(`${origin}/v1/meshes/${id}`, { method: 'DELETE' });
+check(deleted.status === 204, `DELETE of the stored bunny: ${deleted.status}`);
+apiCalls.length = 0;
+expect422 = true;
+await typeInto(`${firstLight} [name="${field}"]`, hasPosition ? '-3' : '0.8');
+c = await settled(c.renders + 1, c.updates + 1, 'after the bunny was deleted');
+expect422 = false;
+check(apiCalls.filter((a) => a === 'POST /v1/meshes').length >= 1, 'the page did not upload the lost bunny again');
+check((await fetch(`${origin}/v1/meshes/${id}`)).status === 200, 'the server does not hold the bunny again');
+check(!(await page.$eval('#error', (e) => e.dataset.pointer || e.textContent.trim())),
+      `an error is shown after the re-upload: ${await page.$eval('#error', (e) => e.textContent)}`);
+previous = (await views()).server;
+
 // 3b. The shading modes: Gouraud and flat interpolate or repeat vertex colours, so the WebGL
 // view has the server's colours there; the JSON says the mode picked.
 for (const mode of ['gouraud', 'flat']) {

@@ -1,0 +1,27 @@
+// Models this page uploaded to the geometry store, and the client loop of docs/API.md ("Stored
+// geometry"): a scene request answered 422 unknown_ref (the server evicted the model, restarted,
+// or is another replica) uploads the model again and retries once.
+import { post } from './api.js';
+
+const uploads = new Map();   // id -> the FormData that stored it (sendable again)
+
+// Uploads `form` (a multipart body with a `scene` part) to v1/meshes; answers the stored metadata.
+export async function storeModel(form) {
+  const { response } = await post('v1/meshes', form);
+  const stored = await response.json();
+  uploads.set(stored.id, form);
+  return stored;
+}
+
+// post() of a scene, with the models it refers to uploaded again when the server lost them.
+export async function postScene(path, body, accept) {
+  try {
+    return await post(path, body, accept);
+  } catch (e) {
+    if (e.code !== 'unknown_ref') throw e;
+    const lost = new Set((body.objects || []).map((o) => o.ref).filter((id) => uploads.has(id)));
+    if (!lost.size) throw e;
+    for (const id of lost) await post('v1/meshes', uploads.get(id));
+    return post(path, body, accept);
+  }
+}
