@@ -6,6 +6,7 @@
 #include <string>
 
 #include "server_process.h"
+#include "shared_server.h"
 #include "vary.h"
 
 namespace lightcast::testing {
@@ -16,16 +17,8 @@ using nlohmann::json;
 const std::string kScene =
     R"({"image":{"width":32,"height":24},"lights":[{}],"objects":[{"primitive":{"type":"sphere","segments":8,"rings":4}}]})";
 
-class AcceptTest : public ::testing::Test {
+class AcceptTest : public SharedServerTest<AcceptTest> {
  protected:
-  static void SetUpTestSuite() { server_ = new ServerProcess(); }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  static ServerProcess* server_;
-  std::unique_ptr<httplib::Client> client = server_->client();
-
   httplib::Result post(const std::string& accept, const std::string& body = kScene,
                        const std::string& if_none_match = "") {
     httplib::Headers headers;
@@ -34,7 +27,6 @@ class AcceptTest : public ::testing::Test {
     return client->Post("/v1/render", headers, body, "application/json");
   }
 };
-ServerProcess* AcceptTest::server_ = nullptr;
 
 TEST_F(AcceptTest, EachImageTypeIsAnsweredInIt) {
   const struct {

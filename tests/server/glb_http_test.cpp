@@ -9,6 +9,7 @@
 #include <string>
 
 #include "server_process.h"
+#include "shared_server.h"
 #include "vary.h"
 
 namespace lightcast::testing {
@@ -18,17 +19,7 @@ const std::string kScene =
     R"({"lights": [{"type": "point", "position": [1, 2, 3]}],
         "objects": [{"name": "ball", "primitive": {"type": "sphere", "segments": 16, "rings": 8}}]})";
 
-class GlbHttpTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { server_ = new ServerProcess(); }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  static ServerProcess* server_;
-  std::unique_ptr<httplib::Client> client = server_->client();
-};
-ServerProcess* GlbHttpTest::server_ = nullptr;
+class GlbHttpTest : public SharedServerTest<GlbHttpTest> {};
 
 TEST_F(GlbHttpTest, AcceptChoosesTheGlbWithTheClisBytes) {
   auto r = client->Post("/v1/vertex-colors", {{"Accept", "model/gltf-binary"}}, kScene,

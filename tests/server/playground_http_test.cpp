@@ -14,6 +14,7 @@
 #include <string>
 
 #include "server_process.h"
+#include "shared_server.h"
 
 namespace lightcast::testing {
 namespace {
@@ -60,17 +61,7 @@ std::string expected_etag(const fs::path& path) {
   return etag;
 }
 
-class PlaygroundHttpTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { server_ = new ServerProcess(); }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  static ServerProcess* server_;
-  std::unique_ptr<httplib::Client> client = server_->client();
-};
-ServerProcess* PlaygroundHttpTest::server_ = nullptr;
+class PlaygroundHttpTest : public SharedServerTest<PlaygroundHttpTest> {};
 
 TEST_F(PlaygroundHttpTest, TheRootIsThePageWithItsSecurityHeaders) {
   auto r = client->Get("/");

@@ -14,6 +14,7 @@
 #include "api/base64.h"
 #include "api/requests.h"
 #include "server_process.h"
+#include "shared_server.h"
 
 namespace lightcast::testing {
 namespace {
@@ -80,17 +81,10 @@ std::string gunzip(const std::string& data) {
   return result;
 }
 
-class ServerTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { server_ = new ServerProcess({"--max-body-bytes", "1M"}); }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  static ServerProcess* server_;
-  std::unique_ptr<httplib::Client> client = server_->client();
+class ServerTest : public SharedServerTest<ServerTest> {
+ public:
+  static std::vector<std::string> server_args() { return {"--max-body-bytes", "1M"}; }
 };
-ServerProcess* ServerTest::server_ = nullptr;
 
 TEST_F(ServerTest, HealthAndReady) {
   auto r = client->Get("/v1/health");

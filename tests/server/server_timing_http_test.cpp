@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "server_process.h"
+#include "shared_server.h"
 
 namespace lightcast::testing {
 namespace {
@@ -55,17 +56,10 @@ std::vector<std::string> names(const std::vector<Entry>& entries) {
 
 using Names = std::vector<std::string>;
 
-class ServerTimingOverHttp : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { server_ = new ServerProcess({"--max-body-bytes", "64k"}); }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  static ServerProcess* server_;
-  std::unique_ptr<httplib::Client> client = server_->client();
+class ServerTimingOverHttp : public SharedServerTest<ServerTimingOverHttp> {
+ public:
+  static std::vector<std::string> server_args() { return {"--max-body-bytes", "64k"}; }
 };
-ServerProcess* ServerTimingOverHttp::server_ = nullptr;
 
 TEST_F(ServerTimingOverHttp, EachComputeRouteNamesTheStagesItRan) {
   auto r = client->Post("/v1/render", kTiny, "application/json");
