@@ -101,14 +101,14 @@ async function screenshot(name) {
 }
 
 // Both views idle, with at least `renders` images and `updates` colour answers shown.
-async function settled(renders, updates, what) {
+async function settled(renders, updates, what, polling = 100) {
   try {
     await page.waitForFunction((r, u) => {
       const rv = document.querySelector('#render-view');
       const gv = document.querySelector('#gl-view');
       return rv && gv && !rv.hasAttribute('data-busy') && !gv.hasAttribute('data-busy') &&
              Number(rv.dataset.renders) >= r && Number(gv.dataset.updates) >= u;
-    }, { timeout: 60000, polling: 100 }, renders, updates);
+    }, { timeout: 60000, polling }, renders, updates);
   } catch (e) {
     const state = await page.evaluate(() => ({
       render: document.querySelector('#render-view')?.outerHTML.slice(0, 200),
@@ -298,8 +298,9 @@ const moved = hasPosition ? '-4' : '0.9';
 apiCalls.length = 0;
 const moveStart = Date.now();
 await typeInto(`${firstLight} [name="${field}"]`, moved);
-c = await settled(c.renders + 1, c.updates + 1, 'light moved');
-console.log(`light moved: both views updated ${Date.now() - moveStart} ms after typing (bunny, headless, polled every 100 ms)`);
+c = await settled(c.renders + 1, c.updates + 1, 'light moved', 5);
+console.log(`light moved: both views updated ${Date.now() - moveStart} ms after the value was typed ` +
+            '(the bunny, 560x420 Phong, headless Chromium on SwiftShader)');
 scene = await sceneJson();
 const light = scene.lights[0];
 const x = hasPosition ? light.position[0] : (light.direction ? light.direction[0] : -light.position[0]);
