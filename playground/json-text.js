@@ -103,3 +103,6 @@ export function pointerSpan(text, pointer) {
     return null;
   }
 }
+
+// A deep copy of a JSON value (the scene as sent, kept apart from later edits).
+export const clone = (v) => JSON.parse(JSON.stringify(v));
