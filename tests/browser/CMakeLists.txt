@@ -49,3 +49,9 @@ add_test(NAME browser.playground
                  --work ${LIGHTCAST_BROWSER_WORK}/playground --chromium ${LIGHTCAST_CHROMIUM})
 set_tests_properties(browser.playground PROPERTIES
                      FIXTURES_REQUIRED browser_npm LABELS browser TIMEOUT 300)
+
+# The page's JSON Pointer -> text span (which marks a server error in the scene text) against
+# JSON.parse, on random documents and every pointer into them; node only.
+add_test(NAME browser.json_pointer
+         COMMAND ${LIGHTCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/json_pointer_test.mjs)
+set_tests_properties(browser.json_pointer PROPERTIES LABELS browser TIMEOUT 120)
