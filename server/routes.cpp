@@ -199,8 +199,10 @@ void Service::answer_playground(const httplib::Request& req, httplib::Response& 
   const auto asset = playground_asset(req.path);
   if (!asset) return send_error(res, 404, "not_found", "the playground has no file " + req.path);
   // Revalidated on every load (no-cache), so that a new server version's page is seen at once;
-  // unchanged files cost a 304.
-  res.set_header("ETag", asset->etag);
+  // unchanged files cost a 304. Gzipped, the file is another representation: the weak tag (as
+  // send_body makes it), on its 304 too.
+  const bool gzipped = gzips(asset->bytes.size(), asset->content_type);
+  res.set_header("ETag", gzipped ? "W/" + asset->etag : asset->etag);
   res.set_header("Cache-Control", "no-cache");
   res.set_header("X-Content-Type-Options", "nosniff");
   res.set_header("Referrer-Policy", "same-origin");
@@ -210,6 +212,7 @@ void Service::answer_playground(const httplib::Request& req, httplib::Response& 
   }
   if (etag_matches(req.get_header_value("If-None-Match"), asset->etag)) {
     res.status = 304;
+    if (compressible(asset->content_type)) add_vary(res, "Accept-Encoding");
     return;
   }
   send_body(res, std::string(asset->bytes), asset->content_type);

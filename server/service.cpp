@@ -126,14 +126,29 @@ void Service::add_vary(httplib::Response& res, const std::string& field) {
   res.set_header("Vary", vary_with(vary, field));
 }
 
+bool Service::compressible(const std::string& type) {
+  return type == "application/json" || type.rfind("text/", 0) == 0;
+}
+
+bool Service::gzips(size_t size, const std::string& type) {
+  return compressible(type) && t_clock.accepts_gzip && size >= kCompressMinBytes &&
+         size < (size_t{1} << 31);
+}
+
 void Service::send_body(httplib::Response& res, std::string body, const std::string& type) {
   // Moved in, not a content provider: cpp-httplib stops writing provider content once the server
   // is stopping, which would cut the answers a drain must deliver.
-  const bool text = type == "application/json" || type.rfind("text/", 0) == 0;
-  if (!text) return move_content(res, std::move(body), type);
+  if (!compressible(type)) return move_content(res, std::move(body), type);
   res.set_header("Vary", res.has_header("Vary") ? "Origin, Accept-Encoding" : "Accept-Encoding");
-  if (t_clock.accepts_gzip && body.size() >= kCompressMinBytes && body.size() < (size_t{1} << 31)) {
+  if (gzips(body.size(), type)) {
     res.set_header("Content-Encoding", "gzip");
+    // A strong ETag names one representation, content coding included (RFC 9110 8.8.1): the
+    // gzipped one gets the weak tag, which If-None-Match (weak comparison) still matches.
+    if (const std::string etag = res.get_header_value("ETag");
+        !etag.empty() && etag.rfind("W/", 0) != 0) {
+      res.headers.erase("ETag");
+      res.set_header("ETag", "W/" + etag);
+    }
     return move_content(res, gzip(body), type);
   }
   move_content(res, std::move(body), type);

@@ -86,6 +86,10 @@ class Service {
 
   // A 200 answer: moves `body` in, gzip-compressed when the client accepts it and it is text.
   void send_body(httplib::Response& res, std::string body, const std::string& type);
+  // Whether send_body() may gzip a body of `type` (JSON and text), and whether it does one of
+  // `size` bytes for the request being answered.
+  static bool compressible(const std::string& type);
+  static bool gzips(size_t size, const std::string& type);
   void send_error(httplib::Response& res, int status, const std::string& code,
                   const std::string& message, const std::string& path = "");
   // res.set_content() without its copy.

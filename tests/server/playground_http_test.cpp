@@ -161,6 +161,15 @@ TEST_F(PlaygroundHttpTest, RevalidationAnswers304AndTextIsGzipped) {
   ASSERT_TRUE(gz);
   EXPECT_EQ(gz->get_header_value("Content-Encoding"), "gzip") << url;
   EXPECT_LT(gz->body.size(), fs::file_size(largest));
+  // Another representation than the identity one: the weak form of its ETag, which revalidates
+  // either way (If-None-Match compares weakly).
+  EXPECT_EQ(gz->get_header_value("ETag"), "W/" + expected_etag(largest));
+  for (const std::string& tag : {"W/" + expected_etag(largest), expected_etag(largest)}) {
+    auto again = raw->Get(url, {{"Accept-Encoding", "gzip"}, {"If-None-Match", tag}});
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, 304) << tag;
+    EXPECT_EQ(again->get_header_value("ETag"), "W/" + expected_etag(largest)) << tag;
+  }
   auto plain = client->Get(url, {{"Accept-Encoding", "gzip"}});  // decompressed by the client
   ASSERT_TRUE(plain);
   EXPECT_EQ(plain->body, read_file(largest));
