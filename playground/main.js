@@ -2,6 +2,7 @@
 // two views that follow it: the server's image and a WebGL2 view of its per-vertex colours.
 // This file wires the parts together; each module does one part, given `app`.
 import { formatJson, clone } from './json-text.js';
+import { ApiError } from './api.js';
 import { GlView, cameraMatrices } from './gl-view.js';
 import { cameraView } from './camera-controls.js';
 import { setupJsonEditor } from './json-editor.js';
@@ -73,6 +74,13 @@ function sceneChanged(source) {
   if (source !== 'text') editor.setText(formatJson(app.scene));
   if (source === 'text' || source === 'load') controls.build();
   viewSize.layout();
+  // Several views answer several images (multipart/mixed, or an animation): the page shows one.
+  const several = ['views', 'turntable'].find((k) => app.scene[k] !== undefined);
+  if (several) {
+    errors.show(app.version, new ApiError(0, 'playground', `the playground shows one view: remove ` +
+      `"${several}" here (curl or the CLI answer every view, docs/API.md)`, `/${several}`));
+    return;
+  }
   if (app.scene.camera?.fit) {
     cameraFit.resolve();
     return;

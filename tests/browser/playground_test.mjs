@@ -403,6 +403,21 @@ c = await settled(c.renders + 1, 0, 'JSON edited');
 check(await page.$eval(`${firstLight} [name="spot_cutoff"]`, (e) => Number(e.value)) === 25,
       'the spot_cutoff field did not follow the JSON');
 await screenshot('json-edited');
+// A turntable (several images in one answer) is said to be beyond the page, at its pointer.
+const editJson = (edit) => page.$eval('#scene-json', (t, body) => {
+  const value = JSON.parse(t.value);
+  new Function('scene', body)(value);
+  t.value = JSON.stringify(value, null, 2);
+  t.dispatchEvent(new Event('input', { bubbles: true }));
+}, edit);
+await editJson('scene.turntable = { frames: 4 };');
+await page.waitForFunction(() => document.querySelector('#error')?.dataset.pointer === '/turntable', { timeout: 10000 })
+  .catch(() => check(false, 'a turntable scene shows no error at /turntable'));
+check((await page.$$eval('#json-highlight mark', (m) => m.map((x) => x.textContent.replace(/\s/g, ''))))[0] === '{"frames":4}',
+      'the turntable is not marked in the JSON');
+await editJson('delete scene.turntable;');
+await page.waitForFunction(() => !document.querySelector('#error')?.dataset.pointer, { timeout: 30000 });
+c = await settled(c.renders + 1, 0, 'turntable removed');
 
 // 7. "Copy as curl": the command, run by bash, gives the image the page shows, byte for byte.
 await page.bringToFront();  // the clipboard takes writes from the focused page only
