@@ -1,7 +1,7 @@
 // The light list: one form per light of the scene (lights.js builds and reads them), the
 // remove buttons and Add light.
 import * as m4 from './mat4.js';
-import { lightElement, applyLightInput, lightView, toHex, round3 } from './lights.js';
+import { lightElement, applyLightInput, lightView, syncLightInputs, toHex, round3 } from './lights.js';
 
 // updateGizmos: the light handles follow the list.
 export function setupLightControls(app, updateGizmos) {
@@ -23,11 +23,15 @@ export function setupLightControls(app, updateGizmos) {
     if (!root || !input.name) return;
     if (e.type === 'input' && input.tagName === 'SELECT') return;
     const i = Number(root.dataset.index);
-    if (!applyLightInput(app.scene.lights, i, input, app.cameraView().target)) return;
+    const c = app.cameraView();
+    const camera = { view: app.camera().view, target: c.target, distance: m4.length(m4.sub(c.position, c.target)) };
+    if (!applyLightInput(app.scene.lights, i, input, camera)) return;
     if (input.name === 'type') {
       const fresh = lightElement(app.scene.lights[i], i);
       root.replaceWith(fresh);
       fresh.querySelector('[name="type"]').focus();
+    } else if (input.name === 'space') {
+      syncLightInputs(ui.lights, i, app.scene.lights[i]);   // the same place in the other space's numbers
     } else if (input.type === 'color') {
       root.querySelector('.swatch').style.background = toHex(lightView(app.scene.lights[i]).diffuse);
     }

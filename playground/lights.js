@@ -1,6 +1,6 @@
 // The lights list: one `.light` form per scene light, read from either light form of the
 // API (the `type` sugar, or GL's raw `position` with w) and written back as the sugar.
-import { normalize, mul, sub, length } from './mat4.js';
+import { normalize, mul, sub, add, length, transformPoint, invert } from './mat4.js';
 
 export const DEFAULT_LIGHT = { ambient: [0, 0, 0, 1], diffuse: [1, 1, 1, 1], specular: [1, 1, 1, 1] };
 
@@ -18,7 +18,10 @@ export function lightView(l) {
   };
   if (l.type) {
     v.type = l.type;
-    v.position = l.position ? l.position.slice(0, 3) : [0, 0, 1];
+    // A point or spot position may carry w (not 0): the point is (x/w, y/w, z/w), as the server reads it.
+    const p = l.position;
+    const w = p && p.length === 4 && p[3] ? p[3] : 1;
+    v.position = p ? [p[0] / w, p[1] / w, p[2] / w] : [0, 0, 1];
     v.direction = l.direction || [0, 0, -1];
   } else {
     const p = l.position || [0, 0, 1, 0];
@@ -51,14 +54,25 @@ export function toSugar(l) {
   return out;
 }
 
-// A light changed to `type`, placed sensibly relative to the camera's target.
-export function withType(l, type, target = [0, 0, 0]) {
+// The camera as the light forms need it: {view (matrix), target (world), distance (eye to target)}.
+// A point of the camera's target, in the light's own space (an eye-space light's is the view's).
+function targetIn(v, camera) {
+  const target = camera.target || [0, 0, 0];
+  return v.space === 'eye' && camera.view ? transformPoint(camera.view, target, 1).slice(0, 3) : target;
+}
+
+// A light changed to `type`, placed sensibly relative to the camera's target (in the light's
+// space): a directional light becomes a light where its handle was, on the side it came from.
+export function withType(l, type, camera = {}) {
   const v = lightView(l);
   const out = { type };
   for (const k of ['ambient', 'diffuse', 'specular', 'space']) if (k in l) out[k] = l[k];
-  const position = v.type === 'directional' ? mul(normalize(v.direction), -5) : v.position;
+  const target = targetIn(v, camera);
+  const position = v.type === 'directional'
+    ? add(target, mul(normalize(v.direction), -0.6 * (camera.distance || 5))) : v.position;
   if (type === 'directional') {
-    out.direction = v.type === 'directional' ? v.direction : round3(normalize(sub(target, position)));
+    out.direction = v.type === 'directional' ? v.direction
+      : round3(length(sub(target, position)) ? normalize(sub(target, position)) : [0, 0, -1]);
   } else {
     out.position = round3(position);
     if (l.attenuation) out.attenuation = l.attenuation;
@@ -70,6 +84,22 @@ export function withType(l, type, target = [0, 0, 0]) {
     out.spot_exponent = v.spot_exponent || 4;
   }
   return out;
+}
+
+// The light (sugar form) moved to `space`, staying where it is for the current camera: eye
+// coordinates are the world's under the view matrix (GL_POSITION under the ModelView).
+export function withSpace(l, space, camera = {}) {
+  const v = lightView(l);
+  const from = v.space, to = space;
+  if (from === to) return l;
+  if (to === 'world') delete l.space; else l.space = to;
+  if (!camera.view) return l;
+  const m = to === 'eye' ? camera.view : invert(camera.view);
+  const vec = (p, w) => transformPoint(m, p, w).slice(0, 3);
+  if (v.type === 'directional') l.direction = round3(normalize(vec(v.direction, 0)));
+  else l.position = round3(vec(v.position, 1));
+  if (v.type === 'spot') l.spot_direction = round3(normalize(vec(v.spot_direction, 0)));
+  return l;
 }
 
 export const round3 = (a) => a.map((x) => Math.round(x * 1000) / 1000);
@@ -148,16 +178,17 @@ export function lightElement(l, i) {
 
 // Applies one edited input to the scene's light; false when the value is not usable yet
 // (an empty number field while typing).
-export function applyLightInput(lights, i, input, target) {
+// camera: {view, target, distance} (withType).
+export function applyLightInput(lights, i, input, camera) {
   const name = input.name;
   if (name === 'type') {
-    lights[i] = withType(lights[i], input.value, target);
+    lights[i] = withType(lights[i], input.value, camera);
     return true;
   }
   let l = toSugar(lights[i]);
   lights[i] = l;
   if (name === 'space') {
-    if (input.value === 'world') delete l.space; else l.space = input.value;
+    withSpace(l, input.value, camera);
     return true;
   }
   if (input.type === 'color') {
@@ -170,7 +201,7 @@ export function applyLightInput(lights, i, input, target) {
   if (m) {
     const v = lightView(l);
     const key = m[1];
-    const vec = (l[key] || v[key]).slice(0, 3);
+    const vec = v[key].slice(0, 3);   // a position with w as the point it is
     vec['xyz'.indexOf(m[2])] = value;
     l[key] = vec;
   } else if (name.startsWith('attenuation-')) {
