@@ -2,6 +2,7 @@
 // image: filled from the scene, and each edit written back into it.
 import { toHex, fromHex } from './lights.js';
 import { materialOf } from './materials.js';
+import { hasFileMaterials } from './stored-models.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -14,6 +15,7 @@ export function setupControls(app, buildLights) {
     crease: $('crease-angle'), width: $('image-width'), height: $('image-height'), samples: $('image-samples'),
   };
   const materialInputs = ['ambient', 'diffuse', 'specular', 'emission', 'shininess'].map((k) => $(`mat-${k}`));
+  const materialNote = $('material-note');
 
   // Every control from the scene (a new scene, or typed JSON).
   function build() {
@@ -47,9 +49,16 @@ export function setupControls(app, buildLights) {
   function showObjectFields() {
     const o = targetObjects()[0] || {};
     const m = materialOf(app.scene, o);
+    // A model file's own materials (MTL, glTF) win over the object's: the fields would change nothing.
+    const fromFile = targetObjects().length > 0 && targetObjects().every(hasFileMaterials);
     for (const input of materialInputs) {
       input.value = input.type === 'color' ? toHex(m[input.name]) : String(m[input.name]);
+      input.disabled = fromFile;
     }
+    materialNote.hidden = !fromFile;
+    materialNote.textContent = fromFile ? 'This model file brings its own materials (MTL or glTF): the server ' +
+      'lights it with those, not with these fields (a piece the file gives none takes the object\'s ' +
+      '"material" in the JSON).' : '';
     control.normalsMode.value = o.normals?.mode || 'auto';
     control.crease.value = o.normals?.crease_angle ?? '';
   }
@@ -62,7 +71,7 @@ export function setupControls(app, buildLights) {
     app.sceneChanged('controls');
   }
   control.globalAmbient.addEventListener('input', () =>
-    lightingField('ambient', fromHex(control.globalAmbient.value, [0, 0, 0, 1])));
+    lightingField('ambient', fromHex(control.globalAmbient.value, app.scene.lighting?.ambient || [0, 0, 0, 1])));
   control.localViewer.addEventListener('change', () => lightingField('local_viewer', control.localViewer.checked, false));
   control.twoSide.addEventListener('change', () => lightingField('two_side', control.twoSide.checked, false));
   control.separateSpecular.addEventListener('change', () =>

@@ -4,12 +4,24 @@
 import { post } from './api.js';
 
 const uploads = new Map();   // id -> the FormData that stored it (sendable again)
+const withMaterials = new Set();   // ids of model files that bring their own materials
+
+// True when an object's geometry brings materials (OBJ with MTL, glTF, GLB), which the server
+// uses in place of the object's `material` (docs/API.md, model files).
+export function hasFileMaterials(o) {
+  const f = o?.file;
+  if (f) return !!(f.mtl || f.mtl_part) || ['gltf', 'glb'].includes(f.format);
+  return typeof o?.ref === 'string' && withMaterials.has(o.ref);
+}
 
 // Uploads `form` (a multipart body with a `scene` part) to v1/meshes; answers the stored metadata.
 export async function storeModel(form) {
   const { response } = await post('v1/meshes', form);
   const stored = await response.json();
   uploads.set(stored.id, form);
+  try {
+    if (hasFileMaterials(JSON.parse(form.get('scene')))) withMaterials.add(stored.id);
+  } catch { /* not a scene part we made */ }
   return stored;
 }
 
