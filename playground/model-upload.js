@@ -54,7 +54,9 @@ export function setupModelUpload(app, showUploaded) {
   }
 
   ui.modelFile.addEventListener('change', () => {
-    if (ui.modelFile.files.length) uploadFiles(ui.modelFile.files);
+    if (!ui.modelFile.files.length) return;
+    uploadFiles(ui.modelFile.files);   // takes the files at once
+    ui.modelFile.value = '';           // so that picking the same file again loads it again
   });
   document.addEventListener('dragover', (e) => {
     e.preventDefault();
