@@ -2,17 +2,26 @@
 // position/target/up (and a fitted camera's near/far), which the server image then follows.
 import * as m4 from './mat4.js';
 
+// The eye and the point a view_matrix camera orbits: on its view axis, at the depth of the
+// world's origin (where models usually are) when that is in front of it, else 5 ahead (the
+// default camera's distance), so that orbiting turns about the scene and not about the eye.
+function viewMatrixLook(v) {
+  const inv = m4.invert(v);
+  const eye = [inv[12], inv[13], inv[14]];
+  const forward = m4.normalize([-v[2], -v[6], -v[10]]);
+  const depth = m4.dot(m4.sub([0, 0, 0], eye), forward);
+  return { eye, target: m4.add(eye, m4.mul(forward, depth > 1e-3 ? depth : 5)) };
+}
+
 // position/target/up of the scene's camera, made explicit (a view_matrix becomes its look-at).
 export function explicitCamera(scene) {
   const c = scene.camera || (scene.camera = {});
   if (c.view_matrix) {
     const v = c.view_matrix;
-    const inv = m4.invert(v);
-    const eye = [inv[12], inv[13], inv[14]];
-    const forward = [-v[2], -v[6], -v[10]];
-    c.position = eye;
-    c.target = m4.add(eye, forward);
-    c.up = [v[1], v[5], v[9]];
+    const { eye, target } = viewMatrixLook(v);
+    c.position = r4(eye);
+    c.target = r4(target);
+    c.up = r4(m4.normalize([v[1], v[5], v[9]]));
     delete c.view_matrix;
   }
   c.position = c.position || [0, 0, 5];
@@ -68,9 +77,8 @@ export function zoomCamera(c, factor) {
 export function cameraView(camera) {
   const c = camera || {};
   if (c.view_matrix) {
-    const inv = m4.invert(c.view_matrix);
-    const eye = [inv[12], inv[13], inv[14]];
-    return { position: eye, target: m4.add(eye, [-c.view_matrix[2] * 5, -c.view_matrix[6] * 5, -c.view_matrix[10] * 5]) };
+    const { eye, target } = viewMatrixLook(c.view_matrix);
+    return { position: eye, target };
   }
   return { position: c.position || [0, 0, 5], target: c.target || [0, 0, 0] };
 }

@@ -40,11 +40,19 @@ export function setupCameraFit(app) {
     const up = m4.normalize(c.up);
     const from = m4.normalize(m4.sub(c.position, c.target));
     const elevation = (Math.asin(Math.max(-1, Math.min(1, m4.dot(from, up)))) * 180) / Math.PI;
-    // Azimuth in fit's orbit frame (docs/API.md, camera.fit): from +z at 0 for up +y, from -y for
-    // up +z, 90 from +x; for another up, from fit's default side.
-    let azimuth = 0;
-    if (up[1] > 0.999) azimuth = (Math.atan2(from[0], from[2]) * 180) / Math.PI;
-    else if (up[2] > 0.999) azimuth = (Math.atan2(from[0], -from[1]) * 180) / Math.PI;
+    // Azimuth in fit's orbit frame (docs/API.md, camera.fit): from +z at 0 and from +x at 90 for
+    // up +y, both turned by the shortest rotation taking +y to up (up +z: 0 from -y, 90 from +x).
+    let zero = [0, 0, 1], ninety = [1, 0, 0];
+    const axis = m4.cross([0, 1, 0], up);
+    const s = m4.length(axis);
+    if (s > 1e-9) {
+      const n = m4.mul(axis, 1 / s), angle = Math.atan2(s, up[1]);
+      zero = m4.rotateAbout(zero, n, angle);
+      ninety = m4.rotateAbout(ninety, n, angle);
+    }
+    // up -y: no single shortest rotation; the side stays fit's default.
+    const azimuth = s > 1e-9 || up[1] > 0
+      ? (Math.atan2(m4.dot(from, ninety), m4.dot(from, zero)) * 180) / Math.PI : 0;
     const fit = { azimuth: Math.round(azimuth * 100) / 100, elevation: Math.round(Math.max(-89, Math.min(89, elevation)) * 100) / 100 };
     scene.camera = { fit, up: c.up };
     for (const k of ['projection', 'fov_y']) if (c[k] !== undefined) scene.camera[k] = c[k];
