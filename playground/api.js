@@ -74,7 +74,14 @@ const shellQuote = (s) => `'${s.replace(/'/g, `'\\''`)}'`;
 export function curlCommand(path, body, output, accept) {
   const parts = ['curl -sS -X POST', shellQuote(apiUrl(path)), "-H 'Content-Type: application/json'"];
   if (accept) parts.push('-H', shellQuote(`Accept: ${accept}`));
-  parts.push('--data-binary', shellQuote(JSON.stringify(body)), '-o', output);
+  const json = JSON.stringify(body);
+  // One argument may hold at most 128 KiB (Linux's MAX_ARG_STRLEN): a larger body (an inline
+  // mesh) goes through standard input, as a here-document (JSON.stringify has no line break).
+  if (json.length > 100000) {
+    parts.push('--data-binary @-', '-o', output, "<<'LIGHTCAST_SCENE'");
+    return `${parts.join(' ')}\n${json}\nLIGHTCAST_SCENE`;
+  }
+  parts.push('--data-binary', shellQuote(json), '-o', output);
   return parts.join(' ');
 }
 

@@ -10,7 +10,7 @@ import { showTimings } from './timings.js';
 
 // The vertex-colors request for a scene: base64 bytes in JSON, only `fields` if given.
 export function colorsBody(s, fields) {
-  const body = clone(s);
+  const body = { ...s };   // s is not changed: a shallow copy (a big inline mesh is not copied)
   body.vertex_output = { ...(s.vertex_output || {}), encoding: 'base64-unorm8', format: 'json' };
   if (fields) body.vertex_output.fields = fields;
   return body;

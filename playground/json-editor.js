@@ -5,6 +5,23 @@ import { pointerSpan } from './json-text.js';
 export function setupJsonEditor(app) {
   const { ui } = app;
   let marked;   // the JSON Pointer into the scene to mark, or undefined
+  let pending = 0;   // the timer of a deferred setText
+
+  // The scene's text, from make() (it formats the scene): at once for a usual scene; for a large
+  // one (a big inline mesh) once the changes pause, since formatting and laying out megabytes of
+  // text per pointer move would freeze a drag.
+  function showScene(make) {
+    clearTimeout(pending);
+    pending = 0;
+    if (ui.json.value.length < 200000) {
+      setText(make());
+      return;
+    }
+    pending = setTimeout(() => {
+      pending = 0;
+      setText(make());
+    }, 400);
+  }
 
   function setText(text) {
     if (ui.json.value !== text) {
@@ -52,6 +69,8 @@ export function setupJsonEditor(app) {
   }
 
   ui.json.addEventListener('input', () => {
+    clearTimeout(pending);   // what is typed wins over a deferred rewrite
+    pending = 0;
     let parsed;
     try {
       parsed = JSON.parse(ui.json.value);
@@ -64,6 +83,7 @@ export function setupJsonEditor(app) {
     if (!parsed || typeof parsed !== 'object' || Array.isArray(parsed)) {
       ui.jsonStatus.textContent = 'The scene must be a JSON object.';
       ui.jsonStatus.classList.add('bad');
+      updateHighlight();
       return;
     }
     ui.jsonStatus.textContent = '';
@@ -73,5 +93,5 @@ export function setupJsonEditor(app) {
   });
   ui.json.addEventListener('scroll', syncScroll);
 
-  return { setText, mark, reveal };
+  return { setText, showScene, mark, reveal };
 }

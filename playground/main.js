@@ -1,7 +1,7 @@
 // The lightcast playground: one scene (the JSON in the text box), controls that edit it, and
 // two views that follow it: the server's image and a WebGL2 view of its per-vertex colours.
 // This file wires the parts together; each module does one part, given `app`.
-import { formatJson, clone } from './json-text.js';
+import { formatJson } from './json-text.js';
 import { ApiError } from './api.js';
 import { GlView, cameraMatrices } from './gl-view.js';
 import { cameraView } from './camera-controls.js';
@@ -71,7 +71,7 @@ function sceneChanged(source) {
   lastSceneText = text;
   app.version += 1;
   if (source === 'load') colorsView.forgetGeometry();
-  if (source !== 'text') editor.setText(formatJson(app.scene));
+  if (source !== 'text') editor.showScene(() => formatJson(app.scene));
   if (source === 'text' || source === 'load') controls.build();
   viewSize.layout();
   // Several views answer several images (multipart/mixed, or an animation): the page shows one.
@@ -85,7 +85,8 @@ function sceneChanged(source) {
     cameraFit.resolve();
     return;
   }
-  const state = { version: app.version, scene: clone(app.scene) };
+  // One copy of the scene as sent, for both views (from the text made above: no second copy).
+  const state = { version: app.version, scene: JSON.parse(text) };
   renderView.request(state);
   colorsView.request(state);
   gizmos.update();

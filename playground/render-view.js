@@ -28,7 +28,11 @@ export function setupRenderView(app) {
     if (renderUrl) URL.revokeObjectURL(renderUrl);
     renderUrl = url;
     lastRender = state.scene;
-    ui.curl.value = curlCommand('v1/render', lastRender, 'lightcast.png');
+    // A large body (an inline mesh) is put in the box by the copy button only: megabytes of
+    // wrapped text laid out again per image would stall a drag.
+    const command = curlCommand('v1/render', lastRender, 'lightcast.png');
+    ui.curl.value = command.length < 200000 ? command
+      : `The render request is ${(command.length / 1e6).toFixed(1)} MB: "Copy render as curl" puts it here.`;
     showTimings(ui.timings, timings);
     app.clearError(state.version);
     const total = timings.find((t) => t.name === 'total');
