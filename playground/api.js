@@ -30,9 +30,26 @@ async function errorOf(response) {
   }
 }
 
+// Behind lightcast's load balancer (docker/nginx.conf) every replica has its own geometry
+// store: this tab's requests name one key, so that its upload and the renders that use it
+// reach the same replica (docs/API.md, X-Lightcast-Affinity). One server ignores the header.
+// Kept for the tab's session, so that a reload finds its replica's store warm.
+function sessionKey() {
+  const make = () => 'playground-' + Array.from(crypto.getRandomValues(new Uint8Array(12)),
+                                                (b) => b.toString(16).padStart(2, '0')).join('');
+  try {
+    const key = sessionStorage.getItem('lightcast-affinity') || make();
+    sessionStorage.setItem('lightcast-affinity', key);
+    return key;
+  } catch {
+    return make();   // storage refused (privacy settings): a key for this page only
+  }
+}
+export const affinityKey = sessionKey();
+
 // POSTs JSON (or FormData); answers {response, timings} or throws ApiError.
 export async function post(path, body, accept) {
-  const headers = {};
+  const headers = { 'X-Lightcast-Affinity': affinityKey };
   if (!(body instanceof FormData)) headers['Content-Type'] = 'application/json';
   if (accept) headers.Accept = accept;
   let response;
@@ -72,7 +89,8 @@ export function parseServerTiming(header) {
 const shellQuote = (s) => `'${s.replace(/'/g, `'\\''`)}'`;
 
 export function curlCommand(path, body, output, accept) {
-  const parts = ['curl -sS -X POST', shellQuote(apiUrl(path)), "-H 'Content-Type: application/json'"];
+  const parts = ['curl -sS -X POST', shellQuote(apiUrl(path)), "-H 'Content-Type: application/json'",
+                 '-H', shellQuote(`X-Lightcast-Affinity: ${affinityKey}`)];
   if (accept) parts.push('-H', shellQuote(`Accept: ${accept}`));
   const json = JSON.stringify(body);
   // One argument may hold at most 128 KiB (Linux's MAX_ARG_STRLEN): a larger body (an inline

@@ -86,11 +86,17 @@ page.on('requestfailed', (r) => {
 });
 const foreign = [];
 const apiCalls = [];
+// Behind the load balancer an upload and the renders using it must reach one replica: every API
+// request of the page names the same X-Lightcast-Affinity key (docs/API.md).
+const affinityKeys = new Set();
 page.on('request', (r) => {
   const url = r.url();
   if (!url.startsWith(`${origin}/`) && !url.startsWith('data:') && !url.startsWith('blob:')) foreign.push(url);
   const api = new URL(url, origin).pathname;
-  if (api.startsWith('/v1/')) apiCalls.push(`${r.method()} ${api}`);
+  if (api.startsWith('/v1/')) {
+    apiCalls.push(`${r.method()} ${api}`);
+    affinityKeys.add(r.headers()['x-lightcast-affinity'] ?? '(none)');
+  }
 });
 let shot = 0;
 async function screenshot(name) {
@@ -430,6 +436,7 @@ const curl = await page.$eval('#curl-command', (e) => e.value ?? e.textContent);
 const clipboard = await page.evaluate(() => navigator.clipboard.readText().catch((e) => `(unreadable: ${e})`));
 check(clipboard === curl, `the clipboard holds another text than the command shown: "${clipboard.slice(0, 200)}" ` +
       `(the page said: ${await page.$eval('#status', (e) => e.textContent)})`);
+check(curl.includes('X-Lightcast-Affinity: playground-'), 'the curl command does not name the page\'s affinity key');
 const curlDir = path.join(work, 'curl');
 fs.mkdirSync(curlDir);
 fs.writeFileSync(path.join(work, 'curl-command.sh'), `${curl}\n`);
@@ -502,6 +509,8 @@ for (const s of ['#render-image', '#gl-canvas', '#lights', '#scene-json']) {
 await screenshot('phone');
 
 check(foreign.length === 0, `requests to other origins: ${foreign.join(', ')}`);
+check(affinityKeys.size === 1 && !affinityKeys.has('(none)') && !affinityKeys.has(''),
+      `the page's API requests name ${affinityKeys.size} affinity keys: ${[...affinityKeys].join(', ')}`);
 check(consoleErrors.length === 0, `console: ${consoleErrors.join(' | ')}`);
 await browser.close();
 stopServer();
