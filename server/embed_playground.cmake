@@ -1,6 +1,8 @@
 # Build step (cmake -P): the playground page's files compiled into lightcast-server (issue 15), so
 # that the binary serves them with nothing on disk. Only CMake is needed.
 #   -DPLAYGROUND_DIR=<playground/> -DEXAMPLES_DIR=<examples/> -DOUTPUT=<.cpp>
+# (server/CMakeLists.txt also passes FILE_LIST, a hash of the file list that only makes ninja
+# rerun this step when a file is removed; it is not read here.)
 # Every file under playground/ is served at /playground/<its path>; every examples/NAME.json that
 # needs no model file (no examples/NAME.parts) at /playground/examples/NAME.json.
 file(GLOB_RECURSE page_files RELATIVE "${PLAYGROUND_DIR}" "${PLAYGROUND_DIR}/*")

@@ -8,15 +8,14 @@
 namespace lightcast::server {
 
 std::string content_type_for(std::string_view file_name) {
-  static constexpr std::array<std::pair<std::string_view, std::string_view>, 8> kTypes = {{
+  // The page's kinds of file (tests/server/playground_http_test.cpp refuses others; a PNG would
+  // not even reach the image's build, .dockerignore leaves PNGs out).
+  static constexpr std::array<std::pair<std::string_view, std::string_view>, 5> kTypes = {{
       {".html", "text/html; charset=utf-8"},
       {".css", "text/css; charset=utf-8"},
       {".js", "text/javascript; charset=utf-8"},
-      {".mjs", "text/javascript; charset=utf-8"},
       {".json", "application/json"},
       {".svg", "image/svg+xml"},
-      {".png", "image/png"},
-      {".txt", "text/plain; charset=utf-8"},
   }};
   const size_t dot = file_name.rfind('.');
   const size_t slash = file_name.rfind('/');

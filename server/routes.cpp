@@ -199,8 +199,9 @@ void Service::answer_playground(const httplib::Request& req, httplib::Response& 
   const auto asset = playground_asset(req.path);
   if (!asset) return send_error(res, 404, "not_found", "the playground has no file " + req.path);
   // Revalidated on every load (no-cache), so that a new server version's page is seen at once;
-  // unchanged files cost a 304. Gzipped, the file is another representation: the weak tag (as
-  // send_body makes it), on its 304 too.
+  // unchanged files cost a 304. A strong ETag names one representation, content coding included
+  // (RFC 9110 8.8.1): gzipped (send_body decides by gzips()), the weak tag, on its 304 too;
+  // If-None-Match compares weakly, so either form revalidates.
   const bool gzipped = gzips(asset->bytes.size(), asset->content_type);
   res.set_header("ETag", gzipped ? "W/" + asset->etag : asset->etag);
   res.set_header("Cache-Control", "no-cache");

@@ -142,13 +142,6 @@ void Service::send_body(httplib::Response& res, std::string body, const std::str
   res.set_header("Vary", res.has_header("Vary") ? "Origin, Accept-Encoding" : "Accept-Encoding");
   if (gzips(body.size(), type)) {
     res.set_header("Content-Encoding", "gzip");
-    // A strong ETag names one representation, content coding included (RFC 9110 8.8.1): the
-    // gzipped one gets the weak tag, which If-None-Match (weak comparison) still matches.
-    if (const std::string etag = res.get_header_value("ETag");
-        !etag.empty() && etag.rfind("W/", 0) != 0) {
-      res.headers.erase("ETag");
-      res.set_header("ETag", "W/" + etag);
-    }
     return move_content(res, gzip(body), type);
   }
   move_content(res, std::move(body), type);
